@@ -1,0 +1,30 @@
+#!/usr/bin/env bash
+# One-command set-up on a fresh Debian 12 machine: install the Debian packages, build in Release,
+# then run the main job (`demo`) or the whole test suite (`test`).
+#   sudo ./scripts/bootstrap.sh demo     # the closed-loop door-push demo
+#   sudo ./scripts/bootstrap.sh test     # ctest, every test
+# BUILD_DIR (default: build) and JOBS (default: nproc) can be set in the environment.
+set -euo pipefail
+here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+cd "$here"
+mode="${1:-test}"
+build_dir="${BUILD_DIR:-build}"
+jobs="${JOBS:-$(nproc)}"
+
+./scripts/install-deps.sh
+cmake -S . -B "$build_dir" -DCMAKE_BUILD_TYPE=Release
+cmake --build "$build_dir" -j"$jobs"
+
+case "$mode" in
+  test)
+    cd "$build_dir"
+    ctest --output-on-failure --timeout 1200 -j1
+    ;;
+  demo)
+    ./scripts/demo.sh "$build_dir"
+    ;;
+  *)
+    echo "usage: $0 demo|test" >&2
+    exit 2
+    ;;
+esac
