@@ -51,7 +51,7 @@ endif()
 
 # Order follows the dependency order: messages and runtime, model, algorithm libraries, sim and hw, CLI last.
 add_subdirectory(idl)
-foreach(component runtime model planner wbc estimator joint_driver recorder)
+foreach(component runtime model ocp_solver planner wbc estimator joint_driver recorder)
   if(EXISTS ${PROJECT_SOURCE_DIR}/components/${component}/CMakeLists.txt)
     add_subdirectory(components/${component})
   endif()
