@@ -1,0 +1,15 @@
+# Whole-body controller (thesis sec. 2.4, refs [20, 21]): QP solver, hierarchical QP, WBC formulation.
+alma_add_library(alma_qp
+  SOURCES src/qp_solver.cpp src/qp_problems.cpp
+  PUBLIC_LIBS Eigen3::Eigen)
+
+
+if(ALMA_BUILD_TESTS)
+  find_package(PkgConfig REQUIRED)
+  pkg_check_modules(ALMA_IPOPT REQUIRED IMPORTED_TARGET ipopt)
+  add_library(alma_wbc_test_support STATIC test/ipopt_qp.cpp)
+  target_include_directories(alma_wbc_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/test)
+  target_link_libraries(alma_wbc_test_support PUBLIC Eigen3::Eigen PRIVATE PkgConfig::ALMA_IPOPT)
+  alma_add_gtest(test_qp_solver SOURCES test/test_qp_solver.cpp test/alloc_counter.cpp
+                 LIBS alma_qp alma_wbc_test_support LABELS wbc)
+endif()

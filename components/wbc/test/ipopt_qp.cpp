@@ -1,0 +1,141 @@
+// Ipopt TNLP for a dense QP (reference solver for the tests; no part of the library).
+#include "ipopt_qp.hpp"
+
+#include <IpIpoptApplication.hpp>
+#include <IpTNLP.hpp>
+
+#include <cmath>
+#include <limits>
+
+namespace alma::wbc::test {
+namespace {
+
+using Ipopt::Index;
+using Ipopt::Number;
+
+class QpNlp : public Ipopt::TNLP {
+ public:
+  QpNlp(const Eigen::MatrixXd& H, const Eigen::VectorXd& g, const Eigen::MatrixXd& A, const Eigen::VectorXd& b,
+        const Eigen::MatrixXd& C, const Eigen::VectorXd& lb, const Eigen::VectorXd& ub, IpoptQpResult& out)
+      : H_(H), g_(g), A_(A), b_(b), C_(C), lb_(lb), ub_(ub), out_(out) {}
+
+  int n() const { return static_cast<int>(g_.size()); }
+  int meq() const { return static_cast<int>(A_.rows()); }
+  int min() const { return static_cast<int>(C_.rows()); }
+
+  bool get_nlp_info(Index& n, Index& m, Index& nnz_jac_g, Index& nnz_h_lag, IndexStyleEnum& index_style) override {
+    n = this->n();
+    m = meq() + min();
+    nnz_jac_g = m * n;
+    nnz_h_lag = n * (n + 1) / 2;
+    index_style = C_STYLE;
+    return true;
+  }
+  bool get_bounds_info(Index n, Number* x_l, Number* x_u, Index m, Number* g_l, Number* g_u) override {
+    for (Index i = 0; i < n; ++i) {
+      x_l[i] = -2e19;
+      x_u[i] = 2e19;
+    }
+    for (int j = 0; j < meq(); ++j) g_l[j] = g_u[j] = b_(j);
+    for (int i = 0; i < min(); ++i) {
+      g_l[meq() + i] = std::isfinite(lb_(i)) ? lb_(i) : -2e19;
+      g_u[meq() + i] = std::isfinite(ub_(i)) ? ub_(i) : 2e19;
+    }
+    return true;
+  }
+  bool get_starting_point(Index n, bool init_x, Number* x, bool, Number*, Number*, Index, bool, Number*) override {
+    for (Index i = 0; i < n; ++i) x[i] = 0.0;
+    return true;
+  }
+  bool eval_f(Index n, const Number* x, bool, Number& obj) override {
+    Eigen::Map<const Eigen::VectorXd> xv(x, n);
+    obj = 0.5 * xv.dot(H_ * xv) + g_.dot(xv);
+    return true;
+  }
+  bool eval_grad_f(Index n, const Number* x, bool, Number* grad) override {
+    Eigen::Map<const Eigen::VectorXd> xv(x, n);
+    Eigen::Map<Eigen::VectorXd>(grad, n) = H_ * xv + g_;
+    return true;
+  }
+  bool eval_g(Index n, const Number* x, bool, Index m, Number* gv) override {
+    Eigen::Map<const Eigen::VectorXd> xv(x, n);
+    for (int j = 0; j < meq(); ++j) gv[j] = A_.row(j).dot(xv);
+    for (int i = 0; i < min(); ++i) gv[meq() + i] = C_.row(i).dot(xv);
+    return true;
+  }
+  bool eval_jac_g(Index n, const Number*, bool, Index m, Index, Index* iRow, Index* jCol, Number* values) override {
+    Index k = 0;
+    for (Index r = 0; r < m; ++r) {
+      for (Index c = 0; c < n; ++c, ++k) {
+        if (values == nullptr) {
+          iRow[k] = r;
+          jCol[k] = c;
+        } else {
+          values[k] = r < meq() ? A_(r, c) : C_(r - meq(), c);
+        }
+      }
+    }
+    return true;
+  }
+  bool eval_h(Index n, const Number*, bool, Number obj_factor, Index, const Number*, bool, Index, Index* iRow,
+              Index* jCol, Number* values) override {
+    Index k = 0;
+    for (Index r = 0; r < n; ++r) {
+      for (Index c = 0; c <= r; ++c, ++k) {
+        if (values == nullptr) {
+          iRow[k] = r;
+          jCol[k] = c;
+        } else {
+          values[k] = obj_factor * H_(r, c);
+        }
+      }
+    }
+    return true;
+  }
+  void finalize_solution(Ipopt::SolverReturn status, Index n, const Number* x, const Number*, const Number*, Index,
+                         const Number*, const Number*, Number obj_value, const Ipopt::IpoptData*,
+                         Ipopt::IpoptCalculatedQuantities*) override {
+    out_.x = Eigen::Map<const Eigen::VectorXd>(x, n);
+    out_.objective = obj_value;
+    out_.ok = status == Ipopt::SUCCESS;
+  }
+
+ private:
+  const Eigen::MatrixXd& H_;
+  const Eigen::VectorXd& g_;
+  const Eigen::MatrixXd& A_;
+  const Eigen::VectorXd& b_;
+  const Eigen::MatrixXd& C_;
+  const Eigen::VectorXd& lb_;
+  const Eigen::VectorXd& ub_;
+  IpoptQpResult& out_;
+};
+
+}  // namespace
+
+IpoptQpResult SolveWithIpopt(const Eigen::MatrixXd& H, const Eigen::VectorXd& g, const Eigen::MatrixXd& A,
+                             const Eigen::VectorXd& b, const Eigen::MatrixXd& C, const Eigen::VectorXd& lb,
+                             const Eigen::VectorXd& ub, double tol) {
+  IpoptQpResult out;
+  Ipopt::SmartPtr<Ipopt::TNLP> nlp = new QpNlp(H, g, A, b, C, lb, ub, out);
+  Ipopt::SmartPtr<Ipopt::IpoptApplication> app = IpoptApplicationFactory();
+  app->Options()->SetIntegerValue("print_level", 0);
+  app->Options()->SetStringValue("sb", "yes");
+  app->Options()->SetNumericValue("tol", tol);
+  app->Options()->SetNumericValue("constr_viol_tol", tol);
+  app->Options()->SetNumericValue("dual_inf_tol", tol);
+  app->Options()->SetNumericValue("compl_inf_tol", tol);
+  app->Options()->SetIntegerValue("max_iter", 3000);
+  app->Options()->SetStringValue("hessian_constant", "yes");
+  app->Options()->SetStringValue("jac_c_constant", "yes");
+  app->Options()->SetStringValue("jac_d_constant", "yes");
+  app->Options()->SetStringValue("mu_strategy", "adaptive");
+  app->Options()->SetNumericValue("bound_relax_factor", 0.0);
+  if (app->Initialize() != Ipopt::Solve_Succeeded) return out;
+  const Ipopt::ApplicationReturnStatus st = app->OptimizeTNLP(nlp);
+  out.status = static_cast<int>(st);
+  out.ok = out.ok && (st == Ipopt::Solve_Succeeded || st == Ipopt::Solved_To_Acceptable_Level);
+  return out;
+}
+
+}  // namespace alma::wbc::test
