@@ -17,6 +17,7 @@
 #include <cassert>
 #include <fstream>
 #include <iostream>
+#include <limits>
 #include <map>
 #include <sstream>
 #include <stdexcept>
@@ -499,6 +500,16 @@ Eigen::Vector3d BulletRobot::CenterOfMass() const {
     c += body_mass_[i + 1] * ToEigen(mb_->getLink(i).m_cachedWorldTransform.getOrigin());
   }
   return c / total_mass_;
+}
+
+double BulletRobot::LowestColliderZ() const {
+  double z = std::numeric_limits<double>::infinity();
+  for (const auto* c : colliders_) {
+    btVector3 lo, hi;
+    c->getCollisionShape()->getAabb(c->getWorldTransform(), lo, hi);
+    z = std::min(z, static_cast<double>(lo.z()));
+  }
+  return z;
 }
 
 void BulletRobot::AddToWorld(btMultiBodyDynamicsWorld& world, int collision_group, int collision_mask) {

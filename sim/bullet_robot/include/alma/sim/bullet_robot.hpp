@@ -124,6 +124,10 @@ class BulletRobot {
   /// ClearForces). Real-time safe.
   void ApplyExternalForce(int bullet_link, const Eigen::Vector3d& force_I, const Eigen::Vector3d& point_I);
   void ClearForces();
+  /// Colliders built from the URDF (owned by this object).
+  const std::vector<btMultiBodyLinkCollider*>& Colliders() const { return colliders_; }
+  /// Lowest world z of all collider bounding boxes at the current state (+inf without colliders).
+  double LowestColliderZ() const;
 
  private:
   BulletRobot() = default;

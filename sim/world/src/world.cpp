@@ -1,0 +1,391 @@
+// The Bullet world: robot, ground, doors, balls, boxes, sensors, fixed step.
+#include "alma/sim/world.hpp"
+
+#include <BulletCollision/BroadphaseCollision/btDbvtBroadphase.h>
+#include <BulletCollision/CollisionDispatch/btCollisionDispatcher.h>
+#include <BulletCollision/CollisionDispatch/btDefaultCollisionConfiguration.h>
+#include <BulletCollision/CollisionShapes/btBoxShape.h>
+#include <BulletCollision/CollisionShapes/btSphereShape.h>
+#include <BulletCollision/CollisionShapes/btStaticPlaneShape.h>
+#include <BulletDynamics/Dynamics/btRigidBody.h>
+#include <BulletDynamics/Featherstone/btMultiBody.h>
+#include <BulletDynamics/Featherstone/btMultiBodyConstraintSolver.h>
+#include <BulletDynamics/Featherstone/btMultiBodyDynamicsWorld.h>
+#include <BulletDynamics/Featherstone/btMultiBodyJointLimitConstraint.h>
+#include <BulletDynamics/Featherstone/btMultiBodyJointMotor.h>
+#include <BulletDynamics/Featherstone/btMultiBodyLinkCollider.h>
+#include <LinearMath/btDefaultMotionState.h>
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace alma::sim {
+namespace {
+
+btVector3 Bt(const Eigen::Vector3d& v) { return btVector3(v.x(), v.y(), v.z()); }
+Eigen::Vector3d Eig(const btVector3& v) { return Eigen::Vector3d(v.x(), v.y(), v.z()); }
+btTransform Bt(const Eigen::Isometry3d& T) {
+  const Eigen::Quaterniond q(T.linear());
+  return btTransform(btQuaternion(q.x(), q.y(), q.z(), q.w()), Bt(Eigen::Vector3d(T.translation())));
+}
+
+// ALMA C joint order of docs/notation.md (used as the default vector order when the URDF has these joints).
+const std::vector<std::string> kAlmaJointOrder = {
+    "LF_HAA", "LF_HFE", "LF_KFE", "RF_HAA", "RF_HFE", "RF_KFE", "LH_HAA", "LH_HFE", "LH_KFE",
+    "RH_HAA", "RH_HFE", "RH_KFE", "ARM_SH_ROT", "ARM_SH_FLE", "ARM_EL_FLE", "ARM_EL_ROT", "ARM_WR_FLE", "ARM_WR_ROT"};
+
+constexpr int kMaxPendingForces = 64;
+
+}  // namespace
+
+struct World::Impl {
+  btDefaultCollisionConfiguration config;
+  btCollisionDispatcher dispatcher{&config};
+  btDbvtBroadphase broadphase;
+  btMultiBodyConstraintSolver solver;
+  std::unique_ptr<btMultiBodyDynamicsWorld> world;
+  std::unique_ptr<btStaticPlaneShape> ground_shape;
+  std::unique_ptr<btCollisionObject> ground;
+  std::vector<std::unique_ptr<btMultiBodyConstraint>> constraints;
+  struct Pending {
+    int robot_link = -2;  // -2: object force
+    int object = -1;
+    Eigen::Vector3d f, p;
+  };
+  std::vector<Pending> pending;
+  btAlignedObjectArray<btQuaternion> world_to_local;
+  btAlignedObjectArray<btVector3> local_origin;
+};
+
+struct World::SceneObject {
+  ObjectTruth::Kind kind;
+  std::string name;
+  int spec = 0;  // index into the config's doors/balls/boxes
+  // door
+  std::unique_ptr<btMultiBody> door;
+  std::unique_ptr<btMultiBodyLinkCollider> door_collider;
+  double k = 0, d = 0, rest = 0;
+  // ball / box
+  std::unique_ptr<btRigidBody> body;
+  std::unique_ptr<btCollisionShape> shape;
+};
+
+World::World(const WorldConfig& config) : config_(config), impl_(std::make_unique<Impl>()), rng_(config.seed) {
+  CheckBulletDoublePrecision();
+  dt_ns_ = static_cast<std::int64_t>(std::llround(config_.dt * 1e9));
+  Impl& w = *impl_;
+  w.world = std::make_unique<btMultiBodyDynamicsWorld>(&w.dispatcher, &w.broadphase, &w.solver, &w.config);
+  dyn_ = w.world.get();
+  dyn_->setGravity(btVector3(0, 0, config_.gravity));
+  dyn_->getSolverInfo().m_numIterations = config_.solver_iterations;
+  w.pending.reserve(kMaxPendingForces);
+
+  if (config_.ground) {
+    w.ground_shape = std::make_unique<btStaticPlaneShape>(btVector3(0, 0, 1), 0.0);
+    w.ground = std::make_unique<btCollisionObject>();
+    w.ground->setCollisionShape(w.ground_shape.get());
+    w.ground->setFriction(config_.ground_friction);
+    w.ground->setRestitution(config_.ground_restitution);
+    dyn_->addCollisionObject(w.ground.get(), 2, -1);
+  }
+
+  // Robot.
+  BulletRobotOptions opt;
+  opt.floating_base = config_.floating_base;
+  opt.base_pose = config_.base_pose;
+  opt.collision_shapes = config_.robot_collisions;
+  opt.gravity_z = config_.gravity;
+  robot_ = BulletRobot::FromUrdfFile(config_.urdf, opt);
+  if (!config_.joint_order.empty()) {
+    try {
+      robot_->SetJointOrder(config_.joint_order);
+    } catch (const std::exception& e) {
+      throw std::runtime_error(config_.source + ": key 'robot.joint_order': " + e.what());
+    }
+  } else {
+    std::vector<std::string> names = robot_->BulletJointNames();
+    if (std::is_permutation(names.begin(), names.end(), kAlmaJointOrder.begin(), kAlmaJointOrder.end())) {
+      robot_->SetJointOrder(kAlmaJointOrder);
+    }
+  }
+  const int n = robot_->nj();
+  Eigen::VectorXd q = robot_->Neutral(), v = Eigen::VectorXd::Zero(robot_->nv());
+  const int o = robot_->FloatingBase() ? 7 : 0;
+  for (const auto& [name, value] : config_.initial_joints) {
+    const auto& names = robot_->JointNames();
+    const auto it = std::find(names.begin(), names.end(), name);
+    if (it == names.end()) {
+      throw std::runtime_error(config_.source + ": key 'robot.initial_joints." + name + "': no such joint in '" +
+                               config_.urdf + "'");
+    }
+    q[o + static_cast<int>(it - names.begin())] = value;
+  }
+  if (robot_->FloatingBase()) {
+    q.head<3>() = config_.base_pose.translation();
+    const Eigen::Quaterniond quat(config_.base_pose.linear());
+    q.segment<4>(3) << quat.x(), quat.y(), quat.z(), quat.w();
+  }
+  robot_->SetState(q, v);
+  if (config_.place_on_ground && robot_->FloatingBase()) {
+    const double lowest = robot_->LowestColliderZ();
+    if (std::isfinite(lowest)) q[2] -= lowest;
+    robot_->SetState(q, v);
+  }
+  for (auto* c : robot_->Colliders()) c->setFriction(config_.robot_friction);
+  robot_->AddToWorld(*dyn_, 1, -1);
+  tau_cmd_ = Eigen::VectorXd::Zero(n);
+  tau_applied_ = Eigen::VectorXd::Zero(n);
+  damping_.resize(n);
+  effort_.resize(n);
+  for (int j = 0; j < n; ++j) {
+    const JointInfo& ji = robot_->Joint(j);
+    damping_[j] = ji.damping * config_.joint_damping_scale;
+    effort_[j] = ji.effort > 0.0 ? ji.effort : std::numeric_limits<double>::infinity();
+    const int link = robot_->JointBulletLink(j);
+    if (config_.joint_limits && ji.has_limits) {
+      w.constraints.push_back(
+          std::make_unique<btMultiBodyJointLimitConstraint>(&robot_->MultiBody(), link, ji.lower, ji.upper));
+    }
+    const double friction = ji.friction * config_.joint_friction_scale;
+    if (friction > 0.0) {  // Coulomb friction as a velocity motor with bounded impulse (stick and slip)
+      w.constraints.push_back(
+          std::make_unique<btMultiBodyJointMotor>(&robot_->MultiBody(), link, 0.0, friction * config_.dt));
+    }
+  }
+
+  // Doors: fixed-base multibody, one revolute joint about the hinge's z axis.
+  for (size_t i = 0; i < config_.doors.size(); ++i) {
+    const DoorSpec& s = config_.doors[i];
+    auto obj = std::make_unique<SceneObject>();
+    obj->kind = ObjectTruth::Kind::kDoor;
+    obj->name = s.name;
+    obj->spec = static_cast<int>(i);
+    obj->k = s.stiffness;
+    obj->d = s.damping;
+    obj->rest = s.rest_angle;
+    const double m = s.mass, wd = s.width, t = s.thickness, h = s.height;
+    const btVector3 inertia(m * (t * t + h * h) / 12.0, m * (wd * wd + h * h) / 12.0, m * (wd * wd + t * t) / 12.0);
+    obj->door = std::make_unique<btMultiBody>(1, 0.0, btVector3(0, 0, 0), true, false);
+    btMultiBody& mb = *obj->door;
+    mb.setupRevolute(0, m, inertia, -1, btQuaternion::getIdentity(), btVector3(0, 0, 1), btVector3(0, 0, h / 2),
+                     btVector3(wd / 2, 0, 0), true);
+    mb.finalizeMultiDof();
+    mb.setLinearDamping(0.0);
+    mb.setAngularDamping(0.0);
+    mb.setCanSleep(false);
+    mb.setBaseWorldTransform(Bt(s.hinge_pose));
+    mb.setJointPos(0, s.initial_angle);
+    obj->shape = std::make_unique<btBoxShape>(btVector3(wd / 2, t / 2, h / 2));
+    obj->door_collider = std::make_unique<btMultiBodyLinkCollider>(&mb, 0);
+    obj->door_collider->setCollisionShape(obj->shape.get());
+    obj->door_collider->setFriction(s.friction);
+    mb.getLink(0).m_collider = obj->door_collider.get();
+    btAlignedObjectArray<btQuaternion> wl;
+    btAlignedObjectArray<btVector3> lo;
+    mb.forwardKinematics(wl, lo);
+    mb.updateCollisionObjectWorldTransforms(wl, lo);
+    dyn_->addMultiBody(&mb);
+    dyn_->addCollisionObject(obj->door_collider.get(), 4, -1 & ~2);  // doors do not collide with the ground
+    w.constraints.push_back(std::make_unique<btMultiBodyJointLimitConstraint>(&mb, 0, s.lower, s.upper));
+    if (s.coulomb > 0.0) {
+      w.constraints.push_back(std::make_unique<btMultiBodyJointMotor>(&mb, 0, 0.0, s.coulomb * config_.dt));
+    }
+    objects_.push_back(std::move(obj));
+  }
+  auto add_rigid = [&](ObjectTruth::Kind kind, const std::string& name, int spec, btCollisionShape* shape,
+                       double mass, const Eigen::Isometry3d& pose, double friction, double restitution) {
+    auto obj = std::make_unique<SceneObject>();
+    obj->kind = kind;
+    obj->name = name;
+    obj->spec = spec;
+    obj->shape.reset(shape);
+    btVector3 inertia(0, 0, 0);
+    shape->calculateLocalInertia(mass, inertia);
+    btRigidBody::btRigidBodyConstructionInfo info(mass, nullptr, shape, inertia);
+    info.m_startWorldTransform = Bt(pose);
+    info.m_friction = friction;
+    info.m_restitution = restitution;
+    info.m_linearDamping = 0.0;
+    info.m_angularDamping = 0.0;
+    obj->body = std::make_unique<btRigidBody>(info);
+    obj->body->setActivationState(DISABLE_DEACTIVATION);
+    dyn_->addRigidBody(obj->body.get(), 8, -1);
+    objects_.push_back(std::move(obj));
+  };
+  for (size_t i = 0; i < config_.balls.size(); ++i) {
+    const BallSpec& s = config_.balls[i];
+    Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+    pose.translation() = s.position;
+    add_rigid(ObjectTruth::Kind::kBall, s.name, static_cast<int>(i), new btSphereShape(s.radius), s.mass, pose,
+              s.friction, s.restitution);
+    objects_.back()->body->setLinearVelocity(Bt(s.velocity));
+  }
+  for (size_t i = 0; i < config_.boxes.size(); ++i) {
+    const BoxSpec& s = config_.boxes[i];
+    add_rigid(ObjectTruth::Kind::kBox, s.name, static_cast<int>(i), new btBoxShape(Bt(Eigen::Vector3d(s.size / 2))),
+              s.mass, s.pose, s.friction, s.restitution);
+  }
+  for (auto& c : w.constraints) {
+    c->finalizeMultiDof();
+    dyn_->addMultiBodyConstraint(c.get());
+  }
+
+  // IMU on the root link (its origin and axes).
+  if (!config_.imu.link.empty() && config_.imu.link != robot_->RootLink()) {
+    throw std::runtime_error(config_.source + ": key 'sensors.imu.link': the IMU must be on the root link '" +
+                             robot_->RootLink() + "', got '" + config_.imu.link + "'");
+  }
+  enc_q_.resize(n);
+  enc_qd_.resize(n);
+  enc_tau_.resize(n);
+  qj_.resize(n);
+  qdj_.resize(n);
+  UpdateSensors(true);
+}
+
+World::~World() {
+  Impl& w = *impl_;
+  for (auto& c : w.constraints) dyn_->removeMultiBodyConstraint(c.get());
+  for (auto& o : objects_) {
+    if (o->door) {
+      dyn_->removeCollisionObject(o->door_collider.get());
+      dyn_->removeMultiBody(o->door.get());
+    } else {
+      dyn_->removeRigidBody(o->body.get());
+    }
+  }
+  robot_->RemoveFromWorld(*dyn_);
+  if (w.ground) dyn_->removeCollisionObject(w.ground.get());
+}
+
+void World::SetJointTorques(const Eigen::Ref<const Eigen::VectorXd>& tau) { tau_cmd_ = tau; }
+
+int World::ObjectIndex(const std::string& name) const {
+  for (size_t i = 0; i < objects_.size(); ++i) {
+    if (objects_[i]->name == name) return static_cast<int>(i);
+  }
+  return -1;
+}
+
+bool World::ApplyExternalForce(const std::string& target, const Eigen::Vector3d& f, const Eigen::Vector3d& p) {
+  const int obj = ObjectIndex(target);
+  if (obj >= 0) {
+    ApplyObjectForce(obj, f, p);
+    return true;
+  }
+  if (!robot_->HasLink(target)) return false;
+  ApplyRobotForce(robot_->BulletLinkIndex(target), f, p);
+  return true;
+}
+
+void World::ApplyRobotForce(int bullet_link, const Eigen::Vector3d& f, const Eigen::Vector3d& p) {
+  if (static_cast<int>(impl_->pending.size()) < kMaxPendingForces) impl_->pending.push_back({bullet_link, -1, f, p});
+}
+
+void World::ApplyObjectForce(int object, const Eigen::Vector3d& f, const Eigen::Vector3d& p) {
+  if (object < 0 || object >= NumObjects()) return;
+  if (static_cast<int>(impl_->pending.size()) < kMaxPendingForces) impl_->pending.push_back({-2, object, f, p});
+}
+
+void World::Step() {
+  btMultiBody& mb = robot_->MultiBody();
+  mb.clearForcesAndTorques();
+  const int n = nj();
+  robot_->GetJointState(qj_, qdj_);
+  for (int j = 0; j < n; ++j) {
+    const double tau = std::clamp(tau_cmd_[j], -effort_[j], effort_[j]);
+    tau_applied_[j] = tau;
+    mb.addJointTorque(robot_->JointBulletLink(j), tau - damping_[j] * qdj_[j]);
+  }
+  for (auto& o : objects_) {
+    if (o->door) {
+      o->door->clearForcesAndTorques();
+      const double th = o->door->getJointPos(0), thd = o->door->getJointVel(0);
+      o->door->addJointTorque(0, -o->k * (th - o->rest) - o->d * thd);
+    } else {
+      o->body->clearForces();
+    }
+  }
+  for (const auto& pf : impl_->pending) {
+    if (pf.robot_link >= -1) {
+      robot_->ApplyExternalForce(pf.robot_link, pf.f, pf.p);
+    } else {
+      SceneObject& o = *objects_[pf.object];
+      if (o.door) {
+        const Eigen::Vector3d com = Eig(o.door->getLink(0).m_cachedWorldTransform.getOrigin());
+        o.door->addLinkForce(0, Bt(pf.f));
+        o.door->addLinkTorque(0, Bt(Eigen::Vector3d((pf.p - com).cross(pf.f))));
+      } else {
+        const Eigen::Vector3d com = Eig(o.body->getCenterOfMassPosition());
+        o.body->applyForce(Bt(pf.f), Bt(Eigen::Vector3d(pf.p - com)));
+      }
+    }
+  }
+  impl_->pending.clear();
+  dyn_->stepSimulation(config_.dt, 0, config_.dt);
+  robot_->UpdateKinematics();
+  for (auto& o : objects_) {
+    if (o->door) o->door->forwardKinematics(impl_->world_to_local, impl_->local_origin);
+  }
+  ++steps_;
+  UpdateSensors(false);
+}
+
+void World::UpdateSensors(bool first) {
+  // Encoders.
+  robot_->GetJointState(qj_, qdj_);
+  const EncoderSpec& e = config_.encoders;
+  for (int j = 0; j < nj(); ++j) {
+    enc_q_[j] = qj_[j] + e.q.bias + e.q.stddev * normal_(rng_);
+    enc_qd_[j] = qdj_[j] + e.qd.bias + e.qd.stddev * normal_(rng_);
+    enc_tau_[j] = tau_applied_[j] + e.tau.bias + e.tau.stddev * normal_(rng_);
+  }
+  // IMU at the root-link origin: orientation, body-frame angular velocity, proper acceleration R^T (a - g).
+  const btMultiBody& mb = robot_->MultiBody();
+  const Eigen::Isometry3d T = robot_->FramePose(robot_->RootLink());
+  const Eigen::Matrix3d R = T.linear();
+  Eigen::Vector3d vel = Eigen::Vector3d::Zero(), omega = Eigen::Vector3d::Zero();
+  if (robot_->FloatingBase()) {
+    omega = Eig(mb.getBaseOmega());
+    vel = Eig(mb.getBaseVel()) - omega.cross(Eigen::Vector3d(Eig(mb.getBasePos()) - T.translation()));
+  }
+  const Eigen::Vector3d acc = first ? Eigen::Vector3d::Zero() : Eigen::Vector3d((vel - imu_prev_vel_) / config_.dt);
+  imu_prev_vel_ = vel;
+  const ImuSpec& s = config_.imu;
+  auto noisy = [&](const NoiseSpec& n) {
+    return Eigen::Vector3d(n.bias + n.stddev * normal_(rng_), n.bias + n.stddev * normal_(rng_),
+                           n.bias + n.stddev * normal_(rng_));
+  };
+  const Eigen::Vector3d dth = noisy(s.orientation);
+  Eigen::Quaterniond qo(R);
+  if (dth.norm() > 0.0) qo = qo * Eigen::Quaterniond(Eigen::AngleAxisd(dth.norm(), dth.normalized()));
+  imu_.orientation = qo.normalized();
+  imu_.angular_velocity = R.transpose() * omega + noisy(s.angular_velocity);
+  imu_.linear_acceleration = R.transpose() * (acc - Eigen::Vector3d(0, 0, config_.gravity)) + noisy(s.linear_acceleration);
+}
+
+ObjectTruth World::Object(int i) const {
+  const auto& o = *objects_[i];
+  ObjectTruth t;
+  t.kind = o.kind;
+  t.name = o.name.c_str();
+  if (o.door) {
+    t.nq = t.nv = 1;
+    t.q[0] = o.door->getJointPos(0);
+    t.v[0] = o.door->getJointVel(0);
+  } else {
+    t.nq = 7;
+    t.nv = 6;
+    const btTransform& T = o.body->getWorldTransform();
+    const btQuaternion q = T.getRotation();
+    const double qa[7] = {T.getOrigin().x(), T.getOrigin().y(), T.getOrigin().z(), q.x(), q.y(), q.z(), q.w()};
+    std::copy(qa, qa + 7, t.q);
+    const btVector3 lv = o.body->getLinearVelocity(), av = o.body->getAngularVelocity();
+    const double va[6] = {lv.x(), lv.y(), lv.z(), av.x(), av.y(), av.z()};
+    std::copy(va, va + 6, t.v);
+  }
+  return t;
+}
+
+}  // namespace alma::sim
