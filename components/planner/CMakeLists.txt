@@ -1,0 +1,25 @@
+# Planner: the contact-implicit OCP (2.1) on the model library, the MPC loop, scenarios, `alma plan`.
+alma_add_library(alma_planner
+  SOURCES
+    src/object_models.cpp
+    src/gait.cpp
+    src/contact_implicit_problem.cpp
+    src/scenario.cpp
+    src/mpc.cpp
+    src/plan_runner.cpp
+  PUBLIC_LIBS alma_model alma_ocp_solver Eigen3::Eigen
+  PRIVATE_LIBS yaml-cpp nlohmann_json::nlohmann_json)
+target_compile_definitions(alma_planner PRIVATE
+  ALMA_DEFAULT_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config"
+  ALMA_INSTALL_CONFIG_DIR="${CMAKE_INSTALL_PREFIX}/share/alma/config"
+  ALMA_PLOT_SCRIPT="${CMAKE_CURRENT_SOURCE_DIR}/scripts/plot_plan.py"
+  ALMA_INSTALL_PLOT_SCRIPT="${CMAKE_INSTALL_PREFIX}/share/alma/scripts/plot_plan.py")
+install(PROGRAMS scripts/plot_plan.py DESTINATION share/alma/scripts)
+
+alma_add_cli_sources(SOURCES cli/plan_commands.cpp LIBS alma_planner nlohmann_json::nlohmann_json)
+
+if(ALMA_BUILD_TESTS)
+  alma_add_gtest(planner_objects_test SOURCES test/object_models_test.cpp LIBS alma_planner LABELS planner)
+  alma_add_gtest(planner_problem_test SOURCES test/problem_test.cpp LIBS alma_planner LABELS planner)
+  alma_add_gtest(planner_scenario_test SOURCES test/scenario_test.cpp LIBS alma_planner LABELS planner)
+endif()

@@ -1,0 +1,65 @@
+#pragma once
+/// Receding-horizon MPC around the SLQ solver (thesis 2.4): T = 1 s horizon re-planned at >= 60 Hz, warm
+/// started from the shifted previous solution, a fixed number of iterations per cycle (real-time iteration).
+/// The plan can be evaluated at any time (state, input with its feedback gain, mode schedule).
+#include "alma/ocp_solver/slq_solver.hpp"
+#include "alma/planner/contact_implicit_problem.hpp"
+
+#include <memory>
+#include <vector>
+
+namespace alma::planner {
+
+/// An optimal plan: time-stamped state and input trajectories, affine feedback gains and the mode schedule.
+struct Plan {
+  double t0 = 0.0, dt = 0.0;
+  std::vector<Eigen::VectorXd> x;  ///< N + 1 states
+  std::vector<Eigen::VectorXd> u;  ///< N inputs
+  std::vector<Eigen::MatrixXd> K;  ///< N gains (nu x nx), u = u_k + K_k (x - x_k)
+  std::vector<NodeModes> modes;    ///< N + 1 nodes
+  bool valid = false;
+  int Nodes() const { return static_cast<int>(u.size()); }
+  /// Input at time t for the measured state x: zero-order hold of node k = floor((t - t0) / dt) with its
+  /// feedback law; clamped to the horizon. Writes into `u_out` (pre-sized, no allocation).
+  void Input(double t, const Eigen::VectorXd& x_measured, Eigen::VectorXd& u_out) const;
+  /// State reference at time t (linear interpolation).
+  void State(double t, Eigen::VectorXd& x_out) const;
+};
+
+struct MpcSettings {
+  int iterations_per_update = 1;  ///< real-time iteration count per cycle
+  int initial_iterations = 30;    ///< first (cold) solve
+  int threads = 1;
+  ocp::SolverSettings solver;     ///< remaining solver settings
+};
+
+struct MpcStatistics {
+  int updates = 0, failures = 0;
+  std::vector<double> solve_ms;  ///< per update
+  ocp::SolveStatus last_status = ocp::SolveStatus::kInvalidInput;
+};
+
+class Mpc {
+ public:
+  Mpc(std::shared_ptr<ContactImplicitProblem> problem, MpcSettings settings);
+  ~Mpc();
+  /// Re-plans from state x at time t (shift + warm start + RTI). On failure (solver status or non-finite values)
+  /// keeps the last good plan and returns false.
+  bool Update(double t, const Eigen::VectorXd& x);
+  const Plan& plan() const { return plan_; }
+  const ocp::SolveResult& LastResult() const;
+  const MpcStatistics& statistics() const { return stats_; }
+  ContactImplicitProblem& problem() { return *problem_; }
+  ocp::SlqSolver& solver() { return *solver_; }
+
+ private:
+  std::shared_ptr<ContactImplicitProblem> problem_;
+  MpcSettings settings_;
+  std::unique_ptr<ocp::SlqSolver> solver_;
+  Plan plan_;
+  MpcStatistics stats_;
+  bool started_ = false;
+  double last_t0_ = 0.0;
+};
+
+}  // namespace alma::planner

@@ -1,0 +1,93 @@
+#pragma once
+/// Configuration of the contact-implicit planner: everything that defines the optimal control problem (2.1)
+/// is data, built from YAML (see planner_config_yaml.hpp and docs/planner.md): robot, contact points, objects,
+/// weights, gait. Adding a contact point or an object needs no recompiling.
+#include "alma/planner/gait.hpp"
+#include "alma/planner/object_models.hpp"
+
+#include <Eigen/Core>
+
+#include <array>
+#include <string>
+#include <vector>
+
+namespace alma::planner {
+
+/// A manipulated object with its model parameters, initial state and target (alpha3 term of (2.4)).
+struct ObjectConfig {
+  std::string id;
+  ObjectKind kind = ObjectKind::kDoor;
+  DoorParameters door;
+  BallParameters ball;
+  BoxParameters box;
+  Eigen::VectorXd initial_position, initial_velocity;  ///< n_dof each
+  Eigen::VectorXd target_position, target_velocity;    ///< n_dof each
+  double position_weight = 200.0;                      ///< Q_o (position part), per DoF
+  double velocity_weight = 5.0;                        ///< Q_o (velocity part), per DoF
+  int Dofs() const { return kind == ObjectKind::kDoor ? 1 : (kind == ObjectKind::kBall ? 3 : 2); }
+};
+
+/// How the manipulation contact of a (contact point, object) pair is modelled.
+enum class ContactModel {
+  kComplementarity,  ///< relaxed complementarity (2.11): the solver chooses when and where to touch
+  kMultiPhase,       ///< baseline of 3.4.2: closed contact until `switch_time`, open afterwards
+};
+
+/// Weights of the cost (2.4). Diagonal matrices given by their diagonals.
+struct CostWeights {
+  std::array<double, 3> alpha{0.0, 1.0, 1.0};           ///< task modes alpha1 (EE), alpha2 (robot), alpha3 (object)
+  Eigen::Vector3d ee_position = Eigen::Vector3d::Constant(50.0);     ///< Q_ee_p
+  Eigen::Vector3d ee_orientation = Eigen::Vector3d::Constant(1.0);   ///< Q_ee_o
+  Eigen::Matrix<double, 6, 1> momentum = Eigen::Matrix<double, 6, 1>::Constant(1.0);      ///< Q_r on h_com
+  Eigen::Matrix<double, 6, 1> base = (Eigen::Matrix<double, 6, 1>() << 50, 50, 200, 50, 100, 100).finished(); ///< Q_r on q_b
+  double leg_joint = 5.0;   ///< Q_r on leg joints
+  double arm_joint = 0.5;   ///< Q_r on arm joints
+  double gait_force = 1e-3;         ///< R on f_g
+  double manipulation_force = 1e-3; ///< R on f_m
+  double leg_joint_velocity = 0.1;  ///< R on v_j (legs)
+  double arm_joint_velocity = 0.05; ///< R on v_j (arm)
+  double slack = 1e3;               ///< R on the complementarity slacks p (2.11)
+  double terminal_scale = 10.0;     ///< Phi_f = terminal_scale * (state terms of Phi)
+};
+
+/// Constraint settings (2.9), (2.10), (2.11).
+struct ConstraintSettings {
+  double friction_coefficient = 0.7;  ///< mu_s
+  double friction_epsilon = 5.0;      ///< eps of the smoothed cone [N]
+  bool arm_velocity_limits = true;    ///< (2.10) first row
+  bool joint_position_limits = true;  ///< keep q_j inside the URDF limits
+  bool door_frame = true;             ///< (2.10) third row: contact only inside the door frame
+  double joint_limit_margin = 0.05;   ///< [rad] inside the URDF range
+};
+
+/// The complete planner configuration.
+struct PlannerConfig {
+  std::string urdf_path;
+  std::vector<std::string> foot_frames{"LF_FOOT", "RF_FOOT", "LH_FOOT", "RH_FOOT"};  ///< gait contacts, n_g = 4
+  std::vector<std::string> manipulation_frames{"ARM_EE"};  ///< manipulation contact points, n_mp
+  std::string end_effector_frame = "ARM_EE";              ///< r_IE of the alpha1 term
+  std::vector<ObjectConfig> objects;
+  ContactModel contact_model = ContactModel::kComplementarity;
+  double multi_phase_switch_time = 0.5;  ///< [s] for ContactModel::kMultiPhase
+
+  double horizon = 1.0;  ///< T [s]
+  double dt = 1.0 / 60;  ///< node spacing [s]; N = round(T / dt)
+  std::string gait = "stance";
+
+  CostWeights weights;
+  ConstraintSettings constraints;
+
+  // Robot references (alpha2 term) and initial state; joints in model order (docs/notation.md).
+  Eigen::Vector3d base_position{0, 0, 0.55};
+  Eigen::Vector3d base_euler_zyx{0, 0, 0};  ///< yaw, pitch, roll
+  Eigen::VectorXd nominal_joints;           ///< reference q_j* (n_a); empty: all zero
+  Eigen::Vector3d base_target_position{0, 0, 0.55};
+  Eigen::Vector3d base_target_euler_zyx{0, 0, 0};
+  Eigen::Vector3d ee_target_position{0.8, 0, 0.6};
+  Eigen::Vector3d ee_target_euler_zyx{0, 0, 0};
+
+  int Nodes() const { return static_cast<int>(horizon / dt + 0.5); }
+  int NumPairs() const { return static_cast<int>(manipulation_frames.size() * objects.size()); }  ///< n_cio
+};
+
+}  // namespace alma::planner

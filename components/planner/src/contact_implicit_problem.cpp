@@ -1,0 +1,712 @@
+// The contact-implicit OCP (2.1): dynamics (2.5)-(2.8), (2.18), constraints (2.9)-(2.11), cost (2.4),
+// with exact first derivatives (robot kinematics from the model library, objects by small AD, the rest by hand).
+#include "alma/planner/contact_implicit_problem.hpp"
+
+#include "alma/model/algorithms.hpp"
+#include "alma/model/centroidal_kinematics.hpp"
+#include "alma/model/model.hpp"
+#include "alma/planner/euler.hpp"
+
+#include <Eigen/LU>
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace alma::planner {
+
+using Eigen::Matrix3d;
+using Eigen::MatrixXd;
+using Eigen::Vector3d;
+using Eigen::VectorXd;
+using Matrix6d = Eigen::Matrix<double, 6, 6>;
+using Vector6d = Eigen::Matrix<double, 6, 1>;
+
+struct ContactImplicitProblem::Workspace {
+  Workspace(const model::Model& model, const std::vector<std::string>& frames, const Layout& layout,
+            const std::vector<std::unique_ptr<ObjectModel>>& objects)
+      : kin(model, frames), kd(kin.MakeOutput()), data(model) {
+    const int nx = layout.nx(), nu = layout.nu(), nv = model.nv(), nf = static_cast<int>(frames.size());
+    q.setZero(model.nq());
+    v.setZero(nv);
+    dvb_dx.setZero(6, nx);
+    dvb_du.setZero(6, nu);
+    tmp6.setZero(6, nv);
+    frame_velocity.assign(nf, Vector3d::Zero());
+    dr_dx.assign(nf, MatrixXd::Zero(3, nx));
+    dvf_dx.assign(nf, MatrixXd::Zero(3, nx));
+    dvf_du.assign(nf, MatrixXd::Zero(3, nu));
+    dcom_dx.setZero(3, nx);
+    tmp3x.setZero(3, nx);
+    row_x.setZero(nx);
+    row_u.setZero(nu);
+    fx.setZero(nx, nx);
+    fu.setZero(nx, nu);
+    f.setZero(nx);
+    zero_joint_velocity.setZero(layout.NumJoints());
+    zero_input.setZero(nu);
+    pairs.resize(layout.NumPairs());
+    for (int k = 0; k < layout.NumPairs(); ++k) ResizeFor(objects[layout.PairObject(k)]->Dofs(), pairs[k]);
+    free.resize(objects.size());
+    for (size_t j = 0; j < objects.size(); ++j) ResizeFor(objects[j]->Dofs(), free[j]);
+  }
+  model::CentroidalKinematics kin;
+  model::CentroidalKinematicsDerivatives kd;
+  model::Data<double> data;  ///< for the values-only momentum matrix of (2.6)
+  VectorXd q, v;
+  Matrix6d Ab, Ab_inv;
+  Eigen::PartialPivLU<Matrix6d> lu;
+  Matrix3d T, T_inv;
+  MatrixXd dvb_dx, dvb_du, tmp6;
+  std::vector<Vector3d> frame_velocity;
+  std::vector<MatrixXd> dr_dx, dvf_dx, dvf_du;
+  MatrixXd dcom_dx, tmp3x;
+  Eigen::RowVectorXd row_x, row_u;
+  MatrixXd fx, fu;
+  VectorXd f;
+  VectorXd zero_joint_velocity, zero_input;
+  std::vector<PairQuantities> pairs;
+  std::vector<FreeDynamics> free;
+};
+
+namespace {
+
+/// Maps a derivative w.r.t. the model's tangent coordinates dq (nv) to the planner's state x:
+/// dq = [d r_IB, T(e) d e, d q_j]. Writes the q_b and q_j columns of `out` (other columns untouched).
+template <typename In, typename Out>
+void TangentToState(const In& dq, const Matrix3d& T, int na, Out&& out) {
+  out.middleCols(Layout::kBasePosition, 3) = dq.leftCols(3);
+  out.middleCols(Layout::kBaseEuler, 3).noalias() = dq.middleCols(3, 3) * T;
+  out.middleCols(Layout::kJoints, na) = dq.rightCols(na);
+}
+
+}  // namespace
+
+ContactImplicitProblem::ContactImplicitProblem(std::shared_ptr<const model::Model> model, PlannerConfig config,
+                                               int workers)
+    : model_(std::move(model)), config_(std::move(config)) {
+  if (!model_) throw std::invalid_argument("planner: no robot model");
+  if (!model_->floating_base()) throw std::invalid_argument("planner: the robot model must have a floating base");
+  const int na = model_->nj();
+  if (config_.foot_frames.size() != kNumFeet)
+    throw std::invalid_argument("planner: foot_frames must name exactly 4 feet (LF, RF, LH, RH order)");
+  if (!(config_.dt > 0.0) || !(config_.horizon >= config_.dt))
+    throw std::invalid_argument("planner: horizon and dt must be positive with horizon >= dt");
+  nodes_ = config_.Nodes();
+  if (config_.manipulation_frames.empty() && !config_.objects.empty())
+    throw std::invalid_argument("planner: objects given but no manipulation contact points");
+
+  // Frames: feet, manipulation points (may coincide with feet: virtual contact points, 2.3.1), end-effector.
+  auto frame_slot = [this](const std::string& name, const char* what) {
+    if (!model_->HasFrame(name))
+      throw std::invalid_argument(std::string("planner: ") + what + " frame '" + name + "' does not exist in " +
+                                  model_->source());
+    auto it = std::find(frames_.begin(), frames_.end(), name);
+    if (it != frames_.end()) return static_cast<int>(it - frames_.begin());
+    frames_.push_back(name);
+    return static_cast<int>(frames_.size()) - 1;
+  };
+  for (const auto& name : config_.foot_frames) foot_frame_.push_back(frame_slot(name, "foot contact"));
+  for (const auto& name : config_.manipulation_frames)
+    manipulation_frame_.push_back(frame_slot(name, "manipulation contact"));
+  ee_frame_ = frame_slot(config_.end_effector_frame, "end-effector");
+
+  std::vector<int> dofs;
+  for (const auto& object : config_.objects) {
+    const std::string where = "planner: object '" + object.id + "': ";
+    const int n = object.Dofs();
+    auto check_size = [&](const VectorXd& vec, const char* name) {
+      if (vec.size() != n)
+        throw std::invalid_argument(where + name + " has " + std::to_string(vec.size()) + " entries, expected " +
+                                    std::to_string(n));
+    };
+    check_size(object.initial_position, "initial_position");
+    check_size(object.initial_velocity, "initial_velocity");
+    check_size(object.target_position, "target_position");
+    check_size(object.target_velocity, "target_velocity");
+    switch (object.kind) {
+      case ObjectKind::kDoor:
+        if (!(object.door.mass > 0)) throw std::invalid_argument(where + "mass must be > 0");
+        if (!(object.door.width > 0) || !(object.door.height > 0) || !(object.door.thickness > 0))
+          throw std::invalid_argument(where + "width, height and thickness must be > 0");
+        if (object.door.stiffness < 0 || object.door.damping < 0)
+          throw std::invalid_argument(where + "stiffness and damping must be >= 0");
+        objects_.push_back(MakeDoor(object.door));
+        break;
+      case ObjectKind::kBall:
+        if (!(object.ball.mass > 0)) throw std::invalid_argument(where + "mass must be > 0");
+        objects_.push_back(MakeBall(object.ball));
+        break;
+      case ObjectKind::kBox:
+        if (!(object.box.mass > 0)) throw std::invalid_argument(where + "mass must be > 0");
+        if (object.box.friction < 0) throw std::invalid_argument(where + "friction must be >= 0");
+        objects_.push_back(MakeBox(object.box));
+        break;
+    }
+    dofs.push_back(n);
+  }
+  layout_ = Layout(na, kNumFeet, static_cast<int>(config_.manipulation_frames.size()), dofs);
+
+  nominal_joints_ = config_.nominal_joints.size() ? config_.nominal_joints : VectorXd::Zero(na);
+  if (nominal_joints_.size() != na)
+    throw std::invalid_argument("planner: nominal_joints has " + std::to_string(nominal_joints_.size()) +
+                                " entries, the robot has " + std::to_string(na) + " joints");
+  for (int i = 0; i < na; ++i)
+    if (model_->joint_names()[i].rfind("ARM_", 0) == 0) arm_joints_.push_back(i);
+  const double margin = config_.constraints.joint_limit_margin;
+  joint_lower_ = model_->lower_position_limit().array() + margin;
+  joint_upper_ = model_->upper_position_limit().array() - margin;
+  joint_velocity_limit_ = model_->velocity_limit();
+  mass_ = model_->total_mass();
+
+  const int npairs = layout_.NumPairs();
+  max_equalities_ = 4 * kNumFeet + 5 * npairs;
+  max_inequalities_ = kNumFeet + 4 * npairs + 2 * static_cast<int>(arm_joints_.size()) + 2 * na;
+
+  gait_ = Gait::FromName(config_.gait);
+  targets_.alpha = config_.weights.alpha;
+  targets_.base_position = config_.base_target_position;
+  targets_.base_euler_zyx = config_.base_target_euler_zyx;
+  targets_.ee_position = config_.ee_target_position;
+  targets_.ee_rotation = RotationZyx<double>(config_.ee_target_euler_zyx);
+  for (const auto& object : config_.objects) {
+    targets_.object_position.push_back(object.target_position);
+    targets_.object_velocity.push_back(object.target_velocity);
+  }
+  for (int w = 0; w < std::max(1, workers) + 1; ++w)
+    workspaces_.push_back(std::make_unique<Workspace>(*model_, frames_, layout_, objects_));
+}
+
+ContactImplicitProblem::~ContactImplicitProblem() = default;
+
+ocp::ProblemDimensions ContactImplicitProblem::Dimensions() const {
+  ocp::ProblemDimensions d;
+  d.nx = layout_.nx();
+  d.nu = layout_.nu();
+  d.nodes = nodes_;
+  d.max_equalities = max_equalities_;
+  d.max_inequalities = max_inequalities_;
+  d.max_terminal_inequalities = 0;
+  return d;
+}
+
+void ContactImplicitProblem::PrepareSolve(double t0) { t0_ = t0; }
+
+void ContactImplicitProblem::SetTargets(const TaskTargets& targets) {
+  if (targets.object_position.size() != objects_.size() || targets.object_velocity.size() != objects_.size())
+    throw std::invalid_argument("planner: task targets name " + std::to_string(targets.object_position.size()) +
+                                " objects, the problem has " + std::to_string(objects_.size()));
+  for (size_t j = 0; j < objects_.size(); ++j)
+    if (targets.object_position[j].size() != objects_[j]->Dofs() ||
+        targets.object_velocity[j].size() != objects_[j]->Dofs())
+      throw std::invalid_argument("planner: target of object '" + config_.objects[j].id + "' has the wrong size");
+  targets_ = targets;
+}
+
+void ContactImplicitProblem::SetGait(const Gait& gait) { gait_ = gait; }
+
+NodeModes ContactImplicitProblem::ModesAt(double t) const {
+  NodeModes modes;
+  modes.stance = gait_.Stance(t);
+  modes.pair_closed.assign(layout_.NumPairs(), false);
+  if (config_.contact_model == ContactModel::kMultiPhase)
+    for (int k = 0; k < layout_.NumPairs(); ++k) modes.pair_closed[k] = t < config_.multi_phase_switch_time;
+  return modes;
+}
+
+VectorXd ContactImplicitProblem::InitialState() const {
+  VectorXd x = VectorXd::Zero(layout_.nx());
+  x.segment<3>(Layout::kBasePosition) = config_.base_position;
+  x.segment<3>(Layout::kBaseEuler) = config_.base_euler_zyx;
+  x.segment(Layout::kJoints, layout_.NumJoints()) = nominal_joints_;
+  for (int j = 0; j < layout_.NumObjects(); ++j) {
+    x.segment(layout_.ObjectPosition(j), layout_.ObjectDofs(j)) = config_.objects[j].initial_position;
+    x.segment(layout_.ObjectVelocity(j), layout_.ObjectDofs(j)) = config_.objects[j].initial_velocity;
+  }
+  return x;
+}
+
+VectorXd ContactImplicitProblem::StaticInput(double t) const {
+  VectorXd u = VectorXd::Zero(layout_.nu());
+  const StanceFlags stance = gait_.Stance(t);
+  const int n_stance = static_cast<int>(std::count(stance.begin(), stance.end(), true));
+  for (int i = 0; i < kNumFeet; ++i)
+    if (stance[i] && n_stance > 0) u[layout_.GaitForce(i) + 2] = mass_ * 9.81 / n_stance;
+  return u;
+}
+
+bool ContactImplicitProblem::EvaluateStage(int k, const VectorXd& x, const VectorXd& u, int worker,
+                                           ocp::StageValues& out) {
+  return Evaluate(t0_ + k * config_.dt, x, u, *workspaces_[worker], false, out, nullptr, false);
+}
+
+bool ContactImplicitProblem::LinearizeStage(int k, const VectorXd& x, const VectorXd& u, int worker,
+                                            ocp::StageApproximation& out) {
+  return Evaluate(t0_ + k * config_.dt, x, u, *workspaces_[worker], true, out, &out, false);
+}
+
+bool ContactImplicitProblem::EvaluateTerminal(const VectorXd& x, int worker, ocp::TerminalValues& out) {
+  Workspace& ws = *workspaces_[worker];
+  if (!RobotKinematics(x, ws.zero_joint_velocity, ws, false)) return false;
+  double cost = 0.0;
+  AddCost(t0_ + nodes_ * config_.dt, x, ws.zero_input, ws, false, config_.weights.terminal_scale, true, cost, nullptr,
+          nullptr, nullptr, nullptr);
+  out.cost = cost;
+  return std::isfinite(cost);
+}
+
+bool ContactImplicitProblem::LinearizeTerminal(const VectorXd& x, int worker, ocp::TerminalApproximation& out) {
+  Workspace& ws = *workspaces_[worker];
+  if (!RobotKinematics(x, ws.zero_joint_velocity, ws, true)) return false;
+  double cost = 0.0;
+  AddCost(t0_ + nodes_ * config_.dt, x, ws.zero_input, ws, true, config_.weights.terminal_scale, true, cost, &out.q,
+          nullptr, &out.Q, nullptr);
+  out.cost = cost;
+  return std::isfinite(cost) && out.q.allFinite();
+}
+
+bool ContactImplicitProblem::RobotKinematics(const VectorXd& x, const Eigen::Ref<const VectorXd>& vj, Workspace& ws,
+                                             bool derivatives) const {
+  const int na = layout_.NumJoints();
+  const Vector3d e = x.segment<3>(Layout::kBaseEuler);
+  const Eigen::Quaterniond quat(RotationZyx<double>(e));
+  ws.q.head<3>() = x.segment<3>(Layout::kBasePosition);
+  ws.q.segment<4>(3) = quat.coeffs();  // x, y, z, w
+  ws.q.tail(na) = x.segment(Layout::kJoints, na);
+
+  // (2.6): base twist from the centroidal momentum, [v_B; omega_B] = A_b^{-1} (h_com - A_j v_j).
+  const auto& A = model::CentroidalMomentumMatrix(*model_, ws.data, ws.q);
+  ws.Ab = A.leftCols<6>();
+  ws.lu.compute(ws.Ab);
+  Vector6d rhs = x.segment<6>(Layout::kMomentum);
+  rhs.noalias() -= A.rightCols(na) * vj;
+  ws.v.head<6>() = ws.lu.solve(rhs);
+  ws.v.tail(na) = vj;
+  if (!ws.v.allFinite()) return false;
+  ws.kin.Compute(ws.q, ws.v, ws.kd);
+  const int nf = static_cast<int>(frames_.size());
+  for (int f = 0; f < nf; ++f) ws.frame_velocity[f].noalias() = ws.kd.frame_jacobian[f] * ws.v;
+  if (!derivatives) return true;
+
+  ws.T = EulerRateToOmega<double>(e);
+  ws.Ab_inv = ws.lu.inverse();
+  // d v_B = A_b^{-1} (d h - A_j d v_j - dh_dq dq)   (dh_dq = d(A(q) v)/dq at fixed v)
+  ws.dvb_dx.setZero();
+  ws.dvb_dx.leftCols<6>() = ws.Ab_inv;
+  ws.tmp6.noalias() = -ws.Ab_inv * ws.kd.dh_dq;
+  TangentToState(ws.tmp6, ws.T, na, ws.dvb_dx);
+  ws.dvb_du.setZero();
+  ws.dvb_du.middleCols(layout_.JointVelocity(), na).noalias() = -ws.Ab_inv * ws.kd.A.rightCols(na);
+
+  for (int f = 0; f < nf; ++f) {
+    const auto& J = ws.kd.frame_jacobian[f];
+    ws.dr_dx[f].setZero();
+    TangentToState(J, ws.T, na, ws.dr_dx[f]);
+    // v_F = J(q) v:  d v_F = d(J v)/dq dq + J_base d v_B + J_joints d v_j
+    ws.dvf_dx[f].setZero();
+    TangentToState(ws.kd.frame_dvel_dq[f], ws.T, na, ws.dvf_dx[f]);
+    ws.dvf_dx[f].noalias() += J.leftCols<6>() * ws.dvb_dx;
+    ws.dvf_du[f].noalias() = J.leftCols<6>() * ws.dvb_du;
+    ws.dvf_du[f].middleCols(layout_.JointVelocity(), na) += J.rightCols(na);
+  }
+  ws.dcom_dx.setZero();
+  TangentToState(ws.kd.dcom_dq, ws.T, na, ws.dcom_dx);
+  return true;
+}
+
+bool ContactImplicitProblem::Evaluate(double t, const VectorXd& x, const VectorXd& u, Workspace& ws, bool deriv,
+                                      ocp::StageValues& out, ocp::StageApproximation* ap, bool) const {
+  const int na = layout_.NumJoints();
+  const double dt = config_.dt;
+  if (!RobotKinematics(x, u.segment(layout_.JointVelocity(), na), ws, deriv)) return false;
+  const auto& kd = ws.kd;
+  const Vector3d com = kd.com;
+  const Vector3d e = x.segment<3>(Layout::kBaseEuler);
+  const NodeModes modes = ModesAt(t);
+
+  // ---- pair quantities (2.12)-(2.14) ----------------------------------------------------------------------------
+  for (int k = 0; k < layout_.NumPairs(); ++k) {
+    const int j = layout_.PairObject(k), f = manipulation_frame_[layout_.PairPoint(k)];
+    ContactKinematics contact{kd.frame_position[f], ws.frame_velocity[f], u.segment<3>(layout_.ManipulationForce(k))};
+    objects_[j]->EvaluatePair(x.data() + layout_.ObjectPosition(j), x.data() + layout_.ObjectVelocity(j), contact,
+                              ws.pairs[k]);
+  }
+
+  // ---- flow map f(x, u) ----------------------------------------------------------------------------------------
+  VectorXd& fl = ws.f;
+  fl.setZero();
+  if (deriv) {
+    ws.fx.setZero();
+    ws.fu.setZero();
+  }
+  // (2.5) centroidal momentum rate.
+  fl.segment<3>(0) = mass_ * model_->gravity();
+  auto add_force = [&](int frame, int force_index) {
+    const Vector3d F = u.segment<3>(force_index);
+    const Vector3d r = kd.frame_position[frame] - com;
+    fl.segment<3>(0) += F;
+    fl.segment<3>(3) += r.cross(F);
+    if (!deriv) return;
+    ws.fu.block<3, 3>(0, force_index).setIdentity();
+    ws.fu.block<3, 3>(3, force_index) = Skew(r);
+    ws.tmp3x.noalias() = ws.dr_dx[frame] - ws.dcom_dx;
+    ws.fx.middleRows<3>(3).noalias() -= Skew(F) * ws.tmp3x;
+  };
+  for (int i = 0; i < kNumFeet; ++i) add_force(foot_frame_[i], layout_.GaitForce(i));
+  for (int k = 0; k < layout_.NumPairs(); ++k)
+    add_force(manipulation_frame_[layout_.PairPoint(k)], layout_.ManipulationForce(k));
+  // (2.6) base pose rate.
+  const Vector3d omega = ws.v.segment<3>(3);
+  fl.segment<3>(Layout::kBasePosition) = ws.v.head<3>();
+  fl.segment<3>(Layout::kBaseEuler) = OmegaToEulerRate<double>(e, omega);
+  // (2.7) joint rates.
+  fl.segment(Layout::kJoints, na) = u.segment(layout_.JointVelocity(), na);
+  if (deriv) {
+    ws.T_inv = ws.T.inverse();
+    ws.fx.middleRows<3>(Layout::kBasePosition) = ws.dvb_dx.topRows<3>();
+    ws.fu.middleRows<3>(Layout::kBasePosition) = ws.dvb_du.topRows<3>();
+    ws.fx.middleRows<3>(Layout::kBaseEuler).noalias() = ws.T_inv * ws.dvb_dx.bottomRows<3>();
+    ws.fx.block<3, 3>(Layout::kBaseEuler, Layout::kBaseEuler) += OmegaToEulerRateDerivative(e, omega);
+    ws.fu.middleRows<3>(Layout::kBaseEuler).noalias() = ws.T_inv * ws.dvb_du.bottomRows<3>();
+    ws.fu.block(Layout::kJoints, layout_.JointVelocity(), na, na).setIdentity();
+  }
+  // (2.18) object dynamics.
+  for (int j = 0; j < layout_.NumObjects(); ++j) {
+    const int n = layout_.ObjectDofs(j), iq = layout_.ObjectPosition(j), iv = layout_.ObjectVelocity(j);
+    FreeDynamics& fd = ws.free[j];
+    objects_[j]->EvaluateFree(x.data() + iq, x.data() + iv, fd);
+    PairQuantities::VecN Q = -fd.bias;
+    for (int i = 0; i < layout_.NumManipulationPoints(); ++i) Q += ws.pairs[layout_.Pair(i, j)].generalized_force;
+    fl.segment(iq, n) = x.segment(iv, n);
+    fl.segment(iv, n).noalias() = fd.inverse_mass * Q;
+    if (!deriv) continue;
+    ws.fx.block(iq, iv, n, n).setIdentity();
+    PairQuantities::MatN dQ_dq = -fd.dbias_dq;
+    for (int i = 0; i < layout_.NumManipulationPoints(); ++i) {
+      const int k = layout_.Pair(i, j), f = manipulation_frame_[i];
+      const PairQuantities& pq = ws.pairs[k];
+      dQ_dq += pq.dQ_dq;
+      ws.fx.middleRows(iv, n).noalias() += fd.inverse_mass * (pq.dQ_dr * ws.dr_dx[f]);
+      ws.fu.block(iv, layout_.ManipulationForce(k), n, 3).noalias() += fd.inverse_mass * pq.dQ_df;
+    }
+    ws.fx.block(iv, iq, n, n).noalias() += fd.inverse_mass * dQ_dq;
+    ws.fx.block(iv, iv, n, n).noalias() -= fd.inverse_mass * fd.dbias_dv;
+  }
+  if (!fl.allFinite()) return false;
+  // Explicit Euler: x_{k+1} = x_k + dt f(x_k, u_k).
+  out.x_next = x + dt * fl;
+  if (deriv) {
+    ap->A = dt * ws.fx;
+    ap->A.diagonal().array() += 1.0;
+    ap->B = dt * ws.fu;
+  }
+
+  // ---- equality constraints: gait (2.9) and relaxed complementarity (2.11) -----------------------------------
+  int ne = 0;
+  for (int i = 0; i < kNumFeet; ++i) {
+    const int f = foot_frame_[i];
+    const int fi = layout_.GaitForce(i);
+    if (modes.stance[i]) {  // no slip: v_i = 0
+      out.g.segment<3>(ne) = ws.frame_velocity[f];
+      if (deriv) {
+        ap->C.middleRows<3>(ne) = ws.dvf_dx[f];
+        ap->D.middleRows<3>(ne) = ws.dvf_du[f];
+      }
+      ne += 3;
+    } else {  // swing: v_i . n = v*(t), f_g,i = 0
+      out.g[ne] = ws.frame_velocity[f].z() - gait_.SwingNormalVelocity(i, t);
+      if (deriv) {
+        ap->C.row(ne) = ws.dvf_dx[f].row(2);
+        ap->D.row(ne) = ws.dvf_du[f].row(2);
+      }
+      ++ne;
+      out.g.segment<3>(ne) = u.segment<3>(fi);
+      if (deriv) ap->D.block<3, 3>(ne, fi).setIdentity();
+      ne += 3;
+    }
+  }
+  for (int k = 0; k < layout_.NumPairs(); ++k) {
+    const int j = layout_.PairObject(k), f = manipulation_frame_[layout_.PairPoint(k)];
+    const int n = layout_.ObjectDofs(j), iq = layout_.ObjectPosition(j), iv = layout_.ObjectVelocity(j);
+    const int fk = layout_.ManipulationForce(k), sk = layout_.Slack(k);
+    const PairQuantities& pq = ws.pairs[k];
+    if (config_.contact_model == ContactModel::kMultiPhase) {
+      // Baseline of 3.4.2: prescribed closed contact (no relative motion) then open contact (no force).
+      if (modes.pair_closed[k]) {
+        if (objects_[j]->Kind() == ObjectKind::kBall) {
+          out.g.segment<3>(ne) = ws.frame_velocity[f] - x.segment<3>(iv);
+          if (deriv) {
+            ap->C.middleRows<3>(ne) = ws.dvf_dx[f];
+            ap->C.block<3, 3>(ne, iv) -= Eigen::Matrix3d::Identity();
+            ap->D.middleRows<3>(ne) = ws.dvf_du[f];
+          }
+          ne += 3;
+        } else {
+          out.g[ne] = pq.gap_rate;
+          if (deriv) {
+            ws.row_x.setZero();
+            ws.row_x.segment(iq, n) = pq.dgaprate_dq;
+            ws.row_x.segment(iv, n) = pq.dgaprate_dv;
+            ws.row_x.noalias() += pq.dgaprate_dr * ws.dr_dx[f] + pq.dgaprate_drdot * ws.dvf_dx[f];
+            ap->C.row(ne) = ws.row_x;
+            ap->D.row(ne).noalias() = pq.dgaprate_drdot * ws.dvf_du[f];
+          }
+          ++ne;
+        }
+      } else {
+        out.g.segment<3>(ne) = u.segment<3>(fk);
+        if (deriv) ap->D.block<3, 3>(ne, fk).setIdentity();
+        ne += 3;
+      }
+      out.g.segment<2>(ne) = u.segment<2>(sk);  // slacks unused
+      if (deriv) ap->D.block<2, 2>(ne, sk).setIdentity();
+      ne += 2;
+      continue;
+    }
+    const double phi = pq.gap, lambda = pq.normal_force, phidot = pq.gap_rate;
+    // phi lambda - p1 = 0
+    out.g[ne] = phi * lambda - u[sk];
+    // phidot lambda - p2 = 0
+    out.g[ne + 1] = phidot * lambda - u[sk + 1];
+    if (deriv) {
+      // d(phi lambda) = lambda d phi + phi d lambda
+      ws.row_x.setZero();
+      ws.row_x.segment(iq, n) = lambda * pq.dgap_dq + phi * pq.dlambda_dq;
+      ws.row_x.noalias() += lambda * pq.dgap_dr * ws.dr_dx[f];
+      ap->C.row(ne) = ws.row_x;
+      ap->D.block<1, 3>(ne, fk) = phi * pq.dlambda_df;
+      ap->D(ne, sk) = -1.0;
+      ws.row_x.setZero();
+      ws.row_x.segment(iq, n) = lambda * pq.dgaprate_dq + phidot * pq.dlambda_dq;
+      ws.row_x.segment(iv, n) = lambda * pq.dgaprate_dv;
+      ws.row_x.noalias() += lambda * (pq.dgaprate_dr * ws.dr_dx[f] + pq.dgaprate_drdot * ws.dvf_dx[f]);
+      ap->C.row(ne + 1) = ws.row_x;
+      ws.row_u.noalias() = lambda * pq.dgaprate_drdot * ws.dvf_du[f];
+      ws.row_u.segment<3>(fk) += phidot * pq.dlambda_df;
+      ws.row_u[sk + 1] -= 1.0;
+      ap->D.row(ne + 1) = ws.row_u;
+    }
+    ne += 2;
+  }
+  out.num_equalities = ne;
+
+  // ---- inequality constraints h >= 0 ---------------------------------------------------------------------------
+  int ni = 0;
+  const auto& cs = config_.constraints;
+  for (int i = 0; i < kNumFeet; ++i) {  // smoothed friction cone (2.9)
+    if (!modes.stance[i]) continue;
+    const int fi = layout_.GaitForce(i);
+    const double fxv = u[fi], fyv = u[fi + 1], fzv = u[fi + 2];
+    const double s = std::sqrt(fxv * fxv + fyv * fyv + cs.friction_epsilon * cs.friction_epsilon);
+    out.h[ni] = cs.friction_coefficient * fzv - s;
+    if (deriv) {
+      ap->Hu(ni, fi) = -fxv / s;
+      ap->Hu(ni, fi + 1) = -fyv / s;
+      ap->Hu(ni, fi + 2) = cs.friction_coefficient;
+    }
+    ++ni;
+  }
+  for (int k = 0; k < layout_.NumPairs(); ++k) {
+    const int j = layout_.PairObject(k), f = manipulation_frame_[layout_.PairPoint(k)];
+    if (!objects_[j]->IsGeometric()) continue;
+    if (config_.contact_model == ContactModel::kMultiPhase) continue;
+    const int n = layout_.ObjectDofs(j), iq = layout_.ObjectPosition(j);
+    const int fk = layout_.ManipulationForce(k);
+    const PairQuantities& pq = ws.pairs[k];
+    // phi >= 0 (no penetration), lambda >= 0 (no pulling) (2.11)
+    out.h[ni] = pq.gap;
+    out.h[ni + 1] = pq.normal_force;
+    if (deriv) {
+      ap->Hx.row(ni).segment(iq, n) = pq.dgap_dq;
+      ap->Hx.row(ni).noalias() += pq.dgap_dr * ws.dr_dx[f];
+      ap->Hx.row(ni + 1).segment(iq, n) = pq.dlambda_dq;
+      ap->Hu.block<1, 3>(ni + 1, fk) = pq.dlambda_df;
+    }
+    ni += 2;
+    if (cs.door_frame && objects_[j]->HasContactFrame()) {
+      // Door-frame constraint (2.10): lambda * (s - m)(w - m - s) / w >= 0 and the same for the height, so a
+      // pushing force is only possible with the contact point inside the frame.
+      const Eigen::Vector2d size = objects_[j]->ContactFrameSize();
+      const double m = objects_[j]->FrameMargin();
+      const double lambda = pq.normal_force;
+      for (int axis = 0; axis < 2; ++axis) {
+        const int c = axis == 0 ? 0 : 2;  // frame x (along the panel) and z (height)
+        const double w = size[axis];
+        const double s = pq.frame_coordinates[c];
+        const double window = (s - m) * (w - m - s) / w;
+        out.h[ni] = lambda * window;
+        if (deriv) {
+          const double dwindow = (w - 2.0 * s) / w;
+          ws.row_x.setZero();
+          ws.row_x.segment(iq, n) = window * pq.dlambda_dq + lambda * dwindow * pq.dframe_dq.row(c);
+          ws.row_x.noalias() += (lambda * dwindow) * pq.dframe_dr.row(c) * ws.dr_dx[f];
+          ap->Hx.row(ni) = ws.row_x;
+          ap->Hu.block<1, 3>(ni, fk) = window * pq.dlambda_df;
+        }
+        ++ni;
+      }
+    }
+  }
+  if (cs.arm_velocity_limits) {  // (2.10) first row
+    for (int a : arm_joints_) {
+      const int iu = layout_.JointVelocity() + a;
+      out.h[ni] = joint_velocity_limit_[a] - u[iu];
+      out.h[ni + 1] = joint_velocity_limit_[a] + u[iu];
+      if (deriv) {
+        ap->Hu(ni, iu) = -1.0;
+        ap->Hu(ni + 1, iu) = 1.0;
+      }
+      ni += 2;
+    }
+  }
+  if (cs.joint_position_limits) {
+    for (int a = 0; a < na; ++a) {
+      if (!std::isfinite(joint_lower_[a]) || !std::isfinite(joint_upper_[a])) continue;
+      const int ix = Layout::kJoints + a;
+      out.h[ni] = x[ix] - joint_lower_[a];
+      out.h[ni + 1] = joint_upper_[a] - x[ix];
+      if (deriv) {
+        ap->Hx(ni, ix) = 1.0;
+        ap->Hx(ni + 1, ix) = -1.0;
+      }
+      ni += 2;
+    }
+  }
+  out.num_inequalities = ni;
+
+  // ---- cost (2.4) ------------------------------------------------------------------------------------------------
+  double cost = 0.0;
+  AddCost(t, x, u, ws, deriv, dt, false, cost, deriv ? &ap->q : nullptr, deriv ? &ap->r : nullptr,
+          deriv ? &ap->Q : nullptr, deriv ? &ap->R : nullptr);
+  out.cost = cost;
+  return std::isfinite(cost) && out.g.head(ne).allFinite() && out.h.head(ni).allFinite();
+}
+
+void ContactImplicitProblem::AddCost(double t, const VectorXd& x, const VectorXd& u, Workspace& ws, bool deriv,
+                                     double scale, bool state_only, double& cost, VectorXd* gq, VectorXd* gr,
+                                     MatrixXd* Hq, MatrixXd* Hr) const {
+  const int na = layout_.NumJoints();
+  const auto& w = config_.weights;
+  const auto& alpha = targets_.alpha;
+  // Each term is scale * weight * residual^2, gradient 2 scale weight residual J, Gauss-Newton 2 scale weight J^T J.
+  auto diagonal_state = [&](int index, double weight, double residual) {
+    cost += scale * weight * residual * residual;
+    if (!deriv) return;
+    (*gq)[index] += 2.0 * scale * weight * residual;
+    (*Hq)(index, index) += 2.0 * scale * weight;
+  };
+  auto diagonal_input = [&](int index, double weight, double residual) {
+    cost += scale * weight * residual * residual;
+    if (!deriv) return;
+    (*gr)[index] += 2.0 * scale * weight * residual;
+    (*Hr)(index, index) += 2.0 * scale * weight;
+  };
+
+  // alpha1: end-effector pose.
+  if (alpha[0] != 0.0) {
+    const int f = ee_frame_;
+    const Vector3d ep = ws.kd.frame_position[f] - targets_.ee_position;
+    const Vector3d zeta = LogSo3(ws.kd.frame_rotation[f] * targets_.ee_rotation.transpose());
+    cost += scale * alpha[0] * (ep.dot(w.ee_position.cwiseProduct(ep)) + zeta.dot(w.ee_orientation.cwiseProduct(zeta)));
+    if (deriv) {
+      const Eigen::Matrix3d Wp = (2.0 * scale * alpha[0]) * w.ee_position.asDiagonal();
+      const Eigen::Matrix3d Wo = (2.0 * scale * alpha[0]) * w.ee_orientation.asDiagonal();
+      ws.tmp3x.setZero();
+      TangentToState(ws.kd.frame_angular_jacobian[f], ws.T, na, ws.tmp3x);
+      const Eigen::Matrix3d Jl_inv = LeftJacobianInverseSo3(zeta);
+      ws.tmp3x = Jl_inv * ws.tmp3x;  // d zeta / dx
+      gq->noalias() += ws.dr_dx[f].transpose() * (Wp * ep) + ws.tmp3x.transpose() * (Wo * zeta);
+      Hq->noalias() += ws.dr_dx[f].transpose() * Wp * ws.dr_dx[f] + ws.tmp3x.transpose() * Wo * ws.tmp3x;
+    }
+  }
+  // alpha2: robot state x_r = (h_com, q_b, q_j).
+  if (alpha[1] != 0.0) {
+    const double a = alpha[1];
+    for (int i = 0; i < 6; ++i) diagonal_state(Layout::kMomentum + i, a * w.momentum[i], x[Layout::kMomentum + i]);
+    for (int i = 0; i < 3; ++i) {
+      diagonal_state(Layout::kBasePosition + i, a * w.base[i], x[Layout::kBasePosition + i] - targets_.base_position[i]);
+      diagonal_state(Layout::kBaseEuler + i, a * w.base[3 + i], x[Layout::kBaseEuler + i] - targets_.base_euler_zyx[i]);
+    }
+    for (int i = 0; i < na; ++i) {
+      const bool arm = std::find(arm_joints_.begin(), arm_joints_.end(), i) != arm_joints_.end();
+      diagonal_state(Layout::kJoints + i, a * (arm ? w.arm_joint : w.leg_joint),
+                     x[Layout::kJoints + i] - nominal_joints_[i]);
+    }
+  }
+  // alpha3: objects.
+  if (alpha[2] != 0.0) {
+    for (int j = 0; j < layout_.NumObjects(); ++j) {
+      const auto& oc = config_.objects[j];
+      for (int i = 0; i < layout_.ObjectDofs(j); ++i) {
+        diagonal_state(layout_.ObjectPosition(j) + i, alpha[2] * oc.position_weight,
+                       x[layout_.ObjectPosition(j) + i] - targets_.object_position[j][i]);
+        diagonal_state(layout_.ObjectVelocity(j) + i, alpha[2] * oc.velocity_weight,
+                       x[layout_.ObjectVelocity(j) + i] - targets_.object_velocity[j][i]);
+      }
+    }
+  }
+  if (state_only) return;
+  // Inputs: gait forces about the static weight share, manipulation forces, joint velocities and slacks about 0.
+  const StanceFlags stance = gait_.Stance(t);
+  const int n_stance = static_cast<int>(std::count(stance.begin(), stance.end(), true));
+  for (int i = 0; i < kNumFeet; ++i) {
+    const int fi = layout_.GaitForce(i);
+    const double fz_ref = (stance[i] && n_stance > 0) ? mass_ * 9.81 / n_stance : 0.0;
+    diagonal_input(fi, w.gait_force, u[fi]);
+    diagonal_input(fi + 1, w.gait_force, u[fi + 1]);
+    diagonal_input(fi + 2, w.gait_force, u[fi + 2] - fz_ref);
+  }
+  for (int k = 0; k < layout_.NumPairs(); ++k)
+    for (int i = 0; i < 3; ++i) diagonal_input(layout_.ManipulationForce(k) + i, w.manipulation_force, u[layout_.ManipulationForce(k) + i]);
+  for (int i = 0; i < na; ++i) {
+    const bool arm = std::find(arm_joints_.begin(), arm_joints_.end(), i) != arm_joints_.end();
+    diagonal_input(layout_.JointVelocity() + i, arm ? w.arm_joint_velocity : w.leg_joint_velocity,
+                   u[layout_.JointVelocity() + i]);
+  }
+  for (int k = 0; k < layout_.NumPairs(); ++k)
+    for (int i = 0; i < 2; ++i) diagonal_input(layout_.Slack(k) + i, w.slack, u[layout_.Slack(k) + i]);
+}
+
+bool ContactImplicitProblem::Flow(double t, const VectorXd& x, const VectorXd& u, VectorXd& xdot) const {
+  Workspace& ws = *workspaces_.back();
+  ocp::StageValues values;
+  values.x_next.setZero(layout_.nx());
+  values.g.setZero(max_equalities_);
+  values.h.setZero(max_inequalities_);
+  const bool ok = Evaluate(t, x, u, ws, false, values, nullptr, false);
+  xdot = ws.f;
+  return ok;
+}
+
+void ContactImplicitProblem::Diagnose(const VectorXd& x, const VectorXd& u, std::vector<PairDiagnostics>& out) const {
+  Workspace& ws = *workspaces_.back();
+  out.assign(layout_.NumPairs(), PairDiagnostics{});
+  if (!RobotKinematics(x, u.segment(layout_.JointVelocity(), layout_.NumJoints()), ws, false)) return;
+  for (int k = 0; k < layout_.NumPairs(); ++k) {
+    const int j = layout_.PairObject(k), f = manipulation_frame_[layout_.PairPoint(k)];
+    ContactKinematics contact{ws.kd.frame_position[f], ws.frame_velocity[f], u.segment<3>(layout_.ManipulationForce(k))};
+    objects_[j]->EvaluatePair(x.data() + layout_.ObjectPosition(j), x.data() + layout_.ObjectVelocity(j), contact,
+                              ws.pairs[k]);
+    const PairQuantities& pq = ws.pairs[k];
+    PairDiagnostics& d = out[k];
+    d.gap = pq.gap;
+    d.gap_rate = pq.gap_rate;
+    d.normal_force = pq.normal_force;
+    d.slack1 = u[layout_.Slack(k)];
+    d.slack2 = u[layout_.Slack(k) + 1];
+    d.complementarity = pq.gap * pq.normal_force;
+    d.contact_position = contact.position;
+    d.force = contact.force;
+    d.frame_coordinates = pq.frame_coordinates;
+  }
+}
+
+Vector3d ContactImplicitProblem::FramePosition(const VectorXd& x, const std::string& frame) const {
+  Workspace& ws = *workspaces_.back();
+  RobotKinematics(x, ws.zero_joint_velocity, ws, false);
+  auto it = std::find(frames_.begin(), frames_.end(), frame);
+  if (it == frames_.end()) throw std::invalid_argument("planner: frame '" + frame + "' is not a planner frame");
+  return ws.kd.frame_position[it - frames_.begin()];
+}
+
+}  // namespace alma::planner

@@ -1,0 +1,420 @@
+#include "alma/planner/scenario.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <cstdlib>
+#include <filesystem>
+#include <limits>
+#include <map>
+#include <set>
+#include <sstream>
+
+#ifndef ALMA_DEFAULT_CONFIG_DIR
+#define ALMA_DEFAULT_CONFIG_DIR ""
+#endif
+#ifndef ALMA_INSTALL_CONFIG_DIR
+#define ALMA_INSTALL_CONFIG_DIR ""
+#endif
+
+namespace alma::planner {
+namespace fs = std::filesystem;
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+/// A YAML map with its key path; every read key is recorded so that unknown keys are errors.
+class MapReader {
+ public:
+  MapReader(YAML::Node node, std::string path, const std::string& file) : node_(node), path_(std::move(path)), file_(file) {
+    if (!node_.IsMap()) Fail("", "expected a map");
+  }
+  [[noreturn]] void Fail(const std::string& key, const std::string& what) const {
+    throw ScenarioError(file_ + ": " + Path(key) + ": " + what);
+  }
+  std::string Path(const std::string& key) const {
+    if (key.empty()) return path_.empty() ? std::string("<root>") : path_;
+    return path_.empty() ? key : path_ + "." + key;
+  }
+  bool Has(const std::string& key) const { return static_cast<bool>(node_[key]); }
+  YAML::Node Raw(const std::string& key) {
+    used_.insert(key);
+    return node_[key];
+  }
+  double Number(const std::string& key, double fallback, double lo = -kInf, double hi = kInf, bool required = false) {
+    YAML::Node n = Raw(key);
+    if (!n) {
+      if (required) Fail(key, "missing required key (a number)");
+      return fallback;
+    }
+    double value = 0;
+    try {
+      value = n.as<double>();
+    } catch (const YAML::Exception&) {
+      Fail(key, "expected a number, got '" + Scalar(n) + "'");
+    }
+    if (!(value >= lo && value <= hi)) {
+      std::ostringstream s;
+      s << "value " << value << " out of range [" << lo << ", " << hi << "]";
+      Fail(key, s.str());
+    }
+    return value;
+  }
+  int Integer(const std::string& key, int fallback, int lo, int hi) {
+    YAML::Node n = Raw(key);
+    if (!n) return fallback;
+    int value = 0;
+    try {
+      value = n.as<int>();
+    } catch (const YAML::Exception&) {
+      Fail(key, "expected an integer, got '" + Scalar(n) + "'");
+    }
+    if (value < lo || value > hi)
+      Fail(key, "value " + std::to_string(value) + " out of range [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+    return value;
+  }
+  std::string String(const std::string& key, const std::string& fallback, bool required = false) {
+    YAML::Node n = Raw(key);
+    if (!n) {
+      if (required) Fail(key, "missing required key (a string)");
+      return fallback;
+    }
+    if (!n.IsScalar()) Fail(key, "expected a string");
+    return n.as<std::string>();
+  }
+  bool Bool(const std::string& key, bool fallback) {
+    YAML::Node n = Raw(key);
+    if (!n) return fallback;
+    try {
+      return n.as<bool>();
+    } catch (const YAML::Exception&) {
+      Fail(key, "expected true or false, got '" + Scalar(n) + "'");
+    }
+  }
+  Eigen::VectorXd Vector(const std::string& key, const Eigen::VectorXd& fallback, int size, bool required = false) {
+    YAML::Node n = Raw(key);
+    if (!n) {
+      if (required) Fail(key, "missing required key (a list of " + std::to_string(size) + " numbers)");
+      return fallback;
+    }
+    if (n.IsScalar() && size == 1) n = YAML::Load("[" + n.as<std::string>() + "]");
+    if (!n.IsSequence()) Fail(key, "expected a list of numbers");
+    if (size >= 0 && static_cast<int>(n.size()) != size)
+      Fail(key, "expected " + std::to_string(size) + " numbers, got " + std::to_string(n.size()));
+    Eigen::VectorXd v(n.size());
+    for (size_t i = 0; i < n.size(); ++i) {
+      try {
+        v[i] = n[i].as<double>();
+      } catch (const YAML::Exception&) {
+        Fail(key + "[" + std::to_string(i) + "]", "expected a number");
+      }
+      if (!std::isfinite(v[i])) Fail(key + "[" + std::to_string(i) + "]", "expected a finite number");
+    }
+    return v;
+  }
+  Eigen::Vector3d Vec3(const std::string& key, const Eigen::Vector3d& fallback) { return Vector(key, fallback, 3); }
+  std::vector<std::string> Strings(const std::string& key, const std::vector<std::string>& fallback) {
+    YAML::Node n = Raw(key);
+    if (!n) return fallback;
+    if (!n.IsSequence()) Fail(key, "expected a list of names");
+    std::vector<std::string> out;
+    for (const auto& e : n) out.push_back(e.as<std::string>());
+    return out;
+  }
+  MapReader Child(const std::string& key) {
+    YAML::Node n = Raw(key);
+    if (!n) return MapReader(YAML::Node(YAML::NodeType::Map), Path(key), file_);
+    return MapReader(n, Path(key), file_);
+  }
+  /// Unknown keys are errors.
+  void Finish(const std::vector<std::string>& extra_allowed = {}) const {
+    for (const auto& kv : node_) {
+      const std::string key = kv.first.as<std::string>();
+      if (!used_.count(key) && std::find(extra_allowed.begin(), extra_allowed.end(), key) == extra_allowed.end())
+        Fail(key, "unknown key");
+    }
+  }
+  static std::string Scalar(const YAML::Node& n) { return n.IsScalar() ? n.as<std::string>() : std::string("<non-scalar>"); }
+
+ private:
+  YAML::Node node_;
+  std::string path_;
+  const std::string& file_;
+  std::set<std::string> used_;
+};
+
+ObjectConfig ReadObject(MapReader r) {
+  ObjectConfig o;
+  o.id = r.String("id", "", true);
+  const std::string kind = r.String("kind", "", true);
+  if (kind == "door") o.kind = ObjectKind::kDoor;
+  else if (kind == "ball") o.kind = ObjectKind::kBall;
+  else if (kind == "box") o.kind = ObjectKind::kBox;
+  else r.Fail("kind", "unknown object kind '" + kind + "' (known: door, ball, box)");
+  const int n = o.Dofs();
+  const double mass = r.Number("mass", 0, -kInf, kInf, true);
+  if (!(mass > 0)) r.Fail("mass", "must be > 0 (got " + std::to_string(mass) + ")");
+  switch (o.kind) {
+    case ObjectKind::kDoor: {
+      DoorParameters& d = o.door;
+      d.mass = mass;
+      d.hinge_position = r.Vec3("hinge_position", d.hinge_position);
+      d.yaw = r.Number("yaw", d.yaw, -10, 10);
+      d.width = r.Number("width", d.width, 1e-3, 10);
+      d.height = r.Number("height", d.height, 1e-3, 10);
+      d.thickness = r.Number("thickness", d.thickness, 1e-3, 1);
+      d.stiffness = r.Number("stiffness", d.stiffness, 0, 1e4);
+      d.damping = r.Number("damping", d.damping, 0, 1e4);
+      d.rest_angle = r.Number("rest_angle", d.rest_angle, -3.2, 3.2);
+      d.frame_margin = r.Number("frame_margin", d.frame_margin, 0, 1);
+      r.Number("friction", 0, 0, 1e3);   // Coulomb hinge friction: simulated only (docs/scenarios.md)
+      r.Vector("range", Eigen::Vector2d(-2, 2), 2);  // hinge range: simulated only
+      break;
+    }
+    case ObjectKind::kBall: {
+      o.ball.mass = mass;
+      o.ball.radius = r.Number("radius", o.ball.radius, 1e-3, 1);
+      r.Number("restitution", 0.5, 0, 1);  // simulated only
+      break;
+    }
+    case ObjectKind::kBox: {
+      o.box.mass = mass;
+      o.box.size = r.Vec3("size", o.box.size);
+      if ((o.box.size.array() <= 0).any()) r.Fail("size", "all sizes must be > 0");
+      o.box.friction = r.Number("friction", o.box.friction, 0, 2);
+      o.box.push_normal_yaw = r.Number("push_normal_yaw", o.box.push_normal_yaw, -10, 10);
+      break;
+    }
+  }
+  o.initial_position = r.Vector("initial", Eigen::VectorXd::Zero(n), n);
+  o.initial_velocity = r.Vector("initial_velocity", Eigen::VectorXd::Zero(n), n);
+  o.target_position = r.Vector("target", o.initial_position, n);
+  o.target_velocity = r.Vector("target_velocity", Eigen::VectorXd::Zero(n), n);
+  o.position_weight = r.Number("position_weight", o.position_weight, 0, 1e8);
+  o.velocity_weight = r.Number("velocity_weight", o.velocity_weight, 0, 1e8);
+  r.Finish();
+  return o;
+}
+
+void ReadWeights(MapReader r, CostWeights& w) {
+  const Eigen::VectorXd alpha = r.Vector("alpha", Eigen::Vector3d(w.alpha[0], w.alpha[1], w.alpha[2]), 3);
+  for (int i = 0; i < 3; ++i) {
+    if (alpha[i] < 0 || alpha[i] > 1) r.Fail("alpha", "task modes alpha1..3 must be in [0, 1]");
+    w.alpha[i] = alpha[i];
+  }
+  w.ee_position = r.Vec3("ee_position", w.ee_position);
+  w.ee_orientation = r.Vec3("ee_orientation", w.ee_orientation);
+  w.momentum = r.Vector("momentum", w.momentum, 6);
+  w.base = r.Vector("base", w.base, 6);
+  if ((w.ee_position.array() < 0).any() || (w.ee_orientation.array() < 0).any() || (w.momentum.array() < 0).any() ||
+      (w.base.array() < 0).any())
+    r.Fail("", "weights must be >= 0");
+  w.leg_joint = r.Number("leg_joint", w.leg_joint, 0, 1e8);
+  w.arm_joint = r.Number("arm_joint", w.arm_joint, 0, 1e8);
+  w.gait_force = r.Number("gait_force", w.gait_force, 0, 1e8);
+  w.manipulation_force = r.Number("manipulation_force", w.manipulation_force, 0, 1e8);
+  w.leg_joint_velocity = r.Number("leg_joint_velocity", w.leg_joint_velocity, 0, 1e8);
+  w.arm_joint_velocity = r.Number("arm_joint_velocity", w.arm_joint_velocity, 0, 1e8);
+  w.slack = r.Number("slack", w.slack, 0, 1e12);
+  w.terminal_scale = r.Number("terminal_scale", w.terminal_scale, 0, 1e6);
+  r.Finish();
+}
+
+/// Applies "a.b.c=value" to the YAML tree; every path segment must exist (list entries by index or `id`).
+void ApplyOverride(YAML::Node root, const std::string& assignment, const std::string& file) {
+  const auto eq = assignment.find('=');
+  if (eq == std::string::npos || eq == 0)
+    throw ScenarioError("--set '" + assignment + "': expected key=value (e.g. objects.door.stiffness=5)");
+  const std::string key = assignment.substr(0, eq), value = assignment.substr(eq + 1);
+  std::vector<std::string> parts;
+  std::stringstream ss(key);
+  for (std::string part; std::getline(ss, part, '.');) parts.push_back(part);
+  YAML::Node node = root;
+  std::string walked;
+  for (size_t i = 0; i < parts.size(); ++i) {
+    const std::string& part = parts[i];
+    const bool last = i + 1 == parts.size();
+    YAML::Node next;
+    if (node.IsSequence()) {
+      bool found = false;
+      for (size_t e = 0; e < node.size(); ++e) {
+        if (std::to_string(e) == part || (node[e].IsMap() && node[e]["id"] && node[e]["id"].as<std::string>() == part)) {
+          next = node[e];
+          found = true;
+          break;
+        }
+      }
+      if (!found) throw ScenarioError("--set " + key + ": " + file + " has no entry '" + part + "' in " + walked);
+    } else if (node.IsMap()) {
+      if (!node[part]) {
+        // Optional keys not written in the file may still be set if the parser knows them: allow them at the last
+        // level; the parser's unknown-key check rejects names it does not know.
+        if (!last) throw ScenarioError("--set " + key + ": unknown key '" + part + "' in " + (walked.empty() ? "<root>" : walked));
+      }
+      next = node[part];
+    } else {
+      throw ScenarioError("--set " + key + ": '" + walked + "' is a value, not a map or list");
+    }
+    walked += (walked.empty() ? "" : ".") + part;
+    if (last) {
+      YAML::Node parsed;
+      try {
+        parsed = YAML::Load(value);
+      } catch (const YAML::Exception& e) {
+        throw ScenarioError("--set " + key + ": cannot parse value '" + value + "'");
+      }
+      if (node.IsSequence()) {
+        for (size_t e = 0; e < node.size(); ++e)
+          if (std::to_string(e) == part) node[e] = parsed;
+      } else {
+        node[part] = parsed;
+      }
+      return;
+    }
+    node.reset(next);
+  }
+}
+
+std::string ResolvePath(const std::string& path) {
+  if (path.empty() || fs::path(path).is_absolute()) return path;
+  const fs::path in_config = fs::path(ConfigRoot()).parent_path() / path;
+  if (fs::exists(in_config)) return in_config.string();
+  const fs::path in_root = fs::path(ConfigRoot()) / path;
+  if (fs::exists(in_root)) return in_root.string();
+  return path;
+}
+
+}  // namespace
+
+std::string ConfigRoot() {
+  if (const char* env = std::getenv("ALMA_CONFIG_DIR")) return env;
+  if (fs::exists(ALMA_DEFAULT_CONFIG_DIR)) return ALMA_DEFAULT_CONFIG_DIR;
+  return ALMA_INSTALL_CONFIG_DIR;
+}
+
+std::vector<std::string> BuiltinScenarios() {
+  std::vector<std::string> names;
+  const fs::path dir = fs::path(ConfigRoot()) / "scenarios";
+  if (!fs::is_directory(dir)) return names;
+  for (const auto& entry : fs::directory_iterator(dir))
+    if (entry.path().extension() == ".yaml") names.push_back(entry.path().stem().string());
+  std::sort(names.begin(), names.end());
+  return names;
+}
+
+Scenario LoadScenario(const std::string& name_or_file, const std::vector<std::string>& overrides) {
+  std::string file = name_or_file;
+  if (!fs::exists(file)) {
+    const fs::path builtin = fs::path(ConfigRoot()) / "scenarios" / (name_or_file + ".yaml");
+    if (!fs::exists(builtin)) {
+      std::string known;
+      for (const auto& n : BuiltinScenarios()) known += (known.empty() ? "" : ", ") + n;
+      throw ScenarioError("scenario '" + name_or_file + "': no such file and no built-in scenario of that name (built-ins: " + known + ")");
+    }
+    file = builtin.string();
+  }
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(file);
+  } catch (const YAML::Exception& e) {
+    throw ScenarioError(file + ": invalid YAML: " + e.what());
+  }
+  for (const auto& o : overrides) ApplyOverride(root, o, file);
+
+  Scenario s;
+  s.file = file;
+  MapReader top(root, "", file);
+  s.name = top.String("name", fs::path(file).stem().string());
+  s.description = top.String("description", "");
+  PlannerConfig& p = s.planner;
+
+  MapReader robot = top.Child("robot");
+  p.urdf_path = ResolvePath(robot.String("urdf", "config/robot/alma_c.urdf"));
+  if (!fs::exists(p.urdf_path)) robot.Fail("urdf", "file '" + p.urdf_path + "' does not exist");
+  p.base_position = robot.Vec3("base_position", p.base_position);
+  p.base_euler_zyx = robot.Vec3("base_euler_zyx", p.base_euler_zyx);
+  if (std::abs(p.base_euler_zyx[1]) > 1.2 || std::abs(p.base_euler_zyx[2]) > 1.2)
+    robot.Fail("base_euler_zyx", "pitch and roll must be within +-1.2 rad");
+  p.nominal_joints = robot.Vector("joints", Eigen::VectorXd(), -1);
+  p.base_target_position = robot.Vec3("base_target_position", p.base_position);
+  p.base_target_euler_zyx = robot.Vec3("base_target_euler_zyx", p.base_euler_zyx);
+  robot.Finish();
+
+  YAML::Node objects = top.Raw("objects");
+  if (objects) {
+    if (!objects.IsSequence()) top.Fail("objects", "expected a list of objects");
+    std::set<std::string> ids;
+    for (size_t i = 0; i < objects.size(); ++i) {
+      ObjectConfig o = ReadObject(MapReader(objects[i], "objects[" + std::to_string(i) + "]", file));
+      if (!ids.insert(o.id).second) top.Fail("objects[" + std::to_string(i) + "].id", "duplicate object id '" + o.id + "'");
+      p.objects.push_back(std::move(o));
+    }
+  }
+
+  MapReader planner = top.Child("planner");
+  p.horizon = planner.Number("horizon", p.horizon, 0.05, 10);
+  p.dt = planner.Number("dt", p.dt, 1e-3, 0.2);
+  if (p.Nodes() < 2) planner.Fail("dt", "the horizon must hold at least 2 nodes");
+  p.gait = planner.String("gait", p.gait);
+  try {
+    Gait::FromName(p.gait);
+  } catch (const std::invalid_argument& e) {
+    planner.Fail("gait", e.what());
+  }
+  p.manipulation_frames = planner.Strings("contacts", p.manipulation_frames);
+  p.end_effector_frame = planner.String("end_effector", p.end_effector_frame);
+  const std::string model = planner.String("contact_model", "complementarity");
+  if (model == "complementarity") p.contact_model = ContactModel::kComplementarity;
+  else if (model == "multi_phase") p.contact_model = ContactModel::kMultiPhase;
+  else planner.Fail("contact_model", "expected complementarity or multi_phase, got '" + model + "'");
+  p.multi_phase_switch_time = planner.Number("switch_time", p.multi_phase_switch_time, 0, 100);
+  p.ee_target_position = planner.Vec3("ee_target_position", p.ee_target_position);
+  p.ee_target_euler_zyx = planner.Vec3("ee_target_euler_zyx", p.ee_target_euler_zyx);
+  ReadWeights(planner.Child("weights"), p.weights);
+  {
+    MapReader c = planner.Child("constraints");
+    auto& cs = p.constraints;
+    cs.friction_coefficient = c.Number("friction_coefficient", cs.friction_coefficient, 0.05, 2);
+    cs.friction_epsilon = c.Number("friction_epsilon", cs.friction_epsilon, 1e-3, 100);
+    cs.arm_velocity_limits = c.Bool("arm_velocity_limits", cs.arm_velocity_limits);
+    cs.joint_position_limits = c.Bool("joint_position_limits", cs.joint_position_limits);
+    cs.door_frame = c.Bool("door_frame", cs.door_frame);
+    cs.joint_limit_margin = c.Number("joint_limit_margin", cs.joint_limit_margin, 0, 0.5);
+    c.Finish();
+  }
+  RunSettings& run = s.run;
+  run.mpc_rate = planner.Number("mpc_rate", run.mpc_rate, 1, 1000);
+  run.iterations_per_update = planner.Integer("iterations_per_update", run.iterations_per_update, 1, 100);
+  run.initial_iterations = planner.Integer("initial_iterations", run.initial_iterations, 1, 1000);
+  run.threads = planner.Integer("threads", run.threads, 1, 16);
+  planner.Finish();
+
+  MapReader runr = top.Child("run");
+  run.duration = runr.Number("duration", run.duration, 0.01, 600);
+  run.plant_step = runr.Number("plant_step", run.plant_step, 1e-4, 0.01);
+  runr.Finish({"sim"});  // `run.sim` holds full-stack settings read by `alma scenario run`
+
+  YAML::Node criteria = top.Raw("criteria");
+  if (criteria) {
+    if (!criteria.IsSequence()) top.Fail("criteria", "expected a list");
+    for (size_t i = 0; i < criteria.size(); ++i) {
+      MapReader c(criteria[i], "criteria[" + std::to_string(i) + "]", file);
+      Criterion cr;
+      cr.metric = c.String("metric", "", true);
+      cr.name = c.String("name", cr.metric);
+      cr.object = c.String("object", "");
+      cr.contact = c.String("contact", "");
+      cr.threshold = c.Number("threshold", 0, -kInf, kInf, true);
+      cr.at_least = c.Bool("at_least", false);
+      if (!cr.object.empty() &&
+          std::none_of(p.objects.begin(), p.objects.end(), [&](const ObjectConfig& o) { return o.id == cr.object; }))
+        c.Fail("object", "no object with id '" + cr.object + "'");
+      c.Finish();
+      s.criteria.push_back(cr);
+    }
+  }
+  top.Finish();
+  return s;
+}
+
+}  // namespace alma::planner

@@ -1,0 +1,201 @@
+// Derivatives of every dynamics, constraint and cost term of the contact-implicit OCP against central finite
+// differences, on ALMA C with doors and a ball, in all gait modes and both contact models.
+#include "alma/model/model.hpp"
+#include "alma/planner/contact_implicit_problem.hpp"
+#include "test_support.hpp"
+
+#include <gtest/gtest.h>
+
+#include <random>
+
+namespace alma::planner {
+namespace {
+
+using Eigen::MatrixXd;
+using Eigen::VectorXd;
+
+struct Sizes {
+  ocp::ProblemDimensions d;
+};
+
+void Allocate(const ocp::ProblemDimensions& d, ocp::StageApproximation& a) {
+  a.x_next.setZero(d.nx);
+  a.g.setZero(d.max_equalities);
+  a.h.setZero(d.max_inequalities);
+  a.A.setZero(d.nx, d.nx);
+  a.B.setZero(d.nx, d.nu);
+  a.q.setZero(d.nx);
+  a.r.setZero(d.nu);
+  a.Q.setZero(d.nx, d.nx);
+  a.R.setZero(d.nu, d.nu);
+  a.P.setZero(d.nu, d.nx);
+  a.C.setZero(d.max_equalities, d.nx);
+  a.D.setZero(d.max_equalities, d.nu);
+  a.Hx.setZero(d.max_inequalities, d.nx);
+  a.Hu.setZero(d.max_inequalities, d.nu);
+  a.num_equalities = a.num_inequalities = 0;
+  a.cost = 0;
+}
+
+/// Stacks [x_next; g; h; cost] for finite differences.
+VectorXd Values(ContactImplicitProblem& p, int k, const VectorXd& x, const VectorXd& u, int* ne, int* ni) {
+  ocp::StageApproximation a;
+  Allocate(p.Dimensions(), a);
+  EXPECT_TRUE(p.EvaluateStage(k, x, u, 0, a));
+  *ne = a.num_equalities;
+  *ni = a.num_inequalities;
+  VectorXd out(x.size() + *ne + *ni + 1);
+  out << a.x_next, a.g.head(*ne), a.h.head(*ni), a.cost;
+  return out;
+}
+
+void CheckDerivatives(ContactImplicitProblem& p, const VectorXd& x, const VectorXd& u, int k, double tol) {
+  const auto d = p.Dimensions();
+  ocp::StageApproximation a;
+  Allocate(d, a);
+  ASSERT_TRUE(p.LinearizeStage(k, x, u, 0, a));
+  int ne = 0, ni = 0;
+  const VectorXd v0 = Values(p, k, x, u, &ne, &ni);
+  ASSERT_EQ(ne, a.num_equalities);
+  ASSERT_EQ(ni, a.num_inequalities);
+  ASSERT_NEAR(v0(v0.size() - 1), a.cost, 1e-9 * (1 + std::abs(a.cost)));
+  // Analytic Jacobian of the stacked values.
+  MatrixXd Jx(v0.size(), d.nx), Ju(v0.size(), d.nu);
+  Jx << a.A, a.C.topRows(ne), a.Hx.topRows(ni), a.q.transpose();
+  Ju << a.B, a.D.topRows(ne), a.Hu.topRows(ni), a.r.transpose();
+  const double h = 1e-6;
+  auto check = [&](const MatrixXd& J, bool wrt_x) {
+    const int n = wrt_x ? d.nx : d.nu;
+    for (int i = 0; i < n; ++i) {
+      VectorXd xp = x, xm = x, up = u, um = u;
+      (wrt_x ? xp : up)[i] += h;
+      (wrt_x ? xm : um)[i] -= h;
+      int a1, a2, b1, b2;
+      const VectorXd fd = (Values(p, k, xp, up, &a1, &a2) - Values(p, k, xm, um, &b1, &b2)) / (2 * h);
+      ASSERT_EQ(a1, ne);
+      ASSERT_EQ(a2, ni);
+      for (int r = 0; r < fd.size(); ++r) {
+        const double scale = 1.0 + std::abs(fd[r]) + std::abs(J(r, i));
+        EXPECT_NEAR(J(r, i), fd[r], tol * scale)
+            << (wrt_x ? "d/dx" : "d/du") << " column " << i << " row " << r << " (nx " << d.nx << ", ne " << ne
+            << ", ni " << ni << ")";
+      }
+    }
+  };
+  check(Jx, true);
+  check(Ju, false);
+}
+
+/// A random state near the nominal one, the arm end-effector close to the first door, random inputs.
+void RandomPoint(ContactImplicitProblem& p, std::mt19937& rng, VectorXd& x, VectorXd& u) {
+  std::normal_distribution<double> n(0.0, 1.0);
+  const Layout& l = p.layout();
+  x = p.InitialState();
+  for (int i = 0; i < 6; ++i) x[i] += 3.0 * n(rng);
+  for (int i = 6; i < 12; ++i) x[i] += 0.05 * n(rng);
+  for (int i = 0; i < l.NumJoints(); ++i) x[Layout::kJoints + i] += 0.1 * n(rng);
+  for (int j = 0; j < l.NumObjects(); ++j)
+    for (int i = 0; i < 2 * l.ObjectDofs(j); ++i) x[l.ObjectPosition(j) + i] += 0.2 * n(rng);
+  u = p.StaticInput(0.0);
+  for (int i = 0; i < l.nu(); ++i) u[i] += (i < l.JointVelocity() ? 10.0 : 0.3) * n(rng);
+}
+
+TEST(PlannerProblem, DimensionsFollowTheThesis) {
+  // (2.2), (2.3): single door, arm EE: nx = 12 + 18 + 2 = 32, nu = 12 + 3 + 18 + 2 = 35.
+  ContactImplicitProblem one(test::AlmaC(), test::DoorConfig({"ARM_EE"}, 1));
+  EXPECT_EQ(one.Dimensions().nx, 32);
+  EXPECT_EQ(one.Dimensions().nu, 35);
+  // Two doors with arm EE and LF foot: n_cio = 4: nx = 34, nu = 12 + 12 + 18 + 8 = 50.
+  ContactImplicitProblem two(test::AlmaC(), test::DoorConfig({"ARM_EE", "LF_FOOT"}, 2));
+  EXPECT_EQ(two.Dimensions().nx, 34);
+  EXPECT_EQ(two.Dimensions().nu, 50);
+  EXPECT_EQ(two.layout().Pair(1, 1), 3);  // l(i, j) = j n_mp + i
+}
+
+TEST(PlannerProblem, DerivativesMatchFiniteDifferencesStance) {
+  ContactImplicitProblem p(test::AlmaC(), test::DoorConfig({"ARM_EE", "ARM_ELBOW"}, 1));
+  std::mt19937 rng(7);
+  for (int trial = 0; trial < 3; ++trial) {
+    VectorXd x, u;
+    RandomPoint(p, rng, x, u);
+    CheckDerivatives(p, x, u, 2, 2e-5);
+  }
+}
+
+TEST(PlannerProblem, DerivativesMatchFiniteDifferencesTrotTwoDoorsEndEffectorCost) {
+  PlannerConfig c = test::DoorConfig({"ARM_EE", "LF_FOOT"}, 2);
+  c.gait = "trot";
+  c.weights.alpha = {1.0, 1.0, 1.0};
+  ContactImplicitProblem p(test::AlmaC(), c);
+  std::mt19937 rng(11);
+  for (int trial = 0; trial < 2; ++trial) {
+    VectorXd x, u;
+    RandomPoint(p, rng, x, u);
+    CheckDerivatives(p, x, u, 1, 2e-5);  // t = 0.05: LF and RH swing
+  }
+}
+
+TEST(PlannerProblem, DerivativesMatchFiniteDifferencesBallBothContactModels) {
+  for (ContactModel model : {ContactModel::kComplementarity, ContactModel::kMultiPhase}) {
+    PlannerConfig c;
+    c.urdf_path = test::AlmaCUrdf();
+    c.objects.push_back(test::Ball("ball"));
+    c.contact_model = model;
+    c.multi_phase_switch_time = 0.1;
+    c.horizon = 0.5;
+    c.dt = 0.05;
+    ContactImplicitProblem p(test::AlmaC(), c);
+    std::mt19937 rng(3);
+    VectorXd x, u;
+    RandomPoint(p, rng, x, u);
+    CheckDerivatives(p, x, u, 0, 2e-5);  // closed (multi-phase)
+    CheckDerivatives(p, x, u, 5, 2e-5);  // open (multi-phase)
+  }
+}
+
+TEST(PlannerProblem, TerminalCostGradient) {
+  PlannerConfig c = test::DoorConfig();
+  c.weights.alpha = {1.0, 1.0, 1.0};
+  ContactImplicitProblem p(test::AlmaC(), c);
+  std::mt19937 rng(5);
+  VectorXd x, u;
+  RandomPoint(p, rng, x, u);
+  ocp::TerminalApproximation t;
+  t.q.setZero(x.size());
+  t.Q.setZero(x.size(), x.size());
+  ASSERT_TRUE(p.LinearizeTerminal(x, 0, t));
+  for (int i = 0; i < x.size(); ++i) {
+    VectorXd xp = x, xm = x;
+    xp[i] += 1e-6;
+    xm[i] -= 1e-6;
+    ocp::TerminalValues a, b;
+    p.EvaluateTerminal(xp, 0, a);
+    p.EvaluateTerminal(xm, 0, b);
+    EXPECT_NEAR(t.q[i], (a.cost - b.cost) / 2e-6, 1e-4 * (1 + std::abs(t.q[i])));
+  }
+}
+
+TEST(PlannerProblem, BadConfigIsAClearError) {
+  auto expect_error = [](PlannerConfig c, const std::string& needle) {
+    try {
+      ContactImplicitProblem p(test::AlmaC(), c);
+      FAIL() << "expected an error containing '" << needle << "'";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+    }
+  };
+  PlannerConfig c = test::DoorConfig({"ARM_HAND_TIP"});
+  expect_error(c, "manipulation contact frame 'ARM_HAND_TIP' does not exist");
+  c = test::DoorConfig();
+  c.objects[0].door.mass = 0.0;
+  expect_error(c, "object 'door0': mass must be > 0");
+  c = test::DoorConfig();
+  c.objects[0].target_position = Eigen::VectorXd::Zero(2);
+  expect_error(c, "target_position has 2 entries, expected 1");
+  c = test::DoorConfig();
+  c.nominal_joints = Eigen::VectorXd::Zero(12);
+  expect_error(c, "nominal_joints has 12 entries, the robot has 18 joints");
+}
+
+}  // namespace
+}  // namespace alma::planner

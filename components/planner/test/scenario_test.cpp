@@ -1,0 +1,69 @@
+// Scenario files: the built-ins load, overrides apply, bad files and bad overrides are clear errors.
+#include "alma/planner/scenario.hpp"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+namespace alma::planner {
+namespace {
+
+std::string Write(const std::string& name, const std::string& text) {
+  const auto path = std::filesystem::temp_directory_path() / ("alma_scenario_test_" + name + ".yaml");
+  std::ofstream(path) << text;
+  return path.string();
+}
+
+const char* kDoor = R"(
+name: test_door
+robot: {urdf: config/robot/alma_c.urdf}
+objects:
+  - {id: door, kind: door, mass: 8, hinge_position: [0.9, -0.45, 0], yaw: 1.5708, stiffness: 0, target: [0.5]}
+planner: {horizon: 1.0, dt: 0.02, contacts: [ARM_EE]}
+run: {duration: 2.0}
+criteria:
+  - {name: door_angle, metric: object_final_error, object: door, threshold: 0.05}
+)";
+
+void ExpectError(const std::string& file, const std::vector<std::string>& overrides, const std::string& needle) {
+  try {
+    LoadScenario(file, overrides);
+    FAIL() << "expected an error containing '" << needle << "'";
+  } catch (const ScenarioError& e) {
+    EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+  }
+}
+
+TEST(Scenario, LoadsAndAppliesOverrides) {
+  const std::string file = Write("ok", kDoor);
+  Scenario s = LoadScenario(file, {"objects.door.stiffness=5", "planner.horizon=0.8", "objects.0.target=[1.5]"});
+  ASSERT_EQ(s.planner.objects.size(), 1u);
+  EXPECT_DOUBLE_EQ(s.planner.objects[0].door.stiffness, 5.0);
+  EXPECT_DOUBLE_EQ(s.planner.horizon, 0.8);
+  EXPECT_DOUBLE_EQ(s.planner.objects[0].target_position[0], 1.5);
+  EXPECT_EQ(s.criteria.size(), 1u);
+}
+
+TEST(Scenario, BadValuesNameFileKeyAndExpectation) {
+  const std::string file = Write("bad", kDoor);
+  ExpectError(file, {"objects.door.mass=-1"}, "objects[0].mass: must be > 0");
+  ExpectError(file, {"objects.door.colour=red"}, "objects[0].colour: unknown key");
+  ExpectError(file, {"objects.window.mass=1"}, "no entry 'window'");
+  ExpectError(file, {"planner.horizon=abc"}, "planner.horizon: expected a number, got 'abc'");
+  ExpectError(file, {"planner.dt=5"}, "planner.dt: value 5 out of range");
+  ExpectError(file, {"objects.door.kind=window"}, "unknown object kind 'window'");
+  ExpectError(file, {"stiffness"}, "expected key=value");
+  ExpectError(file, {"robot.urdf=missing.urdf"}, "robot.urdf: file 'missing.urdf' does not exist");
+  ExpectError(file, {"planner.gait=gallop"}, "unknown gait 'gallop'");
+  ExpectError("no_such_scenario", {}, "no built-in scenario of that name");
+}
+
+TEST(Scenario, BuiltinsLoad) {
+  const auto names = BuiltinScenarios();
+  EXPECT_FALSE(names.empty());
+  for (const auto& name : names) EXPECT_NO_THROW(LoadScenario(name)) << name;
+}
+
+}  // namespace
+}  // namespace alma::planner

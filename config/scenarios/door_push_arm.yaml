@@ -1,0 +1,38 @@
+# Door push with the arm end-effector (thesis 3.1, fig. 3.2). Stiffness 0 here; the suite also runs
+# `--set objects.door.stiffness=5`. The planner decides when and how hard to push (relaxed complementarity, 2.11).
+name: door_push_arm
+description: Push a resistive door to 0.5 rad with the arm end-effector, legs in stance
+robot:
+  urdf: config/robot/alma_c.urdf
+  base_position: [0.0, 0.0, 0.0]   # z <= 0: standing height from the pose
+  base_euler_zyx: [0.0, 0.0, 0.0]
+objects:
+  - id: door
+    kind: door
+    hinge_position: [0.85, -0.3, 0.0]
+    yaw: 1.5707963      # panel along +y from the hinge, its normal facing the robot
+    width: 0.9
+    height: 2.0
+    thickness: 0.04
+    mass: 8.0
+    stiffness: 0.0
+    damping: 2.0
+    initial: [0.0]
+    target: [0.5]
+planner:
+  horizon: 1.0
+  dt: 0.0166666667
+  mpc_rate: 60
+  gait: stance
+  contacts: [ARM_EE]
+  iterations_per_update: 1
+  initial_iterations: 30
+  weights:
+    alpha: [0, 1, 1]
+run:
+  duration: 4.0
+criteria:
+  - {name: door_angle_error, metric: object_final_error, object: door, threshold: 0.05}
+  - {name: max_penetration_m, metric: max_penetration, object: door, threshold: 0.005}
+  - {name: max_pulling_force_n, metric: max_pulling_force, object: door, threshold: 0.5}
+  - {name: peak_push_force_n, metric: peak_normal_force, object: door, threshold: 2.0, at_least: true}
