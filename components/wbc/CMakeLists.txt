@@ -1,6 +1,6 @@
 # Whole-body controller (thesis sec. 2.4, refs [20, 21]): QP solver, hierarchical QP, WBC formulation.
 alma_add_library(alma_qp
-  SOURCES src/qp_solver.cpp src/qp_problems.cpp
+  SOURCES src/qp_solver.cpp src/hierarchical_qp.cpp src/qp_problems.cpp
   PUBLIC_LIBS Eigen3::Eigen)
 
 
@@ -11,5 +11,7 @@ if(ALMA_BUILD_TESTS)
   target_include_directories(alma_wbc_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/test)
   target_link_libraries(alma_wbc_test_support PUBLIC Eigen3::Eigen PRIVATE PkgConfig::ALMA_IPOPT)
   alma_add_gtest(test_qp_solver SOURCES test/test_qp_solver.cpp test/alloc_counter.cpp
+                 LIBS alma_qp alma_wbc_test_support LABELS wbc)
+  alma_add_gtest(test_hierarchical_qp SOURCES test/test_hierarchical_qp.cpp test/alloc_counter.cpp
                  LIBS alma_qp alma_wbc_test_support LABELS wbc)
 endif()

@@ -97,7 +97,7 @@ class QpNlp : public Ipopt::TNLP {
                          Ipopt::IpoptCalculatedQuantities*) override {
     out_.x = Eigen::Map<const Eigen::VectorXd>(x, n);
     out_.objective = obj_value;
-    out_.ok = status == Ipopt::SUCCESS;
+    out_.ok = status == Ipopt::SUCCESS || status == Ipopt::STOP_AT_ACCEPTABLE_POINT;
   }
 
  private:
@@ -126,6 +126,7 @@ IpoptQpResult SolveWithIpopt(const Eigen::MatrixXd& H, const Eigen::VectorXd& g,
   app->Options()->SetNumericValue("dual_inf_tol", tol);
   app->Options()->SetNumericValue("compl_inf_tol", tol);
   app->Options()->SetIntegerValue("max_iter", 3000);
+  app->Options()->SetNumericValue("acceptable_tol", 1e-9);
   app->Options()->SetStringValue("hessian_constant", "yes");
   app->Options()->SetStringValue("jac_c_constant", "yes");
   app->Options()->SetStringValue("jac_d_constant", "yes");
