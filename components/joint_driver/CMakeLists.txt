@@ -1,0 +1,17 @@
+# Joint driver (thesis (2.19)): the joint law, limits and modes as pure code (alma_joint_driver), and the
+# component with its backends (alma_joint_driver_component; `backend: sim` now, `backend: can` from hw/).
+alma_add_library(alma_joint_driver
+  SOURCES src/joint_law.cpp src/limits.cpp
+  PUBLIC_LIBS Eigen3::Eigen
+  PRIVATE_LIBS urdfdom::urdfdom_model)
+
+alma_add_gtest(test_joint_law
+  SOURCES test/test_joint_law.cpp
+  LIBS alma_joint_driver)
+
+if(TARGET alma_runtime)
+  alma_add_library(alma_joint_driver_component
+    SOURCES src/joint_driver_component.cpp src/sim_backend.cpp
+    PUBLIC_LIBS alma_joint_driver alma_runtime)
+  alma_add_cli_sources(SOURCES src/register_joint_driver.cpp LIBS alma_joint_driver_component)
+endif()

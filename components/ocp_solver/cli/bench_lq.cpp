@@ -1,0 +1,106 @@
+// `alma bench lq`: one SLQ iteration (LQ approximation + projected Riccati backward pass + line search)
+// on random linear-quadratic problems of the planner's size (nx 32 / nu 35 and nx 34 / nu 50, N 100),
+// with and without state-input equalities. Prints JSON with --json. Run in Release builds.
+#include "alma/cli/registry.hpp"
+#include "alma/ocp_solver/lq_problem.hpp"
+#include "alma/ocp_solver/slq_solver.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <iostream>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace {
+
+struct Stats {
+  double median = 0, min = 0, max = 0;
+};
+
+Stats Summarize(std::vector<double> v) {
+  Stats s;
+  if (v.empty()) return s;
+  std::sort(v.begin(), v.end());
+  s.median = v[v.size() / 2];
+  s.min = v.front();
+  s.max = v.back();
+  return s;
+}
+
+nlohmann::json ToJson(const Stats& s) { return {{"median", s.median}, {"min", s.min}, {"max", s.max}}; }
+
+void AddBenchLq(CLI::App& parent) {
+  auto* cmd = parent.add_subcommand("lq", "SLQ iteration timing on random LQ problems (nx 32/nu 35, nx 34/nu 50)");
+  auto json = std::make_shared<bool>(false);
+  auto repeats = std::make_shared<int>(50);
+  auto threads = std::make_shared<int>(1);
+  auto nodes = std::make_shared<int>(100);
+  cmd->add_flag("--json", *json, "Print JSON");
+  cmd->add_option("--repeats", *repeats, "Timed solves per case")->check(CLI::Range(1, 100000));
+  cmd->add_option("--threads", *threads, "Solver worker threads")->check(CLI::Range(1, 64));
+  cmd->add_option("--nodes", *nodes, "Horizon N")->check(CLI::Range(1, 100000));
+  cmd->callback([=] {
+    using namespace alma::ocp;
+    struct Case {
+      int nx, nu, m;
+    };
+    const std::vector<Case> cases = {{32, 35, 0}, {32, 35, 6}, {32, 35, 12}, {34, 50, 0}, {34, 50, 6}, {34, 50, 12}};
+    nlohmann::json out;
+    out["benchmark"] = "ocp_solver_lq";
+    out["nodes"] = *nodes;
+    out["threads"] = *threads;
+    out["repeats"] = *repeats;
+    out["what"] =
+        "one real-time iteration per Solve(): lq_ms = LQ approximation (parallel), backward_ms = projected "
+        "Riccati pass, forward_ms = closed-loop rollout + line search, iteration_ms = sum, solve_ms = whole Solve()";
+    for (const Case& c : cases) {
+      LqProblem problem = LqProblem::Random(c.nx, c.nu, *nodes, c.m, 42, std::max(8, *threads));
+      SolverSettings settings;
+      settings.real_time_iteration = true;
+      settings.rti_iterations = 1;
+      settings.threads = *threads;
+      SlqSolver solver(problem, settings);
+      const Eigen::VectorXd x0 = Eigen::VectorXd::Constant(c.nx, 0.1);
+      for (int i = 0; i < 3; ++i) solver.Solve(0.0, x0);  // warm up (first solve rolls out and converges)
+      std::vector<double> lq, backward, forward, iteration, solve;
+      std::string status;
+      for (int i = 0; i < *repeats; ++i) {
+        const auto t0 = std::chrono::steady_clock::now();
+        const SolveResult& r = solver.Solve(0.0, x0);
+        const auto t1 = std::chrono::steady_clock::now();
+        status = ToString(r.status);
+        if (r.iteration_timings.empty()) continue;
+        const Timing& t = r.iteration_timings.front();
+        lq.push_back(t.lq_ms);
+        backward.push_back(t.backward_ms);
+        forward.push_back(t.forward_ms);
+        iteration.push_back(t.total_ms);
+        solve.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
+      }
+      nlohmann::json j;
+      j["nx"] = c.nx;
+      j["nu"] = c.nu;
+      j["equalities_per_stage"] = c.m;
+      j["status"] = status;
+      j["lq_ms"] = ToJson(Summarize(lq));
+      j["backward_ms"] = ToJson(Summarize(backward));
+      j["forward_ms"] = ToJson(Summarize(forward));
+      j["iteration_ms"] = ToJson(Summarize(iteration));
+      j["solve_ms"] = ToJson(Summarize(solve));
+      out["cases"].push_back(j);
+      if (!*json) {
+        std::cout << "nx " << c.nx << " nu " << c.nu << " eq " << c.m << ": backward " << Summarize(backward).median
+                  << " ms, iteration " << Summarize(iteration).median << " ms (lq " << Summarize(lq).median
+                  << ", forward " << Summarize(forward).median << "), status " << status << "\n";
+      }
+    }
+    if (*json) std::cout << out.dump(2) << "\n";
+  });
+}
+
+ALMA_CLI_COMMAND("bench", AddBenchLq);
+
+}  // namespace

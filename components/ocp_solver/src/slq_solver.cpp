@@ -1,0 +1,867 @@
+// Constrained discrete-time SLQ (iLQR family) for the OCP (2.1); see slq_solver.hpp and docs/solver.md.
+#include "alma/ocp_solver/slq_solver.hpp"
+
+#include "alma/ocp_solver/penalty.hpp"
+#include "worker_pool.hpp"
+
+#include <Eigen/Cholesky>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+
+namespace alma::ocp {
+
+const char* ToString(SolveStatus status) {
+  switch (status) {
+    case SolveStatus::kConverged: return "converged";
+    case SolveStatus::kMaxIterations: return "max_iterations";
+    case SolveStatus::kRealTimeIterationDone: return "real_time_iteration_done";
+    case SolveStatus::kLineSearchFailed: return "line_search_failed";
+    case SolveStatus::kNumericalFailure: return "numerical_failure";
+    case SolveStatus::kInvalidInput: return "invalid_input";
+  }
+  return "unknown";
+}
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double Ms(Clock::time_point a, Clock::time_point b) {
+  return std::chrono::duration<double, std::milli>(b - a).count();
+}
+
+[[noreturn]] void Fail(const std::string& what) { throw std::invalid_argument("alma::ocp::SlqSolver: " + what); }
+
+void ValidateSettings(const SolverSettings& s) {
+  auto positive = [](double v, const char* name) {
+    if (!(v > 0.0) || !std::isfinite(v)) Fail(std::string("SolverSettings.") + name + " must be > 0 and finite");
+  };
+  if (s.max_iterations < 1) Fail("SolverSettings.max_iterations must be >= 1");
+  if (s.rti_iterations < 1) Fail("SolverSettings.rti_iterations must be >= 1");
+  if (s.threads < 1 || s.threads > 256) Fail("SolverSettings.threads must be in [1, 256]");
+  positive(s.cost_tolerance, "cost_tolerance");
+  positive(s.constraint_tolerance, "constraint_tolerance");
+  positive(s.barrier_mu, "barrier_mu");
+  positive(s.barrier_delta, "barrier_delta");
+  positive(s.al_penalty, "al_penalty");
+  if (!(s.al_penalty_growth >= 1.0)) Fail("SolverSettings.al_penalty_growth must be >= 1");
+  if (!(s.equality_merit_penalty >= 0.0)) Fail("SolverSettings.equality_merit_penalty must be >= 0");
+  if (!(s.min_step > 0.0 && s.min_step <= 1.0)) Fail("SolverSettings.min_step must be in (0, 1]");
+  if (!(s.armijo >= 0.0 && s.armijo < 1.0)) Fail("SolverSettings.armijo must be in [0, 1)");
+  if (!(s.regularization >= 0.0)) Fail("SolverSettings.regularization must be >= 0");
+  if (!(s.max_regularization >= s.regularization)) Fail("SolverSettings.max_regularization must be >= regularization");
+}
+
+/// Sum of the merit pieces of one node.
+struct NodeMerit {
+  double cost = 0, penalty = 0, eq_l1 = 0, eq_max = 0, ineq_max = 0;
+  void Add(const NodeMerit& o) {
+    cost += o.cost;
+    penalty += o.penalty;
+    eq_l1 += o.eq_l1;
+    eq_max = std::max(eq_max, o.eq_max);
+    ineq_max = std::max(ineq_max, o.ineq_max);
+  }
+};
+
+/// One line-search trial (one per worker slot).
+struct Trial {
+  std::vector<VectorXd> x, u;
+  std::vector<StageValues> values;
+  TerminalValues terminal;
+  VectorXd dx;
+  double alpha = 1.0;
+  bool ok = false;
+  NodeMerit merit_parts;
+  double merit = 0;
+};
+
+/// Per-worker scratch for the penalty terms.
+struct WorkerScratch {
+  VectorXd w, c;     // d1, d2 of the penalties
+  MatrixXd HxS, HuS; // diag(c) Hx, diag(c) Hu
+};
+
+enum NodeStatus { kNodeOk = 0, kNodeNumerical = 1, kNodeInvalid = 2 };
+
+constexpr double kAlInnerTolerance = 1e-3;  // relative merit change that ends an inner AL loop
+constexpr double kMaxAlPenalty = 1e8;
+
+}  // namespace
+
+struct SlqSolver::Impl {
+  Problem& problem;
+  SolverSettings settings;
+  ProblemDimensions dims;
+  int nx, nu, N, me, mi, mt;
+  internal::WorkerPool pool;
+
+  // Nominal trajectory and its LQ approximation (with penalty terms added).
+  std::vector<VectorXd> x_nom, u_nom, defect;
+  std::vector<StageApproximation> approx;
+  TerminalApproximation terminal;
+  std::vector<int> node_status;
+  std::vector<NodeMerit> node_merit;  // N + 1
+  NodeMerit nominal_parts;
+  double nominal_merit = 0, nominal_defect_l1 = 0;
+  bool nominal_infeasible = false;
+
+  // Policy.
+  std::vector<MatrixXd> K;
+  std::vector<VectorXd> kff;
+  double dV1 = 0, dV2 = 0;
+
+  // Backward-pass workspace.
+  MatrixXd S, SA, SB, Qxx, Quu, Qux, W, St;
+  VectorXd s, sd, qx, qu, tu;
+  MatrixXd Dt, V, Qf, Y, G, Hux, QuuN, Qzz, Qzx;
+  VectorXd tau, wrow, y, f, hu, qz;
+
+  // Line search.
+  std::vector<Trial> trials;
+  std::vector<double> alphas;
+  std::vector<WorkerScratch> scratch;
+
+  // Augmented Lagrangian multipliers (per stage, terminal) and their backup.
+  std::vector<VectorXd> lambda, lambda_backup;
+  VectorXd lambda_terminal, lambda_terminal_backup;
+  double rho = 10.0;
+
+  Trajectory solution;
+  bool rollout_pending = true;  // no guess yet: roll out u from x0
+  SolveResult result;
+  double reg = 0;
+  VectorXd x0;
+
+  Impl(Problem& p, const SolverSettings& s)
+      : problem(p), settings(s), dims(p.Dimensions()), nx(dims.nx), nu(dims.nu), N(dims.nodes),
+        me(dims.max_equalities), mi(dims.max_inequalities), mt(dims.max_terminal_inequalities),
+        pool(s.threads) {}
+
+  void Allocate();
+  void CopyIn();
+  bool RunLq();
+  void AddPenalty(int rows, const VectorXd& h, const double* lam, const MatrixXd& Hx, const MatrixXd* Hu,
+                  VectorXd& q, VectorXd* r, MatrixXd& Q, MatrixXd* R, MatrixXd* P, WorkerScratch& ws) const;
+  NodeMerit StageMerit(const StageValues& v, int k) const;
+  NodeMerit TerminalMerit(const TerminalValues& v) const;
+  /// l1 exact-penalty merit (exact for equality_merit_penalty > max |multiplier|).
+  double Merit(const NodeMerit& m, double defect_l1) const {
+    return m.cost + m.penalty + settings.equality_merit_penalty * (m.eq_l1 + defect_l1);
+  }
+  bool CheckStage(const StageValues& v) const;
+  int Backward();  // 0 ok, 1 indefinite, 2 numerical
+  bool Project(const StageApproximation& a, int m);
+  void RunTrial(Trial& t, int worker, bool feedforward);
+  int LineSearch();  // index of the accepted trial or -1
+  double ExpectedDecrease(double alpha) const {
+    // LQ model of the cost change plus the first-order decrease alpha * rho_eq * |g|_1 of the l1 term
+    // (the linearised equalities and defects shrink by (1 - alpha) along the step).
+    const double e = -(alpha * dV1 + 0.5 * alpha * alpha * dV2) +
+                     alpha * settings.equality_merit_penalty * (nominal_parts.eq_l1 + nominal_defect_l1);
+    return e > 0.0 ? e : 0.0;
+  }
+  void Accept(Trial& t);
+  /// Step acceptance: Armijo on the exact-penalty merit (cost + penalties + rho_eq (|g|_1 + |defects|_1)).
+  bool Acceptable(const Trial& t) const {
+    return t.merit <= nominal_merit - settings.armijo * ExpectedDecrease(t.alpha);
+  }
+  template <class Stages>
+  void UpdateMultipliers(const Stages& stages, const TerminalValues& term);
+  const SolveResult& Solve(double t0, const VectorXd& x0_in);
+};
+
+void SlqSolver::Impl::Allocate() {
+  const int T = settings.threads;
+  x_nom.assign(N + 1, VectorXd::Zero(nx));
+  u_nom.assign(N, VectorXd::Zero(nu));
+  defect.assign(N, VectorXd::Zero(nx));
+  StageApproximation a;
+  a.x_next = VectorXd::Zero(nx);
+  a.g = VectorXd::Zero(me);
+  a.h = VectorXd::Zero(mi);
+  a.A = MatrixXd::Zero(nx, nx);
+  a.B = MatrixXd::Zero(nx, nu);
+  a.q = VectorXd::Zero(nx);
+  a.r = VectorXd::Zero(nu);
+  a.Q = MatrixXd::Zero(nx, nx);
+  a.R = MatrixXd::Zero(nu, nu);
+  a.P = MatrixXd::Zero(nu, nx);
+  a.C = MatrixXd::Zero(me, nx);
+  a.D = MatrixXd::Zero(me, nu);
+  a.Hx = MatrixXd::Zero(mi, nx);
+  a.Hu = MatrixXd::Zero(mi, nu);
+  approx.assign(N, a);
+  terminal.h = VectorXd::Zero(mt);
+  terminal.q = VectorXd::Zero(nx);
+  terminal.Q = MatrixXd::Zero(nx, nx);
+  terminal.Hx = MatrixXd::Zero(mt, nx);
+  node_status.assign(N + 1, kNodeOk);
+  node_merit.assign(N + 1, NodeMerit{});
+
+  K.assign(N, MatrixXd::Zero(nu, nx));
+  kff.assign(N, VectorXd::Zero(nu));
+
+  S.setZero(nx, nx); SA.setZero(nx, nx); SB.setZero(nx, nu); Qxx.setZero(nx, nx); Quu.setZero(nu, nu);
+  Qux.setZero(nu, nx); W.setZero(nu, nx); St.setZero(nx, nx);
+  s.setZero(nx); sd.setZero(nx); qx.setZero(nx); qu.setZero(nu); tu.setZero(nu);
+  const int m = std::max(me, 1);
+  Dt.setZero(nu, m); V.setZero(nu, m); Qf.setZero(nu, nu); Y.setZero(m, nx); G.setZero(nu, nx);
+  Hux.setZero(nu, nx); QuuN.setZero(nu, nu); Qzz.setZero(nu, nu); Qzx.setZero(nu, nx);
+  tau.setZero(m); wrow.setZero(nu); y.setZero(m); f.setZero(nu); hu.setZero(nu); qz.setZero(nu);
+
+  StageValues v;
+  v.x_next = VectorXd::Zero(nx);
+  v.g = VectorXd::Zero(me);
+  v.h = VectorXd::Zero(mi);
+  trials.resize(T);
+  for (auto& t : trials) {
+    t.x.assign(N + 1, VectorXd::Zero(nx));
+    t.u.assign(N, VectorXd::Zero(nu));
+    t.values.assign(N, v);
+    t.terminal.h = VectorXd::Zero(mt);
+    t.dx = VectorXd::Zero(nx);
+  }
+  alphas.clear();
+  for (double alpha = 1.0; alpha >= settings.min_step * (1.0 - 1e-12); alpha *= 0.5) alphas.push_back(alpha);
+  alphas.reserve(64);
+  scratch.resize(T);
+  const int mm = std::max(mi, mt);
+  for (auto& w : scratch) {
+    w.w = VectorXd::Zero(mm);
+    w.c = VectorXd::Zero(mm);
+    w.HxS = MatrixXd::Zero(mm, nx);
+    w.HuS = MatrixXd::Zero(mm, nu);
+  }
+  lambda.assign(N, VectorXd::Zero(mi));
+  lambda_backup = lambda;
+  lambda_terminal = VectorXd::Zero(mt);
+  lambda_terminal_backup = lambda_terminal;
+
+  solution.x.assign(N + 1, VectorXd::Zero(nx));
+  solution.u.assign(N, VectorXd::Zero(nu));
+  solution.K.assign(N, MatrixXd::Zero(nu, nx));
+  result.iteration_timings.reserve(std::max(settings.max_iterations, settings.rti_iterations) + 1);
+  x0 = VectorXd::Zero(nx);
+}
+
+bool SlqSolver::Impl::CheckStage(const StageValues& v) const {
+  if (v.num_equalities < 0 || v.num_equalities > me || v.num_equalities > nu) return false;
+  if (v.num_inequalities < 0 || v.num_inequalities > mi) return false;
+  return std::isfinite(v.cost) && v.x_next.allFinite() && v.g.head(v.num_equalities).allFinite() &&
+         v.h.head(v.num_inequalities).allFinite();
+}
+
+NodeMerit SlqSolver::Impl::StageMerit(const StageValues& v, int k) const {
+  NodeMerit m;
+  m.cost = v.cost;
+  const int ne = v.num_equalities;
+  if (ne > 0) {
+    m.eq_l1 = v.g.head(ne).lpNorm<1>();
+    m.eq_max = v.g.head(ne).cwiseAbs().maxCoeff();
+  }
+  const bool barrier = settings.inequality_method == InequalityMethod::kRelaxedBarrier;
+  for (int i = 0; i < v.num_inequalities; ++i) {
+    const double h = v.h[i];
+    m.penalty += barrier ? RelaxedBarrier(h, settings.barrier_mu, settings.barrier_delta).value
+                         : AugmentedLagrangian(h, lambda[k][i], rho).value;
+    m.ineq_max = std::max(m.ineq_max, -h);
+  }
+  return m;
+}
+
+NodeMerit SlqSolver::Impl::TerminalMerit(const TerminalValues& v) const {
+  NodeMerit m;
+  m.cost = v.cost;
+  const bool barrier = settings.inequality_method == InequalityMethod::kRelaxedBarrier;
+  for (int i = 0; i < v.num_inequalities; ++i) {
+    const double h = v.h[i];
+    m.penalty += barrier ? RelaxedBarrier(h, settings.barrier_mu, settings.barrier_delta).value
+                         : AugmentedLagrangian(h, lambda_terminal[i], rho).value;
+    m.ineq_max = std::max(m.ineq_max, -h);
+  }
+  return m;
+}
+
+// Penalty terms of the inequalities as exact gradient and Gauss-Newton Hessian:
+//   q += Hx^T p'(h), Q += Hx^T diag(p''(h)) Hx (and r, R, P with Hu).
+void SlqSolver::Impl::AddPenalty(int rows, const VectorXd& h, const double* lam, const MatrixXd& Hx,
+                                 const MatrixXd* Hu, VectorXd& q, VectorXd* r, MatrixXd& Q, MatrixXd* R,
+                                 MatrixXd* P, WorkerScratch& ws) const {
+  if (rows == 0) return;
+  const bool barrier = settings.inequality_method == InequalityMethod::kRelaxedBarrier;
+  for (int i = 0; i < rows; ++i) {
+    const PenaltyValue p = barrier ? RelaxedBarrier(h[i], settings.barrier_mu, settings.barrier_delta)
+                                   : AugmentedLagrangian(h[i], lam[i], rho);
+    ws.w[i] = p.d1;
+    ws.c[i] = p.d2;
+  }
+  auto w = ws.w.head(rows);
+  auto c = ws.c.head(rows);
+  auto hx = Hx.topRows(rows);
+  auto hxs = ws.HxS.topRows(rows);
+  hxs.noalias() = c.asDiagonal() * hx;
+  q.noalias() += hx.transpose() * w;
+  Q.noalias() += hx.transpose() * hxs;
+  if (Hu != nullptr) {
+    auto huu = Hu->topRows(rows);
+    auto hus = ws.HuS.topRows(rows);
+    hus.noalias() = c.asDiagonal() * huu;
+    r->noalias() += huu.transpose() * w;
+    R->noalias() += huu.transpose() * hus;
+    P->noalias() += huu.transpose() * hxs;
+  }
+}
+
+// LQ approximation at the nominal, in parallel over the N + 1 nodes; merit pieces of the nominal.
+bool SlqSolver::Impl::RunLq() {
+  auto task = [this](int k, int worker) {
+    WorkerScratch& ws = scratch[worker];
+    if (k == N) {
+      TerminalApproximation& t = terminal;
+      t.cost = 0;
+      t.num_inequalities = 0;
+      t.h.setZero();
+      t.q.setZero();
+      t.Q.setZero();
+      t.Hx.setZero();
+      if (!problem.LinearizeTerminal(x_nom[N], worker, t)) {
+        node_status[k] = kNodeNumerical;
+        return;
+      }
+      if (t.num_inequalities < 0 || t.num_inequalities > mt) {
+        node_status[k] = kNodeInvalid;
+        return;
+      }
+      const int ni = t.num_inequalities;
+      if (!(std::isfinite(t.cost) && t.q.allFinite() && t.Q.allFinite() && t.h.head(ni).allFinite() &&
+            t.Hx.topRows(ni).allFinite())) {
+        node_status[k] = kNodeNumerical;
+        return;
+      }
+      node_merit[k] = TerminalMerit(t);
+      AddPenalty(ni, t.h, lambda_terminal.data(), t.Hx, nullptr, t.q, nullptr, t.Q, nullptr, nullptr, ws);
+      node_status[k] = kNodeOk;
+      return;
+    }
+    StageApproximation& a = approx[k];
+    a.x_next.setZero();
+    a.cost = 0;
+    a.num_equalities = 0;
+    a.num_inequalities = 0;
+    a.g.setZero();
+    a.h.setZero();
+    a.A.setZero();
+    a.B.setZero();
+    a.q.setZero();
+    a.r.setZero();
+    a.Q.setZero();
+    a.R.setZero();
+    a.P.setZero();
+    a.C.setZero();
+    a.D.setZero();
+    a.Hx.setZero();
+    a.Hu.setZero();
+    if (!problem.LinearizeStage(k, x_nom[k], u_nom[k], worker, a)) {
+      node_status[k] = kNodeNumerical;
+      return;
+    }
+    if (a.num_equalities < 0 || a.num_equalities > me || a.num_equalities > nu || a.num_inequalities < 0 ||
+        a.num_inequalities > mi) {
+      node_status[k] = kNodeInvalid;
+      return;
+    }
+    const int ne = a.num_equalities, ni = a.num_inequalities;
+    if (!(CheckStage(a) && a.A.allFinite() && a.B.allFinite() && a.q.allFinite() && a.r.allFinite() &&
+          a.Q.allFinite() && a.R.allFinite() && a.P.allFinite() && a.C.topRows(ne).allFinite() &&
+          a.D.topRows(ne).allFinite() && a.Hx.topRows(ni).allFinite() && a.Hu.topRows(ni).allFinite())) {
+      node_status[k] = kNodeNumerical;
+      return;
+    }
+    defect[k] = a.x_next - x_nom[k + 1];
+    node_merit[k] = StageMerit(a, k);
+    AddPenalty(ni, a.h, lambda[k].data(), a.Hx, &a.Hu, a.q, &a.r, a.Q, &a.R, &a.P, ws);
+    node_status[k] = kNodeOk;
+  };
+  pool.Run(N + 1, task);
+  for (int k = 0; k <= N; ++k) {
+    if (node_status[k] != kNodeOk) return false;
+  }
+  nominal_parts = NodeMerit{};
+  nominal_defect_l1 = (x_nom[0] - x0).lpNorm<1>();
+  for (int k = 0; k <= N; ++k) nominal_parts.Add(node_merit[k]);
+  for (int k = 0; k < N; ++k) nominal_defect_l1 += defect[k].lpNorm<1>();
+  nominal_infeasible = nominal_defect_l1 > 0.0;
+  nominal_merit = Merit(nominal_parts, nominal_defect_l1);
+  return std::isfinite(nominal_merit);
+}
+
+// Equality projection at one stage: QR of D^T = [Q1 Q2] [R1; 0] (Householder, in preallocated storage),
+// D^+ = Q1 R1^{-T}, null-space basis N = Q2. Fills G = -D^+ C (nu x nx), f = -D^+ e (nu), Qf = [Q1 Q2].
+bool SlqSolver::Impl::Project(const StageApproximation& a, int m) {
+  auto dt = Dt.leftCols(m);
+  dt = a.D.topRows(m).transpose();
+  const double scale = std::max(1.0, dt.cwiseAbs().maxCoeff());
+  for (int j = 0; j < m; ++j) {
+    const int len = nu - j;
+    auto x = dt.col(j).tail(len);
+    const double norm = x.norm();
+    if (!(norm > 1e-10 * scale)) return false;  // D has no full row rank
+    const double alpha = x[0] > 0 ? -norm : norm;
+    auto v = V.col(j).tail(len);
+    v = x;
+    v[0] -= alpha;
+    const double vv = v.squaredNorm();
+    tau[j] = vv > 0.0 ? 2.0 / vv : 0.0;
+    if (j + 1 < m) {
+      auto rest = dt.block(j, j + 1, len, m - j - 1);
+      auto w = wrow.head(m - j - 1);
+      w.noalias() = rest.transpose() * v;
+      rest.noalias() -= (tau[j] * v) * w.transpose();
+    }
+    x.setZero();
+    x[0] = alpha;
+  }
+  // Qf = H_0 H_1 ... H_{m-1}.
+  Qf.setIdentity();
+  for (int j = m - 1; j >= 0; --j) {
+    const int len = nu - j;
+    auto v = V.col(j).tail(len);
+    auto rows = Qf.bottomRows(len);
+    auto w = wrow.head(nu);
+    w.noalias() = rows.transpose() * v;
+    rows.noalias() -= (tau[j] * v) * w.transpose();
+  }
+  // R1^T Y = C, R1^T y = e; G = -Q1 Y, f = -Q1 y.
+  auto R1t = dt.topRows(m).transpose().triangularView<Eigen::Lower>();
+  auto Ym = Y.topRows(m);
+  Ym = a.C.topRows(m);
+  R1t.solveInPlace(Ym);
+  auto ym = y.head(m);
+  ym = a.g.head(m);
+  R1t.solveInPlace(ym);
+  G.noalias() = -Qf.leftCols(m) * Ym;
+  f.noalias() = -Qf.leftCols(m) * ym;
+  return true;
+}
+
+// Backward Riccati pass (discrete-time, with defects d_k = f(x_k, u_k) - x_{k+1}):
+//   Qxx = Q + A^T S A, Quu = R + B^T S B, Qux = P + B^T S A, qx = q + A^T (s + S d), qu = r + B^T (s + S d)
+//   du = K dx + k,  S <- Qxx + K^T Quu K + K^T Qux + Qux^T K,  s <- qx + K^T (Quu k + qu) + Qux^T k.
+int SlqSolver::Impl::Backward() {
+  S = terminal.Q;
+  s = terminal.q;
+  dV1 = 0;
+  dV2 = 0;
+  for (int k = N - 1; k >= 0; --k) {
+    const StageApproximation& a = approx[k];
+    sd = s;
+    sd.noalias() += S * defect[k];
+    SA.noalias() = S * a.A;
+    SB.noalias() = S * a.B;
+    Qxx = a.Q;
+    Qxx.noalias() += a.A.transpose() * SA;
+    Quu = a.R;
+    Quu.noalias() += a.B.transpose() * SB;
+    Qux = a.P;
+    Qux.noalias() += SB.transpose() * a.A;
+    qx = a.q;
+    qx.noalias() += a.A.transpose() * sd;
+    qu = a.r;
+    qu.noalias() += a.B.transpose() * sd;
+
+    const int m = a.num_equalities;
+    MatrixXd& Kk = K[k];
+    VectorXd& kk = kff[k];
+    if (m == 0) {
+      Qzz = Quu;
+      Qzz.diagonal().array() += reg;
+      Eigen::LLT<Eigen::Ref<MatrixXd>> llt(Qzz);
+      if (llt.info() != Eigen::Success) return 1;
+      Kk = -Qux;
+      llt.solveInPlace(Kk);
+      kk = -qu;
+      llt.solveInPlace(kk);
+    } else {
+      if (!Project(a, m)) return 2;
+      const int p = nu - m;
+      if (p == 0) {
+        Kk = G;
+        kk = f;
+      } else {
+        auto Nz = Qf.rightCols(p);
+        auto quun = QuuN.leftCols(p);
+        quun.noalias() = Quu * Nz;
+        auto qzz = Qzz.topLeftCorner(p, p);
+        qzz.noalias() = Nz.transpose() * quun;
+        qzz.diagonal().array() += reg;
+        Hux = Qux;
+        Hux.noalias() += Quu * G;
+        hu = qu;
+        hu.noalias() += Quu * f;
+        auto qzx = Qzx.topRows(p);
+        qzx.noalias() = -Nz.transpose() * Hux;
+        auto qzv = qz.head(p);
+        qzv.noalias() = -Nz.transpose() * hu;
+        Eigen::Ref<MatrixXd> qzz_ref(qzz);
+        Eigen::LLT<Eigen::Ref<MatrixXd>> llt(qzz_ref);
+        if (llt.info() != Eigen::Success) return 1;
+        llt.solveInPlace(qzx);  // Kz
+        llt.solveInPlace(qzv);  // kz
+        Kk = G;
+        Kk.noalias() += Nz * qzx;
+        kk = f;
+        kk.noalias() += Nz * qzv;
+      }
+    }
+    // Value function of the affine policy.
+    W = Qux;
+    W.noalias() += Quu * Kk;
+    S = Qxx;
+    S.noalias() += Kk.transpose() * W;
+    S.noalias() += Qux.transpose() * Kk;
+    St = S.transpose();
+    S += St;
+    S *= 0.5;
+    tu = qu;
+    tu.noalias() += Quu * kk;
+    s = qx;
+    s.noalias() += Kk.transpose() * tu;
+    s.noalias() += Qux.transpose() * kk;
+    const double kq = kk.dot(qu);
+    dV1 += kq;
+    dV2 += kk.dot(tu) - kq;
+    if (!(std::isfinite(dV1) && std::isfinite(dV2) && Kk.allFinite())) return 2;
+  }
+  return S.allFinite() && s.allFinite() ? 0 : 2;
+}
+
+// Closed-loop rollout u = u_nom + alpha k + K (x - x_nom) through the problem's own dynamics.
+void SlqSolver::Impl::RunTrial(Trial& t, int worker, bool feedforward) {
+  t.ok = false;
+  t.merit_parts = NodeMerit{};
+  t.x[0] = x0;
+  for (int k = 0; k < N; ++k) {
+    VectorXd& u = t.u[k];
+    if (feedforward) {
+      t.dx = t.x[k] - x_nom[k];
+      u = u_nom[k] + t.alpha * kff[k];
+      u.noalias() += K[k] * t.dx;
+    } else {
+      u = u_nom[k];
+    }
+    StageValues& v = t.values[k];
+    v.x_next.setZero();
+    v.cost = 0;
+    v.num_equalities = 0;
+    v.num_inequalities = 0;
+    v.g.setZero();
+    v.h.setZero();
+    if (!u.allFinite() || !problem.EvaluateStage(k, t.x[k], u, worker, v) || !CheckStage(v)) return;
+    t.x[k + 1] = v.x_next;
+    t.merit_parts.Add(StageMerit(v, k));
+  }
+  TerminalValues& tv = t.terminal;
+  tv.cost = 0;
+  tv.num_inequalities = 0;
+  tv.h.setZero();
+  if (!problem.EvaluateTerminal(t.x[N], worker, tv)) return;
+  if (tv.num_inequalities < 0 || tv.num_inequalities > mt) return;
+  if (!(std::isfinite(tv.cost) && tv.h.head(tv.num_inequalities).allFinite())) return;
+  t.merit_parts.Add(TerminalMerit(tv));
+  t.merit = Merit(t.merit_parts, 0.0);
+  t.ok = std::isfinite(t.merit);
+}
+
+// Backtracking line search, `threads` step sizes at a time (the largest accepted step wins, so the
+// result does not depend on the number of threads). A dynamically infeasible nominal (first iteration
+// from a guess or after a shift) has no comparable merit: if no step passes Armijo, the best trial is taken.
+int SlqSolver::Impl::LineSearch() {
+  const int T = static_cast<int>(trials.size());
+  const int count = static_cast<int>(alphas.size());
+  int best = -1;
+  double best_merit = std::numeric_limits<double>::infinity();
+  int best_slot_alpha_index = -1;
+  for (int start = 0; start < count; start += T) {
+    const int batch = std::min(T, count - start);
+    for (int i = 0; i < batch; ++i) trials[i].alpha = alphas[start + i];
+    auto task = [this](int i, int worker) { RunTrial(trials[i], worker, true); };
+    pool.Run(batch, task);
+    for (int i = 0; i < batch; ++i) {
+      const Trial& t = trials[i];
+      if (!t.ok) continue;
+      if (Acceptable(t)) return i;
+      if (nominal_infeasible && t.merit < best_merit) {
+        best_merit = t.merit;
+        best_slot_alpha_index = start + i;
+      }
+    }
+  }
+  if (best_slot_alpha_index >= 0) {  // re-run the best step (its slot was overwritten by later batches)
+    trials[0].alpha = alphas[best_slot_alpha_index];
+    RunTrial(trials[0], 0, true);
+    if (trials[0].ok) best = 0;
+  }
+  return best;
+}
+
+template <class Stages>
+void SlqSolver::Impl::UpdateMultipliers(const Stages& stages, const TerminalValues& term) {
+  if (settings.inequality_method != InequalityMethod::kAugmentedLagrangian) return;
+  for (int k = 0; k < N; ++k) {
+    const StageValues& v = stages[k];
+    for (int i = 0; i < v.num_inequalities; ++i) lambda[k][i] = AugmentedLagrangianUpdate(v.h[i], lambda[k][i], rho);
+    for (int i = v.num_inequalities; i < mi; ++i) lambda[k][i] = 0.0;
+  }
+  for (int i = 0; i < term.num_inequalities; ++i)
+    lambda_terminal[i] = AugmentedLagrangianUpdate(term.h[i], lambda_terminal[i], rho);
+}
+
+void SlqSolver::Impl::Accept(Trial& t) {
+  std::swap(x_nom, t.x);
+  std::swap(u_nom, t.u);
+  nominal_parts = t.merit_parts;
+  nominal_merit = t.merit;
+  nominal_defect_l1 = 0;
+  nominal_infeasible = false;
+}
+
+const SolveResult& SlqSolver::Impl::Solve(double t0, const VectorXd& x0_in) {
+  const auto start = Clock::now();
+  result.iteration_timings.clear();
+  result.iterations = 0;
+  if (x0_in.size() != nx || !x0_in.allFinite()) {
+    result.status = SolveStatus::kInvalidInput;
+    return result;
+  }
+  x0 = x0_in;
+  problem.PrepareSolve(t0);
+  for (int k = 0; k <= N; ++k) x_nom[k] = solution.x[k];
+  for (int k = 0; k < N; ++k) u_nom[k] = solution.u[k];
+  for (int k = 0; k < N; ++k) lambda_backup[k] = lambda[k];
+  lambda_terminal_backup = lambda_terminal;
+  rho = settings.al_penalty;
+  reg = settings.regularization;
+
+  auto finish = [&](SolveStatus status) -> const SolveResult& {
+    result.status = status;
+    if (status == SolveStatus::kNumericalFailure || status == SolveStatus::kInvalidInput) {
+      for (int k = 0; k < N; ++k) lambda[k] = lambda_backup[k];  // previous solution kept intact
+      lambda_terminal = lambda_terminal_backup;
+    } else {
+      for (int k = 0; k <= N; ++k) solution.x[k] = x_nom[k];
+      for (int k = 0; k < N; ++k) {
+        solution.u[k] = u_nom[k];
+        solution.K[k] = K[k];
+      }
+      rollout_pending = false;
+      result.cost = nominal_parts.cost;
+      result.merit = nominal_merit;
+      result.max_equality_violation = nominal_parts.eq_max;
+      result.max_inequality_violation = nominal_parts.ineq_max;
+    }
+    if (settings.print) {
+      std::printf("slq: %s after %d iterations, cost %.9g merit %.9g |g| %.3g viol %.3g (%.3f ms)\n",
+                  ToString(status), result.iterations, result.cost, result.merit, result.max_equality_violation,
+                  result.max_inequality_violation, Ms(start, Clock::now()));
+    }
+    return result;
+  };
+
+  if (rollout_pending) {  // no guess: roll out the stored inputs (zero at first) from x0
+    RunTrial(trials[0], 0, false);
+    if (!trials[0].ok) return finish(SolveStatus::kNumericalFailure);
+    Accept(trials[0]);
+  }
+
+  const bool rti = settings.real_time_iteration;
+  const int iterations = rti ? settings.rti_iterations : settings.max_iterations;
+  const bool al = settings.inequality_method == InequalityMethod::kAugmentedLagrangian;
+  bool need_lq = true;
+  bool last_failed = false;
+  double previous_ineq = std::numeric_limits<double>::infinity();
+  for (int it = 0; it < iterations; ++it) {
+    Timing timing;
+    const auto t_begin = Clock::now();
+    result.iterations = it + 1;
+    if (need_lq) {
+      if (!RunLq()) {
+        for (int k = 0; k <= N; ++k) {
+          if (node_status[k] == kNodeInvalid) return finish(SolveStatus::kInvalidInput);
+        }
+        return finish(SolveStatus::kNumericalFailure);
+      }
+      need_lq = false;
+    }
+    const auto t_lq = Clock::now();
+    int backward = 0;
+    for (;;) {
+      backward = Backward();
+      if (backward != 1) break;
+      reg = std::max(10.0 * reg, 1e-9);  // Levenberg-Marquardt retry on an indefinite projected Quu
+      if (reg > settings.max_regularization) break;
+    }
+    if (backward != 0) return finish(SolveStatus::kNumericalFailure);
+    const auto t_backward = Clock::now();
+    const double merit_before = nominal_merit;
+    const bool was_infeasible = nominal_infeasible;
+    const double expected = ExpectedDecrease(1.0);
+    const int accepted = LineSearch();
+    const auto t_forward = Clock::now();
+    timing.lq_ms = Ms(t_begin, t_lq);
+    timing.backward_ms = Ms(t_lq, t_backward);
+    timing.forward_ms = Ms(t_backward, t_forward);
+    timing.total_ms = Ms(t_begin, t_forward);
+    result.iteration_timings.push_back(timing);
+
+    const double scale = std::max(1.0, std::abs(merit_before));
+    if (accepted >= 0) {
+      Trial& t = trials[accepted];
+      Accept(t);
+      last_failed = false;
+      need_lq = true;
+      reg = std::max(0.1 * reg, settings.regularization);
+      const bool constraints_ok = nominal_parts.eq_max <= settings.constraint_tolerance &&
+                                  (!al || nominal_parts.ineq_max <= settings.constraint_tolerance);
+      if (settings.print) {
+        std::printf("slq: it %2d alpha %.4g merit %.9g -> %.9g |g| %.3g viol %.3g reg %.1e\n", it, t.alpha,
+                    merit_before, nominal_merit, nominal_parts.eq_max, nominal_parts.ineq_max, reg);
+      }
+      const double relative_change = std::abs(merit_before - nominal_merit) / scale;
+      if (!rti && !was_infeasible && constraints_ok && relative_change <= settings.cost_tolerance) {
+        return finish(SolveStatus::kConverged);
+      }
+      // Augmented Lagrangian outer update (PHR): after every iteration in RTI mode (Sleiman et al. 2021),
+      // else once the inner SLQ iterations have settled; the penalty grows when the violation does not
+      // shrink by 4x between updates. The merit of the nominal is recomputed by the next RunLq().
+      if (al && (rti || relative_change <= std::max(settings.cost_tolerance, kAlInnerTolerance))) {
+        UpdateMultipliers(t.values, t.terminal);
+        if (!rti && nominal_parts.ineq_max > 0.25 * previous_ineq) {
+          rho = std::min(rho * settings.al_penalty_growth, kMaxAlPenalty);
+        }
+        previous_ineq = nominal_parts.ineq_max;
+      }
+    } else {
+      last_failed = true;
+      const bool constraints_ok = nominal_parts.eq_max <= settings.constraint_tolerance &&
+                                  (!al || nominal_parts.ineq_max <= settings.constraint_tolerance);
+      if (settings.print) {
+        std::printf("slq: it %2d line search failed (expected decrease %.3g) reg %.1e\n", it, expected, reg);
+      }
+      const bool stalled = !was_infeasible && expected <= settings.cost_tolerance * scale;
+      if (!rti && stalled && constraints_ok) return finish(SolveStatus::kConverged);
+      if (al && stalled) {  // inner loop done but inequalities violated: outer AL update at the nominal
+        UpdateMultipliers(approx, terminal);
+        if (!rti && nominal_parts.ineq_max > 0.25 * previous_ineq) {
+          rho = std::min(rho * settings.al_penalty_growth, kMaxAlPenalty);
+        }
+        previous_ineq = nominal_parts.ineq_max;
+        need_lq = true;
+        last_failed = false;
+        continue;
+      }
+      if (rti && stalled) {  // already at a (local) optimum of the merit: nothing to do in this iteration
+        last_failed = false;
+        continue;
+      }
+      reg = std::max(10.0 * reg, 1e-6);
+      if (reg > settings.max_regularization) return finish(SolveStatus::kLineSearchFailed);
+    }
+  }
+  if (last_failed) return finish(SolveStatus::kLineSearchFailed);
+  return finish(rti ? SolveStatus::kRealTimeIterationDone : SolveStatus::kMaxIterations);
+}
+
+// ---------------------------------------------------------------------------------------------------------
+
+SlqSolver::SlqSolver(Problem& problem, SolverSettings settings) {
+  ValidateSettings(settings);
+  const ProblemDimensions d = problem.Dimensions();
+  if (d.nx <= 0 || d.nu <= 0 || d.nodes <= 0) {
+    std::ostringstream os;
+    os << "Problem::Dimensions(): nx, nu and nodes must be > 0 (got nx " << d.nx << ", nu " << d.nu << ", nodes "
+       << d.nodes << ")";
+    Fail(os.str());
+  }
+  if (d.max_equalities < 0 || d.max_equalities > d.nu || d.max_inequalities < 0 || d.max_terminal_inequalities < 0) {
+    std::ostringstream os;
+    os << "Problem::Dimensions(): need 0 <= max_equalities <= nu and max_inequalities, "
+          "max_terminal_inequalities >= 0 (got max_equalities "
+       << d.max_equalities << ", nu " << d.nu << ", max_inequalities " << d.max_inequalities
+       << ", max_terminal_inequalities " << d.max_terminal_inequalities << ")";
+    Fail(os.str());
+  }
+  impl_ = std::make_unique<Impl>(problem, settings);
+  impl_->Allocate();
+}
+
+SlqSolver::~SlqSolver() = default;
+
+void SlqSolver::SetInitialGuess(const std::vector<VectorXd>& x, const std::vector<VectorXd>& u) {
+  Impl& m = *impl_;
+  if (static_cast<int>(u.size()) != m.N) {
+    Fail("SetInitialGuess: u must have N = " + std::to_string(m.N) + " entries, got " + std::to_string(u.size()));
+  }
+  if (!x.empty() && static_cast<int>(x.size()) != m.N + 1) {
+    Fail("SetInitialGuess: x must be empty or have N + 1 = " + std::to_string(m.N + 1) + " entries, got " +
+         std::to_string(x.size()));
+  }
+  for (int k = 0; k < m.N; ++k) {
+    if (u[k].size() != m.nu || !u[k].allFinite()) {
+      Fail("SetInitialGuess: u[" + std::to_string(k) + "] must be finite with size nu = " + std::to_string(m.nu));
+    }
+  }
+  for (size_t k = 0; k < x.size(); ++k) {
+    if (x[k].size() != m.nx || !x[k].allFinite()) {
+      Fail("SetInitialGuess: x[" + std::to_string(k) + "] must be finite with size nx = " + std::to_string(m.nx));
+    }
+  }
+  for (int k = 0; k < m.N; ++k) {
+    m.solution.u[k] = u[k];
+    m.solution.K[k].setZero();
+  }
+  for (size_t k = 0; k < x.size(); ++k) m.solution.x[k] = x[k];
+  m.rollout_pending = x.empty();
+}
+
+void SlqSolver::ShiftSolution(int shift_nodes) {
+  Impl& m = *impl_;
+  if (shift_nodes <= 0) return;
+  const int N = m.N;
+  const int s = std::min(shift_nodes, N);
+  Trajectory& t = m.solution;
+  for (int k = 0; k <= N; ++k) t.x[k] = t.x[std::min(k + s, N)];
+  for (int k = 0; k < N; ++k) {
+    const int src = std::min(k + s, N - 1);
+    t.u[k] = t.u[src];
+    t.K[k] = t.K[src];
+    m.lambda[k] = m.lambda[src];
+  }
+}
+
+const SolveResult& SlqSolver::Solve(double t0, const VectorXd& x0) { return impl_->Solve(t0, x0); }
+const Trajectory& SlqSolver::Solution() const { return impl_->solution; }
+const SolveResult& SlqSolver::Result() const { return impl_->result; }
+const SolverSettings& SlqSolver::Settings() const { return impl_->settings; }
+const ProblemDimensions& SlqSolver::Dimensions() const { return impl_->dims; }
+
+void SlqSolver::SetSettings(const SolverSettings& settings) {
+  ValidateSettings(settings);
+  Impl& m = *impl_;
+  if (settings.threads != m.settings.threads) {
+    Fail("SetSettings: threads cannot change after construction (was " + std::to_string(m.settings.threads) +
+         ", got " + std::to_string(settings.threads) + ")");
+  }
+  m.settings = settings;
+  m.alphas.clear();
+  for (double alpha = 1.0; alpha >= settings.min_step * (1.0 - 1e-12); alpha *= 0.5) m.alphas.push_back(alpha);
+  m.result.iteration_timings.reserve(std::max(settings.max_iterations, settings.rti_iterations) + 1);
+}
+
+}  // namespace alma::ocp
