@@ -1,0 +1,24 @@
+#pragma once
+// Named QoS profiles, in the spirit of ROS 2's presets (rmw_qos_profile_sensor_data, ...).
+// No profile can block a writer: best-effort profiles drop, reliable ones keep only the last samples
+// (KEEP_LAST) and use a zero max-blocking time, so a slow reader never stalls the 1 kHz loop.
+#include <string>
+
+namespace alma::runtime {
+
+enum class QosProfile {
+  kSensor,   ///< best effort, volatile, keep last 5: Imu, JointState (1 kHz)
+  kCommand,  ///< best effort, volatile, keep last 1: JointCommand (newest wins, never stale)
+  kState,    ///< reliable (non-blocking), volatile, keep last 1: RobotState, ObjectState
+  kPlan,     ///< reliable (non-blocking), transient local, keep last 1, asynchronous publishing: MpcPlan,
+             ///< TaskReference, GaitCommand (a late joiner gets the newest one)
+  kStatus,   ///< reliable (non-blocking), transient local, keep last 32: ComponentStatus, SimClock
+  kDefault,  ///< reliable (non-blocking), volatile, keep last 10 (ROS 2 default)
+};
+
+/// "sensor", "command", "state", "plan", "status", "default".
+const char* QosProfileName(QosProfile profile);
+/// Inverse of QosProfileName; throws std::invalid_argument naming the valid choices.
+QosProfile QosProfileFromName(const std::string& name);
+
+}  // namespace alma::runtime

@@ -1,0 +1,269 @@
+// Executor: one thread per component, absolute-deadline periodic steps, ComponentStatus reporting.
+#include "alma/runtime/host.hpp"
+
+#include "alma/runtime/messages.hpp"
+#include "alma/runtime/publisher.hpp"
+
+#include <pthread.h>
+#include <sched.h>
+#include <signal.h>
+#include <time.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cstdio>
+#include <mutex>
+#include <stdexcept>
+
+namespace alma::runtime {
+
+namespace {
+constexpr size_t kWindowCapacity = 4096;
+constexpr uint64_t kPollNs = 50'000'000;  // stop-flag poll interval while idle
+
+void SleepUntil(uint64_t deadline_ns) {
+  timespec ts{};
+  ts.tv_sec = static_cast<time_t>(deadline_ns / 1'000'000'000ull);
+  ts.tv_nsec = static_cast<long>(deadline_ns % 1'000'000'000ull);
+  while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
+  }
+}
+
+alma::msg::LifecycleState ToMsg(LifecycleState s) {
+  switch (s) {
+    case LifecycleState::kUnconfigured: return alma::msg::LIFECYCLE_UNCONFIGURED;
+    case LifecycleState::kInactive: return alma::msg::LIFECYCLE_INACTIVE;
+    case LifecycleState::kActive: return alma::msg::LIFECYCLE_ACTIVE;
+    case LifecycleState::kFinalized: return alma::msg::LIFECYCLE_FINALIZED;
+    case LifecycleState::kErrorProcessing: return alma::msg::LIFECYCLE_ERROR_PROCESSING;
+  }
+  return alma::msg::LIFECYCLE_UNCONFIGURED;
+}
+}  // namespace
+
+struct ComponentHost::StatusWriter {
+  explicit StatusWriter(Participant& participant)
+      : publisher(participant, kComponentStatusTopic, QosProfile::kStatus) {}
+  Publisher<alma::msg::ComponentStatus> publisher;
+};
+
+struct ComponentHost::Entry {
+  std::unique_ptr<Component> component;
+  YAML::Node params;
+  std::string source;
+  std::string key_prefix;
+  std::thread thread;
+  std::atomic<bool> done{false};
+  std::atomic<bool> failed{false};
+  // Loop statistics over the current status window (preallocated: no allocation in the loop).
+  std::vector<double> window = std::vector<double>(kWindowCapacity);
+  std::vector<double> scratch = std::vector<double>(kWindowCapacity);
+  size_t window_count = 0;
+  double window_max_us = 0.0;
+  double window_late_max_us = 0.0;
+  uint64_t cycles = 0;
+  uint64_t overruns = 0;
+  uint64_t status_seq = 0;
+  alma::msg::ComponentStatus status{};
+};
+
+ComponentHost::ComponentHost(Participant& participant, const ComponentRegistry& registry)
+    : ComponentHost(participant, registry, Options{}) {}
+
+ComponentHost::ComponentHost(Participant& participant, const ComponentRegistry& registry, Options options)
+    : participant_(participant), registry_(registry), options_(options),
+      status_(std::make_unique<StatusWriter>(participant)) {}
+
+ComponentHost::~ComponentHost() {
+  RequestStop();
+  Join();
+  entries_.clear();  // components (and their DDS entities) before the status writer
+}
+
+Component& ComponentHost::Add(const ComponentSpec& spec) {
+  ComponentContext context{spec.name, spec.type, &participant_};
+  auto component = registry_.Create(spec.type, context);
+  return Add(std::move(component), spec.params, spec.source.empty() ? "<inline>" : spec.source);
+}
+
+Component& ComponentHost::Add(std::unique_ptr<Component> component, YAML::Node params, std::string source) {
+  if (started_) throw std::logic_error("ComponentHost::Add after Start");
+  if (Find(component->Name()) != nullptr) {
+    throw std::invalid_argument("duplicate component name '" + component->Name() + "' in one process");
+  }
+  auto entry = std::make_unique<Entry>();
+  entry->component = std::move(component);
+  entry->params = params;
+  entry->source = std::move(source);
+  entries_.push_back(std::move(entry));
+  return *entries_.back()->component;
+}
+
+void ComponentHost::Start() {
+  if (started_) return;
+  started_ = true;
+  for (auto& entry : entries_) {
+    Entry* e = entry.get();
+    e->thread = std::thread([this, e] { RunComponent(*e); });
+  }
+}
+
+void ComponentHost::RequestStop() { stop_.store(true, std::memory_order_release); }
+
+void ComponentHost::Join() {
+  for (auto& entry : entries_) {
+    if (entry->thread.joinable()) entry->thread.join();
+  }
+}
+
+bool ComponentHost::AllStopped() const {
+  for (const auto& entry : entries_) {
+    if (!entry->done.load()) return false;
+  }
+  return true;
+}
+
+bool ComponentHost::AnyFailed() const {
+  for (const auto& entry : entries_) {
+    if (entry->failed.load()) return true;
+  }
+  return false;
+}
+
+Component* ComponentHost::Find(const std::string& name) {
+  for (auto& entry : entries_) {
+    if (entry->component->Name() == name) return entry->component.get();
+  }
+  return nullptr;
+}
+
+size_t ComponentHost::Size() const { return entries_.size(); }
+
+void ComponentHost::RunComponent(Entry& e) {
+  Component& c = *e.component;
+  auto publish_status = [&](uint64_t now_ns) {
+    auto& s = e.status;
+    FillHeader(s.header(), WallNowNs(), e.status_seq++, "");
+    s.state(ToMsg(c.State()));
+    s.rate_hz(c.RateHz());
+    s.cycles(e.cycles);
+    s.overruns(e.overruns);
+    double median = 0.0;
+    const size_t n = std::min(e.window_count, kWindowCapacity);
+    if (n > 0) {
+      std::copy(e.window.begin(), e.window.begin() + static_cast<long>(n), e.scratch.begin());
+      std::nth_element(e.scratch.begin(), e.scratch.begin() + static_cast<long>(n / 2),
+                       e.scratch.begin() + static_cast<long>(n));
+      median = e.scratch[n / 2];
+    }
+    s.loop_median_us(median);
+    s.loop_max_us(e.window_max_us);
+    s.wakeup_late_max_us(e.window_late_max_us);
+    if (c.LastErrorCode() != s.error_code()) {  // the text is copied only when the error changes
+      s.error_code(c.LastErrorCode());
+      s.last_error(c.LastError().substr(0, 255));
+    }
+    status_->publisher.Publish(s);
+    e.window_count = 0;
+    e.window_max_us = 0.0;
+    e.window_late_max_us = 0.0;
+    (void)now_ns;
+  };
+  e.status.name(c.Name().substr(0, 64));
+  e.status.type(c.Type().substr(0, 64));
+  e.status.pid(static_cast<uint32_t>(getpid()));
+  auto fail = [&](const char* what) {
+    std::fprintf(stderr, "[%s] %s: %s\n", c.Name().c_str(), what, c.LastError().c_str());
+    e.failed.store(true);
+  };
+
+  if (options_.realtime) {
+    sched_param param{};
+    param.sched_priority = 50;
+    if (pthread_setschedparam(pthread_self(), SCHED_FIFO, &param) != 0) {
+      std::fprintf(stderr, "[%s] SCHED_FIFO not permitted, running with normal priority\n", c.Name().c_str());
+    }
+  }
+
+  publish_status(SteadyNowNs());
+  bool ok = c.Configure(e.params, e.source, e.key_prefix);
+  if (!ok) fail("configure failed");
+  if (ok) {
+    publish_status(SteadyNowNs());
+    ok = c.Activate();
+    if (!ok) fail("activate failed");
+  }
+  const uint64_t status_period_ns = static_cast<uint64_t>(options_.status_period_s * 1e9);
+  if (ok) {
+    publish_status(SteadyNowNs());
+    const double rate = c.RateHz();
+    const uint64_t period_ns = rate > 0.0 ? static_cast<uint64_t>(1e9 / rate) : 0;
+    uint64_t next = SteadyNowNs();
+    uint64_t next_status = next + status_period_ns;
+    StepContext step;
+    step.period_s = rate > 0.0 ? 1.0 / rate : 0.0;
+    while (!stop_.load(std::memory_order_acquire)) {
+      if (period_ns == 0) {
+        SleepUntil(SteadyNowNs() + kPollNs);
+      } else {
+        next += period_ns;
+        // Long periods: sleep in slices so that a stop request is seen quickly.
+        for (uint64_t now = SteadyNowNs(); next > now + kPollNs && !stop_.load(); now = SteadyNowNs()) {
+          SleepUntil(now + kPollNs);
+        }
+        if (stop_.load(std::memory_order_acquire)) break;
+        SleepUntil(next);
+        const uint64_t woke = SteadyNowNs();
+        step.now_ns = next;
+        const StepStatus status = c.StepOnce(step);
+        const uint64_t finished = SteadyNowNs();
+        ++step.cycle;
+        ++e.cycles;
+        const double duration_us = static_cast<double>(finished - woke) * 1e-3;
+        e.window[e.window_count % kWindowCapacity] = duration_us;
+        ++e.window_count;
+        e.window_max_us = std::max(e.window_max_us, duration_us);
+        e.window_late_max_us = std::max(e.window_late_max_us, static_cast<double>(woke - next) * 1e-3);
+        if (finished > next + period_ns) {
+          ++e.overruns;
+          next = finished;  // skip the missed periods instead of bursting to catch up
+        }
+        if (!status.ok()) {
+          fail("step failed");
+          break;
+        }
+      }
+      const uint64_t now = SteadyNowNs();
+      if (now >= next_status) {
+        publish_status(now);
+        next_status = now + status_period_ns;
+      }
+    }
+  }
+  c.Shutdown();
+  publish_status(SteadyNowNs());
+  e.done.store(true);
+}
+
+void BlockTerminationSignals() {
+  sigset_t set;
+  sigemptyset(&set);
+  sigaddset(&set, SIGINT);
+  sigaddset(&set, SIGTERM);
+  pthread_sigmask(SIG_BLOCK, &set, nullptr);
+}
+
+int WaitForTerminationSignal(int timeout_ms) {
+  sigset_t set;
+  sigemptyset(&set);
+  sigaddset(&set, SIGINT);
+  sigaddset(&set, SIGTERM);
+  timespec ts{};
+  ts.tv_sec = timeout_ms / 1000;
+  ts.tv_nsec = static_cast<long>(timeout_ms % 1000) * 1'000'000L;
+  const int sig = sigtimedwait(&set, nullptr, &ts);
+  return sig > 0 ? sig : 0;
+}
+
+}  // namespace alma::runtime

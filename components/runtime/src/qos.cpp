@@ -1,0 +1,81 @@
+// Named QoS profiles. None can block a writer: best effort drops, reliable keeps the last samples with a zero
+// max-blocking time.
+#include "participant_impl.hpp"
+
+#include <stdexcept>
+
+namespace alma::runtime {
+
+namespace {
+struct ProfileSpec {
+  bool reliable;
+  bool transient_local;
+  int depth;
+  bool asynchronous;
+};
+
+ProfileSpec Spec(QosProfile profile) {
+  switch (profile) {
+    case QosProfile::kSensor: return {false, false, 5, false};
+    case QosProfile::kCommand: return {false, false, 1, false};
+    case QosProfile::kState: return {true, false, 1, false};
+    case QosProfile::kPlan: return {true, true, 1, true};
+    case QosProfile::kStatus: return {true, true, 32, false};
+    case QosProfile::kDefault: return {true, false, 10, false};
+  }
+  return {true, false, 10, false};
+}
+}  // namespace
+
+const char* QosProfileName(QosProfile profile) {
+  switch (profile) {
+    case QosProfile::kSensor: return "sensor";
+    case QosProfile::kCommand: return "command";
+    case QosProfile::kState: return "state";
+    case QosProfile::kPlan: return "plan";
+    case QosProfile::kStatus: return "status";
+    case QosProfile::kDefault: return "default";
+  }
+  return "default";
+}
+
+QosProfile QosProfileFromName(const std::string& name) {
+  for (QosProfile p : {QosProfile::kSensor, QosProfile::kCommand, QosProfile::kState, QosProfile::kPlan,
+                       QosProfile::kStatus, QosProfile::kDefault}) {
+    if (name == QosProfileName(p)) return p;
+  }
+  throw std::invalid_argument("unknown QoS profile '" + name +
+                              "': expected one of sensor, command, state, plan, status, default");
+}
+
+dds::DataWriterQos MakeWriterQos(QosProfile profile) {
+  const ProfileSpec spec = Spec(profile);
+  dds::DataWriterQos qos = dds::DATAWRITER_QOS_DEFAULT;
+  qos.reliability().kind = spec.reliable ? dds::RELIABLE_RELIABILITY_QOS : dds::BEST_EFFORT_RELIABILITY_QOS;
+  qos.reliability().max_blocking_time = eprosima::fastrtps::Duration_t(0, 0);  // never block write()
+  qos.durability().kind = spec.transient_local ? dds::TRANSIENT_LOCAL_DURABILITY_QOS : dds::VOLATILE_DURABILITY_QOS;
+  qos.history().kind = dds::KEEP_LAST_HISTORY_QOS;
+  qos.history().depth = spec.depth;
+  qos.resource_limits().max_samples = spec.depth;
+  qos.resource_limits().max_instances = 1;
+  qos.resource_limits().max_samples_per_instance = spec.depth;
+  qos.publish_mode().kind = spec.asynchronous ? dds::ASYNCHRONOUS_PUBLISH_MODE : dds::SYNCHRONOUS_PUBLISH_MODE;
+  qos.endpoint().history_memory_policy = eprosima::fastrtps::rtps::PREALLOCATED_WITH_REALLOC_MEMORY_MODE;
+  return qos;
+}
+
+dds::DataReaderQos MakeReaderQos(QosProfile profile) {
+  const ProfileSpec spec = Spec(profile);
+  dds::DataReaderQos qos = dds::DATAREADER_QOS_DEFAULT;
+  qos.reliability().kind = spec.reliable ? dds::RELIABLE_RELIABILITY_QOS : dds::BEST_EFFORT_RELIABILITY_QOS;
+  qos.durability().kind = spec.transient_local ? dds::TRANSIENT_LOCAL_DURABILITY_QOS : dds::VOLATILE_DURABILITY_QOS;
+  qos.history().kind = dds::KEEP_LAST_HISTORY_QOS;
+  qos.history().depth = spec.depth;
+  qos.resource_limits().max_samples = spec.depth;
+  qos.resource_limits().max_instances = 1;
+  qos.resource_limits().max_samples_per_instance = spec.depth;
+  qos.endpoint().history_memory_policy = eprosima::fastrtps::rtps::PREALLOCATED_WITH_REALLOC_MEMORY_MODE;
+  return qos;
+}
+
+}  // namespace alma::runtime
