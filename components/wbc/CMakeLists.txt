@@ -3,6 +3,8 @@ alma_add_library(alma_qp
   SOURCES src/qp_solver.cpp src/hierarchical_qp.cpp src/qp_problems.cpp
   PUBLIC_LIBS Eigen3::Eigen)
 
+alma_add_cli_sources(SOURCES cli/bench_qp.cpp LIBS alma_qp nlohmann_json::nlohmann_json)
+
 
 if(ALMA_BUILD_TESTS)
   find_package(PkgConfig REQUIRED)

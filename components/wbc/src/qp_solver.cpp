@@ -23,10 +23,13 @@ inline void Givens(double a, double b, double& c, double& s, double& h) {
   s = b / h;
 }
 
-// Columns (i, j) of M <- (c col_i + s col_j, -s col_i + c col_j), first n rows.
-inline void RotateColumns(Eigen::MatrixXd& M, int n, int i, int j, double c, double s) {
-  double* ci = M.col(i).data();
-  double* cj = M.col(j).data();
+// Columns (i, j) of M <- (c col_i + s col_j, -s col_i + c col_j). rows[k]: rows 0..rows[k]-1 of column k may
+// be nonzero (J starts upper triangular, so early rotations touch short columns).
+inline void RotateColumns(Eigen::MatrixXd& M, Eigen::VectorXi& rows, int i, int j, double c, double s) {
+  const int n = std::max(rows(i), rows(j));
+  rows(i) = rows(j) = n;
+  double* __restrict ci = M.col(i).data();
+  double* __restrict cj = M.col(j).data();
   for (int k = 0; k < n; ++k) {
     const double a = ci[k];
     const double b = cj[k];
@@ -66,6 +69,7 @@ QpSolver::QpSolver(int max_n, int max_eq, int max_in, const QpSettings& settings
   cx_.setZero(max_in);
   row_norm_.setZero(max_in);
   active_.setZero(max_n);
+  jrows_.setZero(max_n);
   guess_.setZero(max_in);
   result_.x.setZero(max_n);
   result_.y_eq.setZero(max_eq);
@@ -143,6 +147,7 @@ bool QpSolver::Factorize() {
   }
   // J = L^-T (upper triangular): column k solves L' y = e_k.
   for (int k = 0; k < n; ++k) {
+    jrows_(k) = k + 1;
     double* y = J_.col(k).data();
     for (int i = k + 1; i < n; ++i) y[i] = 0.0;
     y[k] = 1.0 / L_(k, k);
@@ -155,14 +160,22 @@ bool QpSolver::Factorize() {
   return true;
 }
 
-void QpSolver::ComputeStep(int id) {
+void QpSolver::ComputeStep(int id, bool primal_dual) {
   const int n = n_, q = q_;
-  for (int k = 0; k < n; ++k) tmp_(k) = Normal(id, k);
-  // d = J' n
-  for (int j = 0; j < n; ++j) d_(j) = J_.col(j).head(n).dot(tmp_.head(n));
-  // z = J2 d2
-  z_.head(n).setZero();
-  for (int j = q; j < n; ++j) z_.head(n) += d_(j) * J_.col(j).head(n);
+  if (id < m_eq_) {
+    tmp_.head(n) = A_->row(id).transpose();
+  } else {
+    const int i = (id - m_eq_) >> 1;
+    if ((id - m_eq_) & 1) {
+      tmp_.head(n) = -C_->row(i).transpose();
+    } else {
+      tmp_.head(n) = C_->row(i).transpose();
+    }
+  }
+  // d = J' n,  z = J2 d2
+  d_.head(n).noalias() = J_.topLeftCorner(n, n).transpose() * tmp_.head(n);
+  if (!primal_dual) return;
+  z_.head(n).noalias() = J_.block(0, q, n, n - q) * d_.segment(q, n - q);
   // r = R^-1 d1 (back substitution)
   for (int i = q - 1; i >= 0; --i) {
     double s = d_(i);
@@ -181,7 +194,7 @@ bool QpSolver::AddConstraint(int id) {
     Givens(d_(j - 1), d_(j), c, s, h);
     d_(j - 1) = h;
     d_(j) = 0.0;
-    RotateColumns(J_, n, j - 1, j, c, s);
+    RotateColumns(J_, jrows_, j - 1, j, c, s);
   }
   if (!(std::abs(d_(q)) > settings_.dependency_tol * dnorm)) return false;
   for (int i = 0; i <= q; ++i) R_(i, q) = d_(i);
@@ -210,7 +223,7 @@ void QpSolver::DropConstraint(int pos) {
       R_(j, k) = c * a + s * b;
       R_(j + 1, k) = -s * a + c * b;
     }
-    RotateColumns(J_, n, j, j + 1, c, s);
+    RotateColumns(J_, jrows_, j, j + 1, c, s);
   }
   for (int i = 0; i < n; ++i) R_(i, q - 1) = 0.0;
   --q_;
@@ -323,7 +336,7 @@ QpStatus QpSolver::Solve(const Eigen::Ref<const Eigen::MatrixXd>& H, const Eigen
   // Equalities first (never dropped); dependent ones are skipped and checked for consistency below.
   bool has_redundant = false;
   for (int j = 0; j < m_eq_; ++j) {
-    ComputeStep(j);
+    ComputeStep(j, false);
     if (!AddConstraint(j)) has_redundant = true;
   }
   // Warm start: the guessed inequality rows enter the factorisation; rows with the wrong dual sign leave.
@@ -334,7 +347,7 @@ QpStatus QpSolver::Solve(const Eigen::Ref<const Eigen::MatrixXd>& H, const Eigen
       if (s > 0 && !std::isfinite(lb(i))) continue;
       if (s < 0 && !std::isfinite(ub(i))) continue;
       const int id = m_eq_ + 2 * i + (s < 0 ? 1 : 0);
-      ComputeStep(id);
+      ComputeStep(id, false);
       if (AddConstraint(id)) result_.in_state(i) = s > 0 ? 1 : -1;
     }
   }
@@ -408,7 +421,7 @@ QpStatus QpSolver::Solve(const Eigen::Ref<const Eigen::MatrixXd>& H, const Eigen
         return result_.status;
       }
       ++result_.iterations;
-      ComputeStep(p);
+      ComputeStep(p, true);
       double t1 = kInf;
       int l = -1;
       for (int k = 0; k < q_; ++k) {

@@ -85,7 +85,7 @@ class QpSolver {
   bool Factorize();
   bool AddConstraint(int id);     // updates J, R with d_ = J' n_id; false if n_id depends on the active set
   void DropConstraint(int pos);   // removes active_[pos], retriangularises R, rotates J
-  void ComputeStep(int id);       // d_ = J' n, z_ = J2 d2, r_ = R^-1 d1
+  void ComputeStep(int id, bool primal_dual);  // d_ = J' n; if primal_dual also z_ = J2 d2, r_ = R^-1 d1
   void ComputePrimalDual();       // x, u from the factorisation: exact for the current active set
   double Normal(int id, int k) const;
   double NormalDot(int id, const Eigen::VectorXd& v) const;  // n_id' v (head n)
@@ -114,6 +114,7 @@ class QpSolver {
   Eigen::MatrixXd R_;        // upper triangular, n x n (q x q used)
   Eigen::VectorXd d_, z_, r_, u_, x_, tmp_, cx_, row_norm_;
   Eigen::VectorXi active_;   // ids of active constraints, q used
+  Eigen::VectorXi jrows_;    // nonzero row extent of each column of J
   Eigen::VectorXi guess_;    // in_state guess for the next solve
   int q_ = 0;
 };
