@@ -365,6 +365,32 @@ void World::UpdateSensors(bool first) {
   imu_.linear_acceleration = R.transpose() * (acc - Eigen::Vector3d(0, 0, config_.gravity)) + noisy(s.linear_acceleration);
 }
 
+int World::ContactPoints(int object) const {
+  const auto& o = *objects_[object];
+  const btCollisionObject* me = o.door ? static_cast<const btCollisionObject*>(o.door_collider.get()) : o.body.get();
+  int points = 0;
+  btDispatcher* d = dyn_->getDispatcher();
+  for (int i = 0; i < d->getNumManifolds(); ++i) {
+    const btPersistentManifold* m = d->getManifoldByIndexInternal(i);
+    if (m->getBody0() == me || m->getBody1() == me) points += m->getNumContacts();
+  }
+  return points;
+}
+
+int World::RobotContactPoints() const {
+  int points = 0;
+  btDispatcher* d = dyn_->getDispatcher();
+  for (int i = 0; i < d->getNumManifolds(); ++i) {
+    const btPersistentManifold* m = d->getManifoldByIndexInternal(i);
+    const auto* a = btMultiBodyLinkCollider::upcast(m->getBody0());
+    const auto* b = btMultiBodyLinkCollider::upcast(m->getBody1());
+    if ((a && a->m_multiBody == &robot_->MultiBody()) || (b && b->m_multiBody == &robot_->MultiBody())) {
+      points += m->getNumContacts();
+    }
+  }
+  return points;
+}
+
 ObjectTruth World::Object(int i) const {
   const auto& o = *objects_[i];
   ObjectTruth t;

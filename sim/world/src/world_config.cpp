@@ -277,6 +277,8 @@ WorldConfig ParseWorldConfig(const std::string& yaml, const std::string& source,
   return c;
 }
 
+std::string SourceDir() { return ALMA_SIM_SOURCE_DIR; }
+
 WorldConfig LoadWorldConfig(const std::string& path) {
   std::ifstream in(path);
   if (!in) throw std::runtime_error("world file '" + path + "' cannot be opened");

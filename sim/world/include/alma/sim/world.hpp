@@ -89,6 +89,9 @@ WorldConfig LoadWorldConfig(const std::string& path);
 /// Same from YAML text; relative URDF paths resolve against `base_dir` (then the current directory).
 WorldConfig ParseWorldConfig(const std::string& yaml, const std::string& source, const std::string& base_dir);
 
+/// The source tree's directory (config/worlds, config/robot live below it); for CLI defaults.
+std::string SourceDir();
+
 /// IMU reading (in the IMU frame = frame of the IMU link): orientation R_IS, angular velocity, proper acceleration.
 struct ImuReading {
   Eigen::Quaterniond orientation = Eigen::Quaterniond::Identity();
@@ -142,6 +145,10 @@ class World {
   void RobotState(Eigen::Ref<Eigen::VectorXd> q, Eigen::Ref<Eigen::VectorXd> v) const { robot_->GetState(q, v); }
   int NumObjects() const { return static_cast<int>(objects_.size()); }
   ObjectTruth Object(int i) const;  ///< real-time safe
+  /// Contact points between object i and anything (robot, ground, objects) after the last step.
+  int ContactPoints(int object) const;
+  /// Contact points between the robot and anything after the last step.
+  int RobotContactPoints() const;
   /// Applied (clamped) motor torques of the last step (n_j).
   const Eigen::VectorXd& AppliedTorques() const { return tau_applied_; }
 

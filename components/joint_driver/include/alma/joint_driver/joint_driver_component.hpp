@@ -1,0 +1,58 @@
+#pragma once
+// Joint driver component (thesis (2.19)): JointCommand -> motor torques through a backend; publishes JointState
+// and Imu. Inputs: /alma/joint_command (JointCommand, command QoS). Outputs: /alma/joint_state (JointState,
+// sensor QoS) and /alma/imu (Imu, sensor QoS), one sample per backend measurement (1 kHz in the sim).
+// Parameters: docs/sim.md ("joint driver"). Event driven with `backend: sim` (runs on every simulator step).
+#include "alma/joint_driver/backend.hpp"
+#include "alma/joint_driver/joint_law.hpp"
+#include "alma/runtime/component.hpp"
+#include "alma/runtime/messages.hpp"
+#include "alma/runtime/publisher.hpp"
+#include "alma/runtime/subscription.hpp"
+
+#include <atomic>
+#include <memory>
+
+namespace alma::joint_driver {
+
+class JointDriverComponent : public runtime::Component {
+ public:
+  explicit JointDriverComponent(const runtime::ComponentContext& context) : Component(context) {}
+  /// Measurements processed while Active (tests).
+  std::uint64_t Processed() const { return processed_.load(); }
+  /// JointCommand samples received (tests).
+  std::uint64_t CommandsReceived() const { return command_sub_ ? command_sub_->Count() : 0; }
+
+ protected:
+  void DeclareParams(runtime::ParamSchema& s) override;
+  void OnConfigure(const runtime::Params& p) override;
+  void OnActivate() override;
+  void OnDeactivate() override;
+  void OnCleanup() override;
+  runtime::StepStatus Step(const runtime::StepContext& step) override;
+
+ private:
+  static void OnMeasurement(void* self, const Measurement& m);
+  void Process(const Measurement& m);
+  std::unique_ptr<JointLaw> law_;
+  std::unique_ptr<Backend> backend_;
+  std::unique_ptr<runtime::Subscription<msg::JointCommand>> command_sub_;
+  std::unique_ptr<runtime::Publisher<msg::JointState>> state_pub_;
+  std::unique_ptr<runtime::Publisher<msg::Imu>> imu_pub_;
+  JointTarget target_{static_cast<int>(msg::NUM_JOINTS)};
+  JointMode idle_mode_ = JointMode::kDamping;
+  msg::JointCommand command_{};
+  msg::JointState state_{};
+  msg::Imu imu_{};
+  Measurement polled_{static_cast<int>(msg::NUM_JOINTS)};
+  Eigen::VectorXd tau_ = Eigen::VectorXd::Zero(msg::NUM_JOINTS);
+  std::uint16_t faults_[msg::NUM_JOINTS] = {};
+  std::uint64_t timeout_ns_ = 0;
+  std::uint64_t last_command_count_ = 0, last_command_stamp_ = 0;
+  std::uint64_t published_ = 0;
+  std::uint64_t last_seq_ = ~0ull;
+  std::atomic<bool> active_{false};
+  std::atomic<std::uint64_t> processed_{0};
+};
+
+}  // namespace alma::joint_driver

@@ -1,0 +1,144 @@
+#include "alma/joint_driver/joint_driver_component.hpp"
+
+#include <stdexcept>
+
+#include "alma/joint_driver/limits.hpp"
+#include "alma/joint_driver/sim_backend.hpp"
+
+namespace alma::joint_driver {
+
+void JointDriverComponent::DeclareParams(runtime::ParamSchema& s) {
+  s.String("backend").Default("sim").OneOf({"sim", "can"}).Doc("sim: Bullet simulator; can: ALMA C actuators (hw/)");
+  s.String("urdf").Default("").Doc("robot URDF: torque and velocity limits of the 18 joints (else tau_max/qd_max)");
+  s.DoubleList("tau_max").Size(msg::NUM_JOINTS).Min(0.0).Doc("torque limits, N m (overrides the URDF)");
+  s.DoubleList("qd_max").Size(msg::NUM_JOINTS).Min(0.0).Doc("velocity limits, rad/s (overrides the URDF)");
+  s.Double("kd_damping").Default(2.0).Range(0.0, 1000.0).Doc("damping-mode gain, N m s / rad");
+  s.Double("velocity_limit_gain").Default(5.0).Range(0.0, 1e4).Doc("brake gain beyond qd_max, N m s / rad");
+  s.Double("command_timeout_s").Default(0.25).Range(0.0, 60.0)
+      .Doc("no new JointCommand for this long (measurement time) -> damping; 0: off");
+  s.String("idle_mode").Default("damping").OneOf({"disabled", "damping"}).Doc("mode before the first command");
+  s.Double("rate_hz").Default(1000.0).Range(1.0, 10000.0).Doc("loop rate for polling backends");
+  s.String("command_topic").Default("/alma/joint_command");
+  s.String("state_topic").Default("/alma/joint_state");
+  s.String("imu_topic").Default("/alma/imu");
+  s.String("sim.encoders_topic").Default("/alma/sim/joint_encoders");
+  s.String("sim.imu_topic").Default("/alma/sim/imu");
+  s.String("sim.torque_topic").Default("/alma/sim/motor_torque");
+}
+
+void JointDriverComponent::OnConfigure(const runtime::Params& p) {
+  const int n = static_cast<int>(msg::NUM_JOINTS);
+  JointLawConfig c;
+  const std::string urdf = p.Get<std::string>("urdf");
+  if (!urdf.empty()) {
+    c = LimitsFromUrdf(urdf, AlmaJointNames(), p.Get<double>("kd_damping"));
+  } else if (!p.Has("tau_max") || !p.Has("qd_max")) {
+    throw std::runtime_error(p.Source() + ": joint driver needs 'urdf' or both 'tau_max' and 'qd_max'");
+  } else {
+    c.kd_damping = Eigen::VectorXd::Constant(n, p.Get<double>("kd_damping"));
+  }
+  if (p.Has("tau_max")) c.tau_max = Eigen::Map<const Eigen::VectorXd>(p.Get<std::vector<double>>("tau_max").data(), n);
+  if (p.Has("qd_max")) c.qd_max = Eigen::Map<const Eigen::VectorXd>(p.Get<std::vector<double>>("qd_max").data(), n);
+  c.velocity_limit_gain = p.Get<double>("velocity_limit_gain");
+  law_ = std::make_unique<JointLaw>(c);  // validates (throws naming the field)
+  idle_mode_ = p.Get<std::string>("idle_mode") == "disabled" ? JointMode::kDisabled : JointMode::kDamping;
+  timeout_ns_ = static_cast<std::uint64_t>(p.Get<double>("command_timeout_s") * 1e9);
+  const std::string backend = p.Get<std::string>("backend");
+  if (backend == "can") {
+    throw std::runtime_error(p.Source() + ": key 'backend': 'can' is not built into this joint driver yet (hw/ "
+                             "provides it); use 'sim'");
+  }
+  SimTopics topics;
+  topics.encoders = TopicName(p.Get<std::string>("sim.encoders_topic"));
+  topics.imu = TopicName(p.Get<std::string>("sim.imu_topic"));
+  topics.torque = TopicName(p.Get<std::string>("sim.torque_topic"));
+  command_sub_ = std::make_unique<runtime::Subscription<msg::JointCommand>>(
+      participant(), TopicName(p.Get<std::string>("command_topic")), runtime::QosProfile::kCommand);
+  state_pub_ = std::make_unique<runtime::Publisher<msg::JointState>>(
+      participant(), TopicName(p.Get<std::string>("state_topic")), runtime::QosProfile::kSensor);
+  imu_pub_ = std::make_unique<runtime::Publisher<msg::Imu>>(participant(), TopicName(p.Get<std::string>("imu_topic")),
+                                                           runtime::QosProfile::kSensor);
+  backend_ = std::make_unique<SimBackend>(participant(), topics);
+  if (backend_->EventDriven()) {
+    SetRate(0.0);
+    backend_->SetListener(&JointDriverComponent::OnMeasurement, this);
+  } else {
+    SetRate(p.Get<double>("rate_hz"));
+  }
+  last_command_count_ = 0;
+  last_command_stamp_ = 0;
+  published_ = 0;
+  last_seq_ = ~0ull;
+}
+
+void JointDriverComponent::OnActivate() { active_.store(true); }
+void JointDriverComponent::OnDeactivate() { active_.store(false); }
+
+void JointDriverComponent::OnCleanup() {
+  active_.store(false);
+  if (backend_) backend_->SetListener(nullptr, nullptr);
+  backend_.reset();
+  command_sub_.reset();
+  state_pub_.reset();
+  imu_pub_.reset();
+  law_.reset();
+}
+
+void JointDriverComponent::OnMeasurement(void* self, const Measurement& m) {
+  static_cast<JointDriverComponent*>(self)->Process(m);
+}
+
+runtime::StepStatus JointDriverComponent::Step(const runtime::StepContext&) {
+  if (!backend_->Read(polled_)) return runtime::StepStatus::Ok();
+  if (polled_.seq == last_seq_) return runtime::StepStatus::Ok();
+  Process(polled_);
+  return runtime::StepStatus::Ok();
+}
+
+void JointDriverComponent::Process(const Measurement& m) {
+  if (!active_.load(std::memory_order_acquire)) return;  // Inactive: no actuation, no answer
+  last_seq_ = m.seq;
+  // Command: newest JointCommand; none yet or timed out (in measurement time) -> idle / damping.
+  const std::uint64_t count = command_sub_->Count();
+  bool have = count > 0 && command_sub_->Latest(command_);
+  if (have && count != last_command_count_) {
+    last_command_count_ = count;
+    last_command_stamp_ = m.stamp_ns;
+  }
+  const bool timed_out = have && timeout_ns_ > 0 && m.stamp_ns > last_command_stamp_ + timeout_ns_;
+  if (have && !timed_out) {
+    for (size_t j = 0; j < msg::NUM_JOINTS; ++j) {
+      target_.mode[j] = static_cast<JointMode>(command_.mode()[j]);
+      target_.q_des[j] = command_.q_des()[j];
+      target_.qd_des[j] = command_.qd_des()[j];
+      target_.tau_ff[j] = command_.tau_ff()[j];
+      target_.kp[j] = command_.kp()[j];
+      target_.kd[j] = command_.kd()[j];
+    }
+  } else {
+    target_.SetMode(timed_out ? JointMode::kDamping : idle_mode_);
+  }
+  law_->Compute(target_, m.q, m.qd, tau_, faults_);
+  // JointState and Imu, stamped with the measurement time (sim time with backend: sim).
+  runtime::FillHeader(state_.header(), m.stamp_ns, published_, "base");
+  for (size_t j = 0; j < msg::NUM_JOINTS; ++j) {
+    state_.q()[j] = m.q[j];
+    state_.qd()[j] = m.qd[j];
+    state_.tau()[j] = m.tau[j];
+    state_.fault()[j] = faults_[j];
+  }
+  runtime::FillHeader(imu_.header(), m.stamp_ns, published_, "base");
+  for (int i = 0; i < 4; ++i) imu_.orientation()[i] = m.imu_orientation[i];
+  for (int i = 0; i < 3; ++i) {
+    imu_.angular_velocity()[i] = m.imu_angular_velocity[i];
+    imu_.linear_acceleration()[i] = m.imu_linear_acceleration[i];
+  }
+  imu_.orientation_valid(m.imu_valid);
+  imu_pub_->Publish(imu_);
+  state_pub_->Publish(state_);
+  backend_->Write(tau_, m.seq);  // last: in lockstep this answer lets the simulator take its next step
+  ++published_;
+  processed_.fetch_add(1, std::memory_order_relaxed);
+}
+
+}  // namespace alma::joint_driver

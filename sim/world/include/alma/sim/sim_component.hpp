@@ -1,0 +1,91 @@
+#pragma once
+// The simulator component: owns a World (world YAML) and steps it at 1 kHz, in real time (paced by the wall
+// clock) or in lockstep (one step only when every participant due at that step has answered; docs/sim.md).
+//
+// Outputs: /alma/sim/clock (SimClock, every step), /alma/sim/truth/robot (RobotState, ground truth),
+// /alma/sim/truth/objects (ObjectState, estimated = false), and to the joint driver's sim backend
+// /alma/sim/imu (Imu) and /alma/sim/joint_encoders (JointState, header.seq = step).
+// Inputs: /alma/sim/motor_torque (JointCommand from the joint driver, tau_ff = motor torque, header.seq = step
+// answered), /alma/sim/lockstep_ack (SimClock with header.frame_id = participant name, step = step answered).
+#include "alma/runtime/component.hpp"
+#include "alma/runtime/messages.hpp"
+#include "alma/runtime/publisher.hpp"
+#include "alma/runtime/subscription.hpp"
+#include "alma/sim/world.hpp"
+
+#include <atomic>
+#include <condition_variable>
+#include <memory>
+#include <mutex>
+#include <thread>
+#include <vector>
+
+namespace alma::sim {
+
+class SimComponent : public runtime::Component {
+ public:
+  explicit SimComponent(const runtime::ComponentContext& context) : Component(context) {}
+  ~SimComponent() override;
+
+  /// Steps taken since activation.
+  std::uint64_t Steps() const { return steps_.load(); }
+  /// True once duration_s of simulated time has passed (the world stops stepping).
+  bool Finished() const { return finished_.load(); }
+  /// Joint positions of every step (n_j per step, appended after each step) when record_trajectory is on.
+  /// Read only after Finished() or deactivation.
+  const std::vector<double>& Trajectory() const { return trajectory_; }
+  /// Measured real-time factor over the run so far.
+  double RealTimeFactor() const { return rtf_.load(); }
+  World* GetWorld() { return world_.get(); }
+
+ protected:
+  void DeclareParams(runtime::ParamSchema& s) override;
+  void OnConfigure(const runtime::Params& p) override;
+  void OnActivate() override;
+  void OnDeactivate() override;
+  void OnCleanup() override;
+
+ private:
+  struct Participant {
+    std::string name;
+    std::uint64_t period = 1;
+    std::uint64_t answered = 0;  // highest step answered + 1
+  };
+  void Run();
+  void Publish();
+  bool WaitForAnswers(std::uint64_t step);
+  void OnTorque(const msg::JointCommand& m);
+  void OnAck(const msg::SimClock& m);
+
+  std::unique_ptr<World> world_;
+  bool lockstep_ = false, wait_driver_ = true, record_ = false;
+  double rtf_target_ = 1.0, duration_s_ = 0.0, lockstep_timeout_s_ = 1.0;
+  int truth_every_ = 1;
+  std::vector<Participant> participants_;
+  std::unique_ptr<runtime::Publisher<msg::SimClock>> clock_pub_;
+  std::unique_ptr<runtime::Publisher<msg::RobotState>> truth_robot_pub_;
+  std::unique_ptr<runtime::Publisher<msg::ObjectState>> truth_objects_pub_;
+  std::unique_ptr<runtime::Publisher<msg::JointState>> enc_pub_;
+  std::unique_ptr<runtime::Publisher<msg::Imu>> imu_pub_;
+  std::unique_ptr<runtime::Subscription<msg::JointCommand>> torque_sub_;
+  std::unique_ptr<runtime::Subscription<msg::SimClock>> ack_sub_;
+  // Shared with the DDS callbacks.
+  std::mutex mutex_;
+  std::condition_variable answered_cv_;
+  std::uint64_t driver_answered_ = 0;  // highest step answered by the driver + 1
+  Eigen::VectorXd tau_in_;             // torques of the newest answer (n_j)
+  // Owned by the stepping thread.
+  Eigen::VectorXd tau_step_, q_, v_;
+  msg::SimClock clock_{};
+  msg::RobotState truth_robot_{};
+  msg::ObjectState truth_objects_{};
+  msg::JointState enc_{};
+  msg::Imu imu_{};
+  std::vector<double> trajectory_;
+  std::thread thread_;
+  std::atomic<bool> stop_{false}, finished_{false};
+  std::atomic<std::uint64_t> steps_{0};
+  std::atomic<double> rtf_{0.0};
+};
+
+}  // namespace alma::sim

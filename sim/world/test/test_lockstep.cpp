@@ -1,0 +1,151 @@
+// Sim component + joint driver (backend: sim) composed in one process over DDS: lockstep determinism (full
+// trajectories), standing under the driver's PD, SimClock/truth/JointState/Imu topics, real-time mode.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "alma/joint_driver/joint_driver_component.hpp"
+#include "alma/joint_driver/limits.hpp"
+#include "alma/runtime/testing.hpp"
+#include "alma/sim/sim_component.hpp"
+
+namespace alma::sim {
+namespace {
+
+namespace rt = alma::runtime;
+const std::string kSrc = ALMA_SOURCE_DIR;
+const std::string kUrdf = kSrc + "/config/robot/alma_c.urdf";
+
+std::string WriteWorld(std::uint64_t seed) {
+  const std::string path = std::string(ALMA_BINARY_DIR) + "/test_lockstep_world_" + std::to_string(seed) + "_" +
+                           std::to_string(::getpid()) + ".yaml";
+  std::ofstream f(path);
+  f << "world: {dt: 0.001, seed: " << seed << "}\nground: {friction: 0.8}\n"
+    << "robot:\n  urdf: " << kUrdf << "\n  base_position: [0, 0, 0.6]\n  place_on_ground: true\n"
+    << "  initial_joints: {LF_HFE: 0.6, LF_KFE: -1.2, RF_HFE: 0.6, RF_KFE: -1.2, LH_HFE: -0.6, LH_KFE: 1.2, "
+       "RH_HFE: -0.6, RH_KFE: 1.2}\n"
+    << "objects:\n  - {kind: door, name: door, position: [1.1, 0.45, 0], yaw: -1.5707963267948966, stiffness: 5}\n"
+    << "sensors:\n  encoders: {q: {stddev: 0.0005}, qd: {stddev: 0.005}, tau: {stddev: 0.1}}\n"
+    << "  imu: {angular_velocity: {stddev: 0.002}, linear_acceleration: {stddev: 0.02}}\n";
+  return path;
+}
+
+// Standing command in the ALMA C joint order.
+msg::JointCommand StandCommand() {
+  msg::JointCommand c{};
+  const auto& names = joint_driver::AlmaJointNames();
+  for (size_t j = 0; j < msg::NUM_JOINTS; ++j) {
+    const std::string& n = names[j];
+    const bool leg = n.rfind("ARM_", 0) != 0, big_arm = n == "ARM_SH_FLE" || n == "ARM_EL_FLE";
+    double q = 0.0;
+    if (n.find("HFE") != std::string::npos) q = n[1] == 'F' ? 0.6 : -0.6;
+    if (n.find("KFE") != std::string::npos) q = n[1] == 'F' ? -1.2 : 1.2;
+    c.mode()[j] = msg::JOINT_MODE_ACTIVE;
+    c.q_des()[j] = q;
+    c.kp()[j] = leg ? 400.0 : (big_arm ? 300.0 : 10.0);
+    c.kd()[j] = leg ? 10.0 : (big_arm ? 5.0 : 0.05);
+  }
+  return c;
+}
+
+struct RunResult {
+  std::vector<double> trajectory;
+  std::uint64_t steps = 0;
+  std::uint64_t joint_states = 0, clocks = 0, truths = 0;
+  msg::RobotState last_truth{};
+  msg::JointState last_state{};
+};
+
+RunResult RunSim(rt::Participant& p, std::uint64_t seed, const std::string& mode, double duration) {
+  const std::string world = WriteWorld(seed);
+  joint_driver::JointDriverComponent driver({"joint_driver", "joint_driver", &p});
+  SimComponent sim({"sim", "sim", &p});
+  YAML::Node dp;
+  dp["urdf"] = kUrdf;
+  dp["command_timeout_s"] = 0.0;
+  EXPECT_TRUE(driver.Configure(dp, "<test>")) << driver.LastError();
+  EXPECT_TRUE(driver.Activate()) << driver.LastError();
+  rt::Subscription<msg::JointState> states(p, "/alma/joint_state", rt::QosProfile::kSensor);
+  rt::Subscription<msg::SimClock> clock(p, "/alma/sim/clock", rt::QosProfile::kStatus);
+  rt::Subscription<msg::RobotState> truth(p, "/alma/sim/truth/robot", rt::QosProfile::kState);
+  // The command must be in the driver before step 0 (a constant command keeps the run deterministic).
+  rt::Publisher<msg::JointCommand> cmd(p, "/alma/joint_command", rt::QosProfile::kCommand);
+  const msg::JointCommand c = StandCommand();
+  EXPECT_TRUE(rt::testing::WaitUntil([&] {
+    cmd.Publish(c);
+    return driver.CommandsReceived() > 0;
+  }));
+  YAML::Node sp;
+  sp["world"] = world;
+  sp["mode"] = mode;
+  sp["duration_s"] = duration;
+  sp["record_trajectory"] = true;
+  EXPECT_TRUE(sim.Configure(sp, "<test>")) << sim.LastError();
+  EXPECT_TRUE(sim.Activate()) << sim.LastError();
+  EXPECT_TRUE(rt::testing::WaitUntil([&] { return sim.Finished(); }, std::chrono::minutes(5)));
+  rt::testing::WaitUntil([&] { return states.Count() > 0 && clock.Count() > 0 && truth.Count() > 0; });
+  sim.Deactivate();
+  driver.Deactivate();
+  RunResult r;
+  r.trajectory = sim.Trajectory();
+  r.steps = sim.Steps();
+  r.joint_states = states.Count();
+  r.clocks = clock.Count();
+  r.truths = truth.Count();
+  truth.Latest(r.last_truth);
+  states.Latest(r.last_state);
+  sim.Shutdown();
+  driver.Shutdown();
+  std::filesystem::remove(world);
+  return r;
+}
+
+class Lockstep : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    if (!std::filesystem::exists(kUrdf)) GTEST_SKIP() << kUrdf << " missing";
+  }
+  rt::testing::ShmGuard shm_;
+};
+
+TEST_F(Lockstep, SameSeedIdenticalJointTrajectories) {
+  rt::Participant p("test_lockstep", rt::testing::IsolatedTransport());
+  const double T = 2.0;
+  const RunResult a = RunSim(p, 7, "lockstep", T);
+  const RunResult b = RunSim(p, 7, "lockstep", T);
+  const RunResult c = RunSim(p, 8, "lockstep", T);
+  ASSERT_EQ(a.steps, 2000u);
+  ASSERT_EQ(a.trajectory.size(), 2000u * 18u);
+  // Full trajectories, bitwise.
+  ASSERT_EQ(a.trajectory.size(), b.trajectory.size());
+  EXPECT_EQ(a.trajectory, b.trajectory);
+  EXPECT_NE(a.trajectory, c.trajectory);  // another seed, other sensor noise
+  // Topics flowed; the robot stood under the driver's PD (ground truth from the sim).
+  EXPECT_GT(a.joint_states, 0u);
+  EXPECT_GT(a.clocks, 0u);
+  EXPECT_GT(a.truths, 0u);
+  EXPECT_TRUE(a.last_truth.valid());
+  EXPECT_GT(a.last_truth.base_position()[2], 0.4);
+  EXPECT_LT(std::abs(a.last_truth.base_position()[0]), 0.03);
+  EXPECT_NEAR(a.last_state.q()[1], 0.6, 0.1);  // LF_HFE
+}
+
+TEST_F(Lockstep, RealTimeModeSteps) {
+  rt::Participant p("test_realtime", rt::testing::IsolatedTransport());
+  const RunResult r = RunSim(p, 1, "realtime", 0.5);
+  EXPECT_EQ(r.steps, 500u);
+  EXPECT_GT(r.last_truth.base_position()[2], 0.4);
+}
+
+TEST_F(Lockstep, BadWorldFailsConfigure) {
+  rt::Participant p("test_bad", rt::testing::IsolatedTransport());
+  SimComponent sim({"sim", "sim", &p});
+  YAML::Node sp;
+  sp["world"] = "/nonexistent/world.yaml";
+  EXPECT_FALSE(sim.Configure(sp, "<test>"));
+  EXPECT_NE(sim.LastError().find("/nonexistent/world.yaml"), std::string::npos) << sim.LastError();
+}
+
+}  // namespace
+}  // namespace alma::sim
