@@ -385,12 +385,12 @@
   </link>
   <joint name="ARM_WR_ROT" type="revolute">
     <parent link="ARM_WRIST"/>
-    <child link="ARM_HAND"/>
+    <child link="ARM_GRIPPER"/>
     <origin xyz="0 0 0.06" rpy="0 0 0"/>
     <axis xyz="0 0 1"/>
     <limit lower="-2.9" upper="2.9" effort="10" velocity="6"/>
   </joint>
-  <link name="ARM_HAND">
+  <link name="ARM_GRIPPER">
     <inertial>
       <origin xyz="0 0 0.04" rpy="0 0 0"/>
       <mass value="0.7"/>
@@ -409,7 +409,7 @@
   <link name="ARM_ELBOW">
   </link>
   <joint name="ARM_EE_JOINT" type="fixed">
-    <parent link="ARM_HAND"/>
+    <parent link="ARM_GRIPPER"/>
     <child link="ARM_EE"/>
     <origin xyz="0 0 0.08" rpy="0 0 0"/>
   </joint>

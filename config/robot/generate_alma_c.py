@@ -114,7 +114,7 @@ arm = [
      ((0, 0, 0.10), '<cylinder radius="0.03" length="0.20"/>'), -2.9, 2.9, 20.0, 5.0),
     ("ARM_WR_FLE", (0, 1, 0), (0, 0, 0.20), "ARM_WRIST", 0.5, (0, 0, 0.03), cyl_z(0.5, 0.03, 0.06),
      ((0, 0, 0.03), '<cylinder radius="0.03" length="0.06"/>'), -2.0, 2.0, 10.0, 6.0),
-    ("ARM_WR_ROT", (0, 0, 1), (0, 0, 0.06), "ARM_HAND", 0.7, (0, 0, 0.04), box(0.7, 0.08, 0.08, 0.08),
+    ("ARM_WR_ROT", (0, 0, 1), (0, 0, 0.06), "ARM_GRIPPER", 0.7, (0, 0, 0.04), box(0.7, 0.08, 0.08, 0.08),
      ((0, 0, 0.04), '<box size="0.08 0.08 0.08"/>'), -2.9, 2.9, 10.0, 6.0),
 ]
 parent = "base"
@@ -124,7 +124,7 @@ for name, axis, xyz, child, m, com, inertia, coll, lo, hi, eff, vel in arm:
     parent = child
 joint("ARM_ELBOW_JOINT", "fixed", "ARM_UPPER_ARM", "ARM_ELBOW", (0, 0, 0.45))
 link("ARM_ELBOW")
-joint("ARM_EE_JOINT", "fixed", "ARM_HAND", "ARM_EE", (0, 0, 0.08))
+joint("ARM_EE_JOINT", "fixed", "ARM_GRIPPER", "ARM_EE", (0, 0, 0.08))
 link("ARM_EE", collisions=[((0, 0, 0), '<sphere radius="0.025"/>')])
 
 print('<?xml version="1.0"?>')
