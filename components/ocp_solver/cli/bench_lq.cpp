@@ -5,9 +5,11 @@
 #include "alma/ocp_solver/lq_problem.hpp"
 #include "alma/ocp_solver/slq_solver.hpp"
 
+#include <Eigen/Cholesky>
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <cmath>
 #include <chrono>
 #include <iostream>
 #include <memory>
@@ -15,6 +17,35 @@
 #include <vector>
 
 namespace {
+
+// Textbook unconstrained Riccati recursion on the same data (dynamic-size Eigen, preallocated): the
+// baseline of GUIDE section 6 ("2.0 ms for nx 32, nu 35, N 100"), timed here under the same machine load.
+double TextbookRiccatiMs(const alma::ocp::LqProblem& p) {
+  using Eigen::MatrixXd;
+  const auto d = p.Dimensions();
+  const int nx = d.nx, nu = d.nu;
+  MatrixXd S = p.Qf(), SA(nx, nx), SB(nx, nu), Qxx(nx, nx), Quu(nu, nu), Qux(nu, nx), K(nu, nx);
+  const auto t0 = std::chrono::steady_clock::now();
+  for (int k = d.nodes - 1; k >= 0; --k) {
+    const auto& st = p.Stages()[k];
+    SA.noalias() = S * st.A;
+    SB.noalias() = S * st.B;
+    Qxx = st.Q;
+    Qxx.noalias() += st.A.transpose() * SA;
+    Quu = st.R;
+    Quu.noalias() += st.B.transpose() * SB;
+    Qux = st.P;
+    Qux.noalias() += SB.transpose() * st.A;
+    Eigen::LLT<Eigen::Ref<MatrixXd>> llt(Quu);
+    K = -Qux;
+    llt.solveInPlace(K);
+    S = Qxx;
+    S.noalias() += Qux.transpose() * K;
+  }
+  const auto t1 = std::chrono::steady_clock::now();
+  if (!S.allFinite()) return -1.0;
+  return std::chrono::duration<double, std::milli>(t1 - t0).count();
+}
 
 struct Stats {
   double median = 0, min = 0, max = 0;
@@ -65,11 +96,13 @@ void AddBenchLq(CLI::App& parent) {
       SlqSolver solver(problem, settings);
       const Eigen::VectorXd x0 = Eigen::VectorXd::Constant(c.nx, 0.1);
       for (int i = 0; i < 3; ++i) solver.Solve(0.0, x0);  // warm up (first solve rolls out and converges)
-      std::vector<double> lq, backward, forward, iteration, solve;
+      std::vector<double> lq, backward, forward, iteration, solve, textbook;
       std::string status;
       for (int i = 0; i < *repeats; ++i) {
+        // A new initial state every solve (as in MPC): the nominal starts off x0 and the step is non-trivial.
+        const Eigen::VectorXd xi = x0 * (1.0 + 0.05 * std::sin(1.0 + i));
         const auto t0 = std::chrono::steady_clock::now();
-        const SolveResult& r = solver.Solve(0.0, x0);
+        const SolveResult& r = solver.Solve(0.0, xi);
         const auto t1 = std::chrono::steady_clock::now();
         status = ToString(r.status);
         if (r.iteration_timings.empty()) continue;
@@ -79,6 +112,7 @@ void AddBenchLq(CLI::App& parent) {
         forward.push_back(t.forward_ms);
         iteration.push_back(t.total_ms);
         solve.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
+        textbook.push_back(TextbookRiccatiMs(problem));
       }
       nlohmann::json j;
       j["nx"] = c.nx;
@@ -90,11 +124,13 @@ void AddBenchLq(CLI::App& parent) {
       j["forward_ms"] = ToJson(Summarize(forward));
       j["iteration_ms"] = ToJson(Summarize(iteration));
       j["solve_ms"] = ToJson(Summarize(solve));
+      j["textbook_riccati_ms"] = ToJson(Summarize(textbook));
       out["cases"].push_back(j);
       if (!*json) {
         std::cout << "nx " << c.nx << " nu " << c.nu << " eq " << c.m << ": backward " << Summarize(backward).median
                   << " ms, iteration " << Summarize(iteration).median << " ms (lq " << Summarize(lq).median
-                  << ", forward " << Summarize(forward).median << "), status " << status << "\n";
+                  << ", forward " << Summarize(forward).median << "), textbook Riccati " << Summarize(textbook).median
+                  << " ms, status " << status << "\n";
       }
     }
     if (*json) std::cout << out.dump(2) << "\n";

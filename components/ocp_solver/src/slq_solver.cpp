@@ -518,22 +518,36 @@ int SlqSolver::Impl::Backward() {
         Kk.noalias() += Nz * qzx;
         kk = f;
         kk.noalias() += Nz * qzv;
+        W = Hux;  // = Qux + Quu K, reusing Quu G and Quu N
+        W.noalias() += quun * qzx;
       }
     }
-    // Value function of the affine policy.
-    W = Qux;
-    W.noalias() += Quu * Kk;
+    // Value function of the affine policy du = K dx + k:
+    //   S = Qxx + K^T Quu K + K^T Qux + Qux^T K,  s = qx + K^T (Quu k + qu) + Qux^T k.
+    // Without equalities K = -(Quu + reg I)^{-1} Qux, so K^T (Quu K + Qux) = -reg K^T K: the textbook
+    // S = Qxx + Qux^T K (dropping the O(reg) term while reg is small) saves two of the five nx-nu products.
+    tu = qu;
+    tu.noalias() += Quu * kk;
     S = Qxx;
-    S.noalias() += Kk.transpose() * W;
     S.noalias() += Qux.transpose() * Kk;
+    s = qx;
+    s.noalias() += Qux.transpose() * kk;
+    if (m == 0 && reg > 1e-6 * (1.0 + Quu.diagonal().cwiseAbs().maxCoeff())) {
+      // Large Levenberg-Marquardt shift (indefinite Quu): keep the exact value of the regularised policy.
+      S.noalias() -= reg * (Kk.transpose() * Kk);
+      s.noalias() -= reg * (Kk.transpose() * kk);
+    }
+    if (m > 0) {
+      if (m == nu) {
+        W = Qux;
+        W.noalias() += Quu * Kk;
+      }
+      S.noalias() += Kk.transpose() * W;
+      s.noalias() += Kk.transpose() * tu;
+    }
     St = S.transpose();
     S += St;
     S *= 0.5;
-    tu = qu;
-    tu.noalias() += Quu * kk;
-    s = qx;
-    s.noalias() += Kk.transpose() * tu;
-    s.noalias() += Qux.transpose() * kk;
     const double kq = kk.dot(qu);
     dV1 += kq;
     dV2 += kk.dot(tu) - kq;

@@ -3,6 +3,7 @@
 #include "alma/ocp_solver/slq_solver.hpp"
 #include "unicycle.hpp"
 
+#include <Eigen/Eigenvalues>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -66,12 +67,20 @@ TEST(Robustness, NonConvexCostConvergesToALocalMinimum) {
   s.max_iterations = 100;
   s.cost_tolerance = 1e-12;
   SlqSolver solver(problem, s);
-  solver.SetInitialGuess({}, std::vector<VectorXd>(DoubleWellProblem::kN, VectorXd::Constant(1, 0.05)));
+  // Start inside the concave region |u| < 0.58, not symmetric across stages (a symmetric start stays on
+  // the symmetric saddle of this problem).
+  std::vector<VectorXd> guess;
+  std::vector<double> u0;
+  for (int k = 0; k < DoubleWellProblem::kN; ++k) {
+    u0.push_back(0.05 + 0.2 * std::sin(1.3 * k));
+    guess.push_back(VectorXd::Constant(1, u0.back()));
+  }
+  solver.SetInitialGuess({}, guess);
   const SolveResult& r = solver.Solve(0.0, VectorXd::Zero(1));
   ASSERT_EQ(r.status, SolveStatus::kConverged) << ToString(r.status);
   std::vector<double> u;
   for (const auto& v : solver.Solution().u) u.push_back(v[0]);
-  EXPECT_LT(r.cost, DoubleWellProblem::TotalCost(std::vector<double>(DoubleWellProblem::kN, 0.05)));
+  EXPECT_LT(r.cost, DoubleWellProblem::TotalCost(u0));
   EXPECT_NEAR(r.cost, DoubleWellProblem::TotalCost(u), 1e-12);
   // First-order optimality (central differences of the total cost) and a positive curvature per input.
   for (int k = 0; k < DoubleWellProblem::kN; ++k) {
@@ -86,6 +95,23 @@ TEST(Robustness, NonConvexCostConvergesToALocalMinimum) {
     EXPECT_LT(std::abs(g), 1e-5) << "stage " << k;
     EXPECT_GT(c, 0.0) << "stage " << k;
   }
+  // Second-order: the full finite-difference Hessian of the reduced cost is positive definite.
+  const int n = DoubleWellProblem::kN;
+  Eigen::MatrixXd H(n, n);
+  const double h = 1e-4;
+  for (int i = 0; i < n; ++i) {
+    for (int j = 0; j < n; ++j) {
+      auto at = [&](double di, double dj) {
+        std::vector<double> v = u;
+        v[i] += di;
+        v[j] += dj;
+        return DoubleWellProblem::TotalCost(v);
+      };
+      H(i, j) = (at(h, h) - at(h, -h) - at(-h, h) + at(-h, -h)) / (4 * h * h);
+    }
+  }
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(H);
+  EXPECT_GT(eig.eigenvalues().minCoeff(), 0.0);
 }
 
 // Wraps a problem and injects failures.
