@@ -82,7 +82,7 @@ void AddBenchSim(CLI::App& parent) {
     // Contact case: the door's spring presses the panel against the robot's front.
     alma::sim::WorldConfig contact = free;
     alma::sim::DoorSpec& d = contact.doors[0];
-    d.hinge_pose.translation() = Eigen::Vector3d(0.33, 0.45, 0.0);
+    d.hinge_pose.translation() = Eigen::Vector3d(0.5, 0.45, 0.0);  // panel sweeps onto the front legs
     d.rest_angle = -0.6;
     d.initial_angle = 0.0;
     d.lower = -0.8;

@@ -49,39 +49,57 @@ Eigen::Isometry3d ToEigen(const urdf::Pose& p) {
   return T;
 }
 
-// One URDF link turned into a Bullet body: mass, principal moments, and T_LK (Bullet body frame K at the CoM with
-// principal axes, expressed in the URDF link frame L).
-struct Body {
+// Mass properties of one URDF link expressed in a reference frame R: mass, CoM, inertia about the CoM (in R).
+struct MassProps {
   double mass = 0.0;
-  Vec3 principal = Vec3::Zero();
-  Eigen::Isometry3d T_LK = Eigen::Isometry3d::Identity();
+  Vec3 com = Vec3::Zero();
+  Mat3 inertia = Mat3::Zero();
 };
 
-Body MakeBody(const urdf::Link& link, const std::string& source) {
-  Body b;
-  if (!link.inertial) return b;
+MassProps LinkMass(const urdf::Link& link, const Eigen::Isometry3d& T_RL, const std::string& source) {
+  MassProps m;
+  if (!link.inertial) return m;
   const urdf::Inertial& in = *link.inertial;
   if (!(in.mass >= 0.0)) {
     throw std::runtime_error(source + ": link '" + link.name + "': <inertial><mass> must be >= 0, got " +
                              std::to_string(in.mass));
   }
-  b.mass = in.mass;
   Mat3 I;
-  I << in.ixx, in.ixy, in.ixz, in.ixy, in.iyy, in.iyz, in.ixz, in.iyz, in.izz;
-  // Diagonalise the inertia tensor (given in the rotated inertial frame): I = V diag(lambda) V^T. Bullet wants
-  // principal moments, so its body frame is the inertial frame rotated by V (a proper rotation).
-  Eigen::SelfAdjointEigenSolver<Mat3> eig(I);
-  Mat3 V = eig.eigenvectors();
-  if (V.determinant() < 0.0) V.col(2) = -V.col(2);
-  b.principal = eig.eigenvalues();
-  if (b.principal.minCoeff() < -1e-12 * std::max(1.0, b.principal.cwiseAbs().maxCoeff())) {
+  I << in.ixx, in.ixy, in.ixz, in.ixy, in.iyy, in.iyz, in.ixz, in.iyz, in.izz;  // in the (rotated) inertial frame
+  if (Eigen::SelfAdjointEigenSolver<Mat3>(I).eigenvalues().minCoeff() < -1e-12 * std::max(1.0, I.norm())) {
     throw std::runtime_error(source + ": link '" + link.name + "': <inertial><inertia> is not positive semi-definite");
   }
-  b.principal = b.principal.cwiseMax(0.0);
-  const Eigen::Isometry3d T_LI = ToEigen(in.origin);
-  b.T_LK.linear() = T_LI.linear() * V;
-  b.T_LK.translation() = T_LI.translation();
-  return b;
+  const Eigen::Isometry3d T_RI = T_RL * ToEigen(in.origin);
+  m.mass = in.mass;
+  m.com = T_RI.translation();
+  m.inertia = T_RI.linear() * I * T_RI.linear().transpose();
+  return m;
+}
+
+// A Bullet body: one moving URDF link plus every link welded to it by fixed joints (merged). Its frame K sits at
+// the composite CoM with principal axes; T_LK places K in the URDF frame L of the body's first link.
+struct Body {
+  int first_link = 0;       // index (DFS order) of the URDF link that starts the body
+  int parent_body = -1;
+  double mass = 0.0;
+  Vec3 principal = Vec3::Zero();
+  Eigen::Isometry3d T_LK = Eigen::Isometry3d::Identity();
+  Vec3 first_moment = Vec3::Zero();
+  Mat3 inertia_origin = Mat3::Zero();  // sum of I_k + m_k [c_k]x^T [c_k]x about L's origin, in L
+};
+
+// Diagonalises the composite inertia: I_com = V diag(lambda) V^T; Bullet wants principal moments, so K = rotated by V.
+void FinishBody(Body& b) {
+  if (b.mass <= 0.0) return;
+  const Vec3 c = b.first_moment / b.mass;
+  const Mat3 Cx = (Mat3() << 0, -c.z(), c.y(), c.z(), 0, -c.x(), -c.y(), c.x(), 0).finished();
+  const Mat3 I_com = b.inertia_origin - b.mass * Cx.transpose() * Cx;
+  Eigen::SelfAdjointEigenSolver<Mat3> eig(0.5 * (I_com + I_com.transpose()));
+  Mat3 V = eig.eigenvectors();
+  if (V.determinant() < 0.0) V.col(2) = -V.col(2);
+  b.principal = eig.eigenvalues().cwiseMax(0.0);
+  b.T_LK.linear() = V;
+  b.T_LK.translation() = c;
 }
 
 }  // namespace
@@ -132,9 +150,34 @@ std::unique_ptr<BulletRobot> BulletRobot::FromUrdfString(const std::string& xml,
       for (auto it = link->child_links.rbegin(); it != link->child_links.rend(); ++it) stack.push_back({*it, me});
     }
   }
-  const int n_links = static_cast<int>(order.size()) - 1;
+  // Bodies: a new one for the root and for every moving joint; fixed-joint children merge into their parent's
+  // body (option merge_fixed_links) or get a Bullet fixed link of their own.
+  const int n_urdf = static_cast<int>(order.size());
+  std::vector<int> body_of(n_urdf, 0);
+  std::vector<Eigen::Isometry3d> T_body_urdf(n_urdf, Eigen::Isometry3d::Identity());  // T_{L_first, L_k}
   std::vector<Body> bodies;
-  for (const auto& l : order) bodies.push_back(MakeBody(*l, source));
+  for (int k = 0; k < n_urdf; ++k) {
+    const urdf::Link& link = *order[k];
+    const bool merge = k > 0 && options.merge_fixed_links && link.parent_joint->type == urdf::Joint::FIXED;
+    if (k == 0 || !merge) {
+      Body b;
+      b.first_link = k;
+      b.parent_body = k == 0 ? -1 : body_of[parent_of[k]];
+      bodies.push_back(b);
+      body_of[k] = static_cast<int>(bodies.size()) - 1;
+    } else {
+      body_of[k] = body_of[parent_of[k]];
+      T_body_urdf[k] = T_body_urdf[parent_of[k]] * ToEigen(link.parent_joint->parent_to_joint_origin_transform);
+    }
+    Body& b = bodies[body_of[k]];
+    const MassProps m = LinkMass(link, T_body_urdf[k], source);
+    const Mat3 Cx = (Mat3() << 0, -m.com.z(), m.com.y(), m.com.z(), 0, -m.com.x(), -m.com.y(), m.com.x(), 0).finished();
+    b.mass += m.mass;
+    b.first_moment += m.mass * m.com;
+    b.inertia_origin += m.inertia + m.mass * Cx.transpose() * Cx;
+  }
+  for (auto& b : bodies) FinishBody(b);
+  const int n_links = static_cast<int>(bodies.size()) - 1;
   if (r->floating_ && bodies[0].mass <= 0.0) {
     throw std::runtime_error(source + ": root link '" + root->name +
                              "' has no mass; a floating base needs an <inertial> on the root link");
@@ -143,20 +186,26 @@ std::unique_ptr<BulletRobot> BulletRobot::FromUrdfString(const std::string& xml,
   r->mb_ = new btMultiBody(n_links, bodies[0].mass, ToBt(bodies[0].principal), !r->floating_, false);
   btMultiBody& mb = *r->mb_;
   r->T_base_body_ = bodies[0].T_LK;
-  r->body_mass_.push_back(bodies[0].mass);
-  r->total_mass_ = bodies[0].mass;
-  r->link_names_.push_back(root->name);
-  r->frames_.push_back({-1, bodies[0].T_LK.inverse()});
+  for (const auto& b : bodies) {
+    r->body_mass_.push_back(b.mass);
+    r->total_mass_ += b.mass;
+  }
+  for (int k = 0; k < n_urdf; ++k) {
+    r->link_names_.push_back(order[k]->name);
+    r->frames_.push_back({body_of[k] - 1, bodies[body_of[k]].T_LK.inverse() * T_body_urdf[k]});
+  }
 
-  for (int k = 1; k <= n_links; ++k) {
-    const urdf::Link& link = *order[k];
+  for (int bi = 1; bi <= n_links; ++bi) {
+    const Body& bc = bodies[bi];
+    const Body& bp = bodies[bc.parent_body];
+    const urdf::Link& link = *order[bc.first_link];
     const urdf::Joint& joint = *link.parent_joint;
-    const int i = k - 1;              // Bullet link index
-    const int parent = parent_of[k] - 1;  // Bullet index of the parent (-1 = base)
-    const Body& bc = bodies[k];
-    const Body& bp = bodies[parent_of[k]];
-    const Eigen::Isometry3d T_PJ = ToEigen(joint.parent_to_joint_origin_transform);
-    // Child body frame K, parent body frame Kp, joint frame J = child link frame C at q = 0.
+    const int i = bi - 1;                 // Bullet link index
+    const int parent = bc.parent_body - 1;  // Bullet index of the parent (-1 = base)
+    // Joint frame J in the parent body's first-link frame; J = child frame L at q = 0.
+    const Eigen::Isometry3d T_PJ =
+        T_body_urdf[parent_of[bc.first_link]] * ToEigen(joint.parent_to_joint_origin_transform);
+    // Child body frame K, parent body frame Kp.
     const Mat3 R_KKp = bc.T_LK.linear().transpose() * T_PJ.linear().transpose() * bp.T_LK.linear();
     const btQuaternion rot_parent_to_this = ToBt(Eigen::Quaterniond(R_KKp).normalized());
     const Vec3 parent_com_to_pivot = bp.T_LK.linear().transpose() * (T_PJ.translation() - bp.T_LK.translation());
@@ -209,10 +258,6 @@ std::unique_ptr<BulletRobot> BulletRobot::FromUrdfString(const std::string& xml,
       default:
         throw std::runtime_error(where + ": type not supported (revolute, continuous, prismatic, fixed only)");
     }
-    r->body_mass_.push_back(bc.mass);
-    r->total_mass_ += bc.mass;
-    r->link_names_.push_back(link.name);
-    r->frames_.push_back({i, bc.T_LK.inverse()});
   }
   mb.finalizeMultiDof();
   // Torque control: no Bullet damping (joint damping/friction are modelled by the world), gyroscopic terms on.
@@ -229,17 +274,18 @@ std::unique_ptr<BulletRobot> BulletRobot::FromUrdfString(const std::string& xml,
   mb.setBaseWorldTransform(ToBt(options.base_pose * r->T_base_body_));  // fixed base: forever; floating: initial
 
   if (options.collision_shapes) {
-    for (int k = 0; k <= n_links; ++k) {
+    std::vector<std::vector<std::pair<Eigen::Isometry3d, btCollisionShape*>>> parts(bodies.size());
+    for (int k = 0; k < n_urdf; ++k) {
       const urdf::Link& link = *order[k];
-      std::vector<std::pair<Eigen::Isometry3d, btCollisionShape*>> parts;
+      const Body& b = bodies[body_of[k]];
       for (const auto& c : link.collision_array) {
         if (!c || !c->geometry) continue;
-        const Eigen::Isometry3d T_KG = bodies[k].T_LK.inverse() * ToEigen(c->origin);
+        const Eigen::Isometry3d T_KG = b.T_LK.inverse() * T_body_urdf[k] * ToEigen(c->origin);
         btCollisionShape* shape = nullptr;
         switch (c->geometry->type) {
           case urdf::Geometry::BOX: {
-            const auto& b = static_cast<const urdf::Box&>(*c->geometry);
-            shape = new btBoxShape(btVector3(b.dim.x / 2, b.dim.y / 2, b.dim.z / 2));
+            const auto& bx = static_cast<const urdf::Box&>(*c->geometry);
+            shape = new btBoxShape(btVector3(bx.dim.x / 2, bx.dim.y / 2, bx.dim.z / 2));
             break;
           }
           case urdf::Geometry::SPHERE:
@@ -256,25 +302,28 @@ std::unique_ptr<BulletRobot> BulletRobot::FromUrdfString(const std::string& xml,
         }
         if (shape) {
           r->shapes_.push_back(shape);
-          parts.push_back({T_KG, shape});
+          parts[body_of[k]].push_back({T_KG, shape});
         }
       }
-      if (parts.empty()) continue;
-      btCollisionShape* shape = parts[0].second;
-      if (parts.size() > 1 || !parts[0].first.isApprox(Eigen::Isometry3d::Identity(), 1e-12)) {
-        auto* compound = new btCompoundShape(false, static_cast<int>(parts.size()));
-        for (const auto& [T, s] : parts) compound->addChildShape(ToBt(T), s);
+    }
+    for (size_t bi = 0; bi < bodies.size(); ++bi) {
+      if (parts[bi].empty()) continue;
+      btCollisionShape* shape = parts[bi][0].second;
+      if (parts[bi].size() > 1 || !parts[bi][0].first.isApprox(Eigen::Isometry3d::Identity(), 1e-12)) {
+        auto* compound = new btCompoundShape(false, static_cast<int>(parts[bi].size()));
+        for (const auto& [T, sh] : parts[bi]) compound->addChildShape(ToBt(T), sh);
         r->shapes_.push_back(compound);
         shape = compound;
       }
-      auto* col = new btMultiBodyLinkCollider(&mb, k - 1);
+      const int link_index = static_cast<int>(bi) - 1;
+      auto* col = new btMultiBodyLinkCollider(&mb, link_index);
       col->setCollisionShape(shape);
       col->setFriction(1.0);
       r->colliders_.push_back(col);
-      if (k == 0) {
+      if (link_index < 0) {
         mb.setBaseCollider(col);
       } else {
-        mb.getLink(k - 1).m_collider = col;
+        mb.getLink(link_index).m_collider = col;
       }
     }
   }

@@ -10,6 +10,8 @@
 
 #include "alma/sim/bullet_robot.hpp"
 
+#include <BulletDynamics/Featherstone/btMultiBody.h>
+
 namespace alma::sim {
 namespace {
 
@@ -316,6 +318,35 @@ TEST(BulletRobot, BranchedRobotConsistency) {
     Eigen::Isometry3d Ts = robot->FramePose("trunk") * Tf(Vec3(-0.2, 0, 0.1), Rpy(0, 0, 0.7)) *
                            Tf(Vec3(0.0, 0.05, 0.05), Rpy(0.3, 0, 0)) * Tf(joint_q("SLIDE") * Vec3(0.6, 0, 0.8), Mat3::Identity());
     EXPECT_TRUE(robot->FramePose("slider").isApprox(Ts, 1e-12));
+  }
+}
+
+// Fixed links merged into their parent body or kept as Bullet fixed links: same dynamics and frames.
+TEST(BulletRobot, MergedAndFixedLinksAgree) {
+  BulletRobotOptions keep;
+  keep.merge_fixed_links = false;
+  auto merged = BulletRobot::FromUrdfString(BranchedUrdf());
+  auto fixed = BulletRobot::FromUrdfString(BranchedUrdf(), keep);
+  EXPECT_LT(merged->MultiBody().getNumLinks(), fixed->MultiBody().getNumLinks());
+  ASSERT_EQ(merged->BulletJointNames(), fixed->BulletJointNames());
+  EXPECT_NEAR(merged->TotalMass(), fixed->TotalMass(), 1e-12);
+  std::mt19937 rng(9);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (int k = 0; k < 10; ++k) {
+    Eigen::VectorXd q(merged->nq()), v(merged->nv());
+    const Eigen::Quaterniond quat = Eigen::Quaterniond(u(rng), u(rng), u(rng), u(rng) + 2.0).normalized();
+    q.head<3>() << u(rng), u(rng), u(rng);
+    q.segment<4>(3) << quat.x(), quat.y(), quat.z(), quat.w();
+    for (int j = 0; j < merged->nj(); ++j) q[7 + j] = 0.15 * u(rng);
+    for (int i = 0; i < merged->nv(); ++i) v[i] = u(rng);
+    const Eigen::MatrixXd Ma = merged->MassMatrix(q), Mb = fixed->MassMatrix(q);
+    EXPECT_LT((Ma - Mb).norm(), 1e-10 * Ma.norm());
+    const Eigen::VectorXd ba = merged->NonlinearEffects(q, v), bb = fixed->NonlinearEffects(q, v);
+    EXPECT_LT((ba - bb).norm(), 1e-9 * (ba.norm() + 1.0));
+    for (const auto& name : merged->LinkNames()) {
+      EXPECT_TRUE(merged->FramePose(name).isApprox(fixed->FramePose(name), 1e-12)) << name;
+    }
+    EXPECT_TRUE(merged->CenterOfMass().isApprox(fixed->CenterOfMass(), 1e-12));
   }
 }
 

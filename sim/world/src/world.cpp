@@ -48,6 +48,15 @@ struct World::Impl {
   std::unique_ptr<btStaticPlaneShape> ground_shape;
   std::unique_ptr<btCollisionObject> ground;
   std::vector<std::unique_ptr<btMultiBodyConstraint>> constraints;
+  // Joint limit constraints are in the solver only near their limit (each row costs an articulated-body solve).
+  struct Limit {
+    btMultiBody* mb;
+    int link;
+    double lower, upper;
+    btMultiBodyConstraint* c;
+    bool active;
+  };
+  std::vector<Limit> limits;
   struct Pending {
     int robot_link = -2;  // -2: object force
     int object = -1;
@@ -146,6 +155,7 @@ World::World(const WorldConfig& config) : config_(config), impl_(std::make_uniqu
     if (config_.joint_limits && ji.has_limits) {
       w.constraints.push_back(
           std::make_unique<btMultiBodyJointLimitConstraint>(&robot_->MultiBody(), link, ji.lower, ji.upper));
+      w.limits.push_back({&robot_->MultiBody(), link, ji.lower, ji.upper, w.constraints.back().get(), true});
     }
     const double friction = ji.friction * config_.joint_friction_scale;
     if (friction > 0.0) {  // Coulomb friction as a velocity motor with bounded impulse (stick and slip)
@@ -188,6 +198,7 @@ World::World(const WorldConfig& config) : config_(config), impl_(std::make_uniqu
     dyn_->addMultiBody(&mb);
     dyn_->addCollisionObject(obj->door_collider.get(), 4, -1 & ~2);  // doors do not collide with the ground
     w.constraints.push_back(std::make_unique<btMultiBodyJointLimitConstraint>(&mb, 0, s.lower, s.upper));
+    w.limits.push_back({&mb, 0, s.lower, s.upper, w.constraints.back().get(), true});
     if (s.coulomb > 0.0) {
       w.constraints.push_back(std::make_unique<btMultiBodyJointMotor>(&mb, 0, 0.0, s.coulomb * config_.dt));
     }
@@ -228,8 +239,9 @@ World::World(const WorldConfig& config) : config_(config), impl_(std::make_uniqu
   }
   for (auto& c : w.constraints) {
     c->finalizeMultiDof();
-    dyn_->addMultiBodyConstraint(c.get());
+    dyn_->addMultiBodyConstraint(c.get());  // all once: the world's array keeps the capacity
   }
+  UpdateLimitConstraints();
 
   // IMU on the root link (its origin and axes).
   if (!config_.imu.link.empty() && config_.imu.link != robot_->RootLink()) {
@@ -246,6 +258,9 @@ World::World(const WorldConfig& config) : config_(config), impl_(std::make_uniqu
 
 World::~World() {
   Impl& w = *impl_;
+  for (auto& l : w.limits) {
+    if (!l.active) dyn_->addMultiBodyConstraint(l.c);  // so that every constraint is removed once below
+  }
   for (auto& c : w.constraints) dyn_->removeMultiBodyConstraint(c.get());
   for (auto& o : objects_) {
     if (o->door) {
@@ -288,6 +303,24 @@ void World::ApplyObjectForce(int object, const Eigen::Vector3d& f, const Eigen::
   if (static_cast<int>(impl_->pending.size()) < kMaxPendingForces) impl_->pending.push_back({-2, object, f, p});
 }
 
+void World::UpdateLimitConstraints() {
+  const double dt = config_.dt;
+  for (auto& l : impl_->limits) {
+    const double q = l.mb->getJointPos(l.link), qd = l.mb->getJointVel(l.link);
+    // Active within 0.02 rad of a limit or when the next few steps at the current speed would reach it.
+    const bool near = q - l.lower < 0.02 + std::max(0.0, -qd) * 4.0 * dt || l.upper - q < 0.02 + std::max(0.0, qd) * 4.0 * dt;
+    if (near && !l.active) dyn_->addMultiBodyConstraint(l.c);
+    if (!near && l.active) dyn_->removeMultiBodyConstraint(l.c);
+    l.active = near;
+  }
+}
+
+void World::SyncKinematics() const {
+  if (!kinematics_dirty_) return;
+  robot_->UpdateKinematics();
+  kinematics_dirty_ = false;
+}
+
 void World::Step() {
   btMultiBody& mb = robot_->MultiBody();
   mb.clearForcesAndTorques();
@@ -307,6 +340,7 @@ void World::Step() {
       o->body->clearForces();
     }
   }
+  if (!impl_->pending.empty()) SyncKinematics();
   for (const auto& pf : impl_->pending) {
     if (pf.robot_link >= -1) {
       robot_->ApplyExternalForce(pf.robot_link, pf.f, pf.p);
@@ -323,8 +357,9 @@ void World::Step() {
     }
   }
   impl_->pending.clear();
+  UpdateLimitConstraints();
   dyn_->stepSimulation(config_.dt, 0, config_.dt);
-  robot_->UpdateKinematics();
+  kinematics_dirty_ = true;  // link frames are recomputed on demand (Robot())
   for (auto& o : objects_) {
     if (o->door) o->door->forwardKinematics(impl_->world_to_local, impl_->local_origin);
   }

@@ -43,6 +43,7 @@ struct JointInfo {
 struct BulletRobotOptions {
   bool floating_base = true;  ///< false: the root link is welded to the world at base_pose
   Eigen::Isometry3d base_pose = Eigen::Isometry3d::Identity();  ///< root link pose in I (fixed base: forever)
+  bool merge_fixed_links = true;  ///< weld fixed-joint children into their parent's Bullet body (faster)
   bool collision_shapes = true;  ///< build colliders from URDF <collision> boxes, cylinders, spheres
   double gravity_z = -9.81;      ///< used by NonlinearEffects / ForwardDynamics
 };
@@ -150,7 +151,7 @@ class BulletRobot {
   std::vector<std::string> order_names_;
   std::vector<std::string> link_names_;
   std::vector<Frame> frames_;                // parallel to link_names_
-  std::vector<double> body_mass_;            // per Bullet body (0 = base, i+1 = link i)
+  std::vector<double> body_mass_;            // per Bullet body (0 = base, i+1 = Bullet link i)
   Eigen::Isometry3d T_base_body_ = Eigen::Isometry3d::Identity();  // root link frame -> Bullet base frame
   std::vector<btMultiBodyLinkCollider*> colliders_;
   std::vector<btCollisionShape*> shapes_;

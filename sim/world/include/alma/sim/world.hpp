@@ -118,8 +118,15 @@ class World {
   World& operator=(const World&) = delete;
 
   const WorldConfig& Config() const { return config_; }
-  BulletRobot& Robot() { return *robot_; }
-  const BulletRobot& Robot() const { return *robot_; }
+  /// The robot, with link frames brought up to date after steps (FramePose, CenterOfMass).
+  BulletRobot& Robot() {
+    SyncKinematics();
+    return *robot_;
+  }
+  const BulletRobot& Robot() const {
+    SyncKinematics();
+    return *robot_;
+  }
   int nj() const { return robot_->nj(); }
   const std::vector<std::string>& JointNames() const { return robot_->JointNames(); }
 
@@ -164,6 +171,9 @@ class World {
   struct Impl;
   struct SceneObject;
   void UpdateSensors(bool first);
+  void UpdateLimitConstraints();
+  void SyncKinematics() const;
+  mutable bool kinematics_dirty_ = false;
   WorldConfig config_;
   std::int64_t dt_ns_ = 1000000;
   std::uint64_t steps_ = 0;
