@@ -3,6 +3,11 @@ alma_add_library(alma_qp
   SOURCES src/qp_solver.cpp src/hierarchical_qp.cpp src/qp_problems.cpp
   PUBLIC_LIBS Eigen3::Eigen)
 
+# WBC formulation on the model library (no DDS).
+if(TARGET alma_model)
+  alma_add_library(alma_wbc SOURCES src/whole_body_controller.cpp PUBLIC_LIBS alma_qp alma_model)
+endif()
+
 alma_add_cli_sources(SOURCES cli/bench_qp.cpp LIBS alma_qp nlohmann_json::nlohmann_json)
 
 
@@ -16,4 +21,8 @@ if(ALMA_BUILD_TESTS)
                  LIBS alma_qp alma_wbc_test_support LABELS wbc)
   alma_add_gtest(test_hierarchical_qp SOURCES test/test_hierarchical_qp.cpp test/alloc_counter.cpp
                  LIBS alma_qp alma_wbc_test_support LABELS wbc)
+  if(TARGET alma_wbc)
+    alma_add_gtest(test_whole_body_controller SOURCES test/test_whole_body_controller.cpp test/alloc_counter.cpp
+                   LIBS alma_wbc LABELS wbc)
+  endif()
 endif()
