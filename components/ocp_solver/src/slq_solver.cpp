@@ -122,6 +122,8 @@ struct SlqSolver::Impl {
   VectorXd s, sd, qx, qu, tu;
   MatrixXd Dt, V, Qf, Y, G, Hux, QuuN, Qzz, Qzx;
   VectorXd tau, wrow, y, f, hu, qz;
+  std::vector<int> eq_rows, eq_dropped;
+  int dropped_rows = 0;
 
   // Line search.
   std::vector<Trial> trials;
@@ -157,7 +159,7 @@ struct SlqSolver::Impl {
   }
   bool CheckStage(const StageValues& v) const;
   int Backward();  // 0 ok, 1 indefinite, 2 numerical
-  bool Project(const StageApproximation& a, int m);
+  int Project(const StageApproximation& a, int m);
   void RunTrial(Trial& t, int worker, bool feedforward);
   int LineSearch();  // index of the accepted trial or -1
   double ExpectedDecrease(double alpha) const {
@@ -214,6 +216,8 @@ void SlqSolver::Impl::Allocate() {
   const int m = std::max(me, 1);
   Dt.setZero(nu, m); V.setZero(nu, m); Qf.setZero(nu, nu); Y.setZero(m, nx); G.setZero(nu, nx);
   Hux.setZero(nu, nx); QuuN.setZero(nu, nu); Qzz.setZero(nu, nu); Qzx.setZero(nu, nx);
+  eq_rows.assign(m, 0);
+  eq_dropped.assign(m, 0);
   tau.setZero(m); wrow.setZero(nu); y.setZero(m); f.setZero(nu); hu.setZero(nu); qz.setZero(nu);
 
   StageValues v;
@@ -402,59 +406,87 @@ bool SlqSolver::Impl::RunLq() {
   return std::isfinite(nominal_merit);
 }
 
-// Equality projection at one stage: QR of D^T = [Q1 Q2] [R1; 0] (Householder, in preallocated storage),
+// Equality projection at one stage: Householder QR of D^T = [Q1 Q2] [R1; 0] in preallocated storage,
 // D^+ = Q1 R1^{-T}, null-space basis N = Q2. Fills G = -D^+ C (nu x nx), f = -D^+ e (nu), Qf = [Q1 Q2].
-bool SlqSolver::Impl::Project(const StageApproximation& a, int m) {
-  auto dt = Dt.leftCols(m);
-  dt = a.D.topRows(m).transpose();
-  const double scale = std::max(1.0, dt.cwiseAbs().maxCoeff());
-  for (int j = 0; j < m; ++j) {
+// Rows of D that are (numerically) linear combinations of the kept rows, e.g. a zero row of a pure state
+// constraint, are not projected: they enter the stage model as the quadratic penalty
+// (rho_eq / 2) |e_i + C_i dx + D_i du|^2 instead. Returns the number of projected rows.
+int SlqSolver::Impl::Project(const StageApproximation& a, int m) {
+  for (int i = 0; i < m; ++i) eq_rows[i] = i;
+  Dt.leftCols(m) = a.D.topRows(m).transpose();
+  const double scale = std::max(1.0, Dt.leftCols(m).cwiseAbs().maxCoeff());
+  int kept = m, dropped = 0, j = 0;
+  while (j < kept) {
     const int len = nu - j;
-    auto x = dt.col(j).tail(len);
+    auto x = Dt.col(j).tail(len);
     const double norm = x.norm();
-    if (!(norm > 1e-10 * scale)) return false;  // D has no full row rank
+    if (!(norm > 1e-8 * scale)) {  // dependent row: swap in the last candidate and retry column j
+      eq_dropped[dropped++] = eq_rows[j];
+      --kept;
+      if (j < kept) {
+        Dt.col(j) = Dt.col(kept);
+        eq_rows[j] = eq_rows[kept];
+      }
+      continue;
+    }
     const double alpha = x[0] > 0 ? -norm : norm;
     auto v = V.col(j).tail(len);
     v = x;
     v[0] -= alpha;
     const double vv = v.squaredNorm();
     tau[j] = vv > 0.0 ? 2.0 / vv : 0.0;
-    if (j + 1 < m) {
-      auto rest = dt.block(j, j + 1, len, m - j - 1);
-      auto w = wrow.head(m - j - 1);
+    if (j + 1 < kept) {
+      auto rest = Dt.block(j, j + 1, len, kept - j - 1);
+      auto w = wrow.head(kept - j - 1);
       w.noalias() = rest.transpose() * v;
       rest.noalias() -= (tau[j] * v) * w.transpose();
     }
     x.setZero();
     x[0] = alpha;
+    ++j;
   }
-  // Qf = H_0 H_1 ... H_{m-1}.
+  dropped_rows += dropped;
+  const double w = settings.equality_merit_penalty;
+  for (int d = 0; d < dropped; ++d) {
+    const int i = eq_dropped[d];
+    const double e = a.g[i];
+    Qxx.noalias() += w * a.C.row(i).transpose() * a.C.row(i);
+    Quu.noalias() += w * a.D.row(i).transpose() * a.D.row(i);
+    Qux.noalias() += w * a.D.row(i).transpose() * a.C.row(i);
+    qx.noalias() += (w * e) * a.C.row(i).transpose();
+    qu.noalias() += (w * e) * a.D.row(i).transpose();
+  }
+  if (kept == 0) return 0;
+  // Qf = H_0 H_1 ... H_{kept-1}.
   Qf.setIdentity();
-  for (int j = m - 1; j >= 0; --j) {
-    const int len = nu - j;
-    auto v = V.col(j).tail(len);
+  for (int jj = kept - 1; jj >= 0; --jj) {
+    const int len = nu - jj;
+    auto v = V.col(jj).tail(len);
     auto rows = Qf.bottomRows(len);
-    auto w = wrow.head(nu);
-    w.noalias() = rows.transpose() * v;
-    rows.noalias() -= (tau[j] * v) * w.transpose();
+    auto wr = wrow.head(nu);
+    wr.noalias() = rows.transpose() * v;
+    rows.noalias() -= (tau[jj] * v) * wr.transpose();
   }
-  // R1^T Y = C, R1^T y = e; G = -Q1 Y, f = -Q1 y.
-  auto R1t = dt.topRows(m).transpose().triangularView<Eigen::Lower>();
-  auto Ym = Y.topRows(m);
-  Ym = a.C.topRows(m);
+  // R1^T Y = C, R1^T y = e (kept rows); G = -Q1 Y, f = -Q1 y.
+  auto R1t = Dt.topLeftCorner(kept, kept).transpose().triangularView<Eigen::Lower>();
+  auto Ym = Y.topRows(kept);
+  auto ym = y.head(kept);
+  for (int i = 0; i < kept; ++i) {
+    Ym.row(i) = a.C.row(eq_rows[i]);
+    ym[i] = a.g[eq_rows[i]];
+  }
   R1t.solveInPlace(Ym);
-  auto ym = y.head(m);
-  ym = a.g.head(m);
   R1t.solveInPlace(ym);
-  G.noalias() = -Qf.leftCols(m) * Ym;
-  f.noalias() = -Qf.leftCols(m) * ym;
-  return true;
+  G.noalias() = -Qf.leftCols(kept) * Ym;
+  f.noalias() = -Qf.leftCols(kept) * ym;
+  return kept;
 }
 
 // Backward Riccati pass (discrete-time, with defects d_k = f(x_k, u_k) - x_{k+1}):
 //   Qxx = Q + A^T S A, Quu = R + B^T S B, Qux = P + B^T S A, qx = q + A^T (s + S d), qu = r + B^T (s + S d)
 //   du = K dx + k,  S <- Qxx + K^T Quu K + K^T Qux + Qux^T K,  s <- qx + K^T (Quu k + qu) + Qux^T k.
 int SlqSolver::Impl::Backward() {
+  dropped_rows = 0;
   S = terminal.Q;
   s = terminal.q;
   dV1 = 0;
@@ -476,7 +508,7 @@ int SlqSolver::Impl::Backward() {
     qu = a.r;
     qu.noalias() += a.B.transpose() * sd;
 
-    const int m = a.num_equalities;
+    const int m = a.num_equalities > 0 ? Project(a, a.num_equalities) : 0;
     MatrixXd& Kk = K[k];
     VectorXd& kk = kff[k];
     if (m == 0) {
@@ -489,7 +521,6 @@ int SlqSolver::Impl::Backward() {
       kk = -qu;
       llt.solveInPlace(kk);
     } else {
-      if (!Project(a, m)) return 2;
       const int p = nu - m;
       if (p == 0) {
         Kk = G;
@@ -679,6 +710,7 @@ const SolveResult& SlqSolver::Impl::Solve(double t0, const VectorXd& x0_in) {
       result.merit = nominal_merit;
       result.max_equality_violation = nominal_parts.eq_max;
       result.max_inequality_violation = nominal_parts.ineq_max;
+      result.dependent_equalities = dropped_rows;
     }
     if (settings.print) {
       std::printf("slq: %s after %d iterations, cost %.9g merit %.9g |g| %.3g viol %.3g (%.3f ms)\n",

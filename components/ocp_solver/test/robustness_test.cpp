@@ -286,14 +286,34 @@ TEST(Mpc, WarmStartFromTheSolutionConvergesImmediately) {
   EXPECT_LE(warm.iterations, 3);
 }
 
-TEST(Robustness, RankDeficientEqualitiesAreANumericalFailure) {
-  LqProblem base = LqProblem::Random(3, 3, 5, 2, 11);
+TEST(Robustness, DependentEqualityRowsArePenalisedNotProjected) {
+  // A duplicated (consistent) equality row and a zero row (0 = 0): the solution equals the one of the
+  // problem with the independent rows only, and the solver reports the dependent rows.
+  LqProblem base = LqProblem::Random(3, 4, 5, 2, 11);
   auto stages = base.Stages();
-  stages[2].D.row(1) = stages[2].D.row(0);  // two identical equality rows
-  stages[2].C.row(1) = stages[2].C.row(0);
-  LqProblem problem(stages, base.Qf(), base.qf());
-  SlqSolver solver(problem, SolverSettings{});
-  EXPECT_EQ(solver.Solve(0.0, VectorXd::Zero(3)).status, SolveStatus::kNumericalFailure);
+  auto& st = stages[2];
+  MatrixXd C(4, 3), D(4, 4);
+  VectorXd e(4);
+  C << st.C, st.C.row(0), MatrixXd::Zero(1, 3);
+  D << st.D, st.D.row(0), MatrixXd::Zero(1, 4);
+  e << st.e, st.e[0], 0.0;
+  auto redundant = stages;
+  redundant[2].C = C;
+  redundant[2].D = D;
+  redundant[2].e = e;
+  LqProblem clean(stages, base.Qf(), base.qf());
+  LqProblem dup(redundant, base.Qf(), base.qf());
+  SolverSettings s;
+  s.real_time_iteration = true;
+  s.regularization = 0.0;
+  SlqSolver a(clean, s), b(dup, s);
+  const VectorXd x0 = VectorXd::Constant(3, 0.5);
+  ASSERT_EQ(a.Solve(0.0, x0).status, SolveStatus::kRealTimeIterationDone);
+  const SolveResult& r = b.Solve(0.0, x0);
+  ASSERT_EQ(r.status, SolveStatus::kRealTimeIterationDone) << ToString(r.status);
+  EXPECT_EQ(r.dependent_equalities, 2);
+  EXPECT_EQ(a.Result().dependent_equalities, 0);
+  for (int k = 0; k < 5; ++k) EXPECT_LT((a.Solution().u[k] - b.Solution().u[k]).norm(), 1e-9) << k;
 }
 
 }  // namespace

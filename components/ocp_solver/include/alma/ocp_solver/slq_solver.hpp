@@ -59,6 +59,9 @@ struct SolveResult {
   double merit = 0;
   double max_equality_violation = 0;    ///< max |g| over all stages
   double max_inequality_violation = 0;  ///< max(0, -h) over all stages and the terminal node
+  /// Equality rows (summed over stages, last backward pass) whose D_i was linearly dependent on the other
+  /// rows (e.g. D_i = 0): not projected but penalised with (equality_merit_penalty / 2) |g_i|^2 in the model.
+  int dependent_equalities = 0;
   std::vector<Timing> iteration_timings;  ///< reserved to max_iterations (no allocation in the loop)
 };
 
