@@ -1,5 +1,6 @@
 // Line search / regularisation robustness, non-finite evaluations, thread determinism, warm start and shift.
 #include "alma/ocp_solver/lq_problem.hpp"
+#include "alma/ocp_solver/penalty.hpp"
 #include "alma/ocp_solver/slq_solver.hpp"
 #include "unicycle.hpp"
 
@@ -60,6 +61,27 @@ class DoubleWellProblem : public Problem {
     return J + 0.5 * kWf * std::pow(x - kTarget, 2);
   }
 };
+
+TEST(Penalty, DerivativesMatchFiniteDifferencesAndBarrierIsC2) {
+  const double mu = 0.3, delta = 0.05, lambda = 2.0, rho = 7.0, e = 1e-6;
+  for (double h : {-1.0, -0.1, 0.0, 0.02, 0.049, 0.051, 0.3, 2.0}) {
+    const PenaltyValue b = RelaxedBarrier(h, mu, delta);
+    const PenaltyValue bp = RelaxedBarrier(h + e, mu, delta), bm = RelaxedBarrier(h - e, mu, delta);
+    EXPECT_NEAR(b.d1, (bp.value - bm.value) / (2 * e), 1e-5 * (1 + std::abs(b.d1))) << h;
+    EXPECT_NEAR(b.d2, (bp.d1 - bm.d1) / (2 * e), 1e-4 * (1 + std::abs(b.d2))) << h;
+    EXPECT_GT(b.d2, 0.0);
+    const PenaltyValue a = AugmentedLagrangian(h, lambda, rho);
+    const PenaltyValue ap = AugmentedLagrangian(h + e, lambda, rho), am = AugmentedLagrangian(h - e, lambda, rho);
+    EXPECT_NEAR(a.d1, (ap.value - am.value) / (2 * e), 1e-5 * (1 + std::abs(a.d1))) << h;
+  }
+  // C2 at h = delta: value and both derivatives continuous.
+  const PenaltyValue lo = RelaxedBarrier(delta * (1 - 1e-12), mu, delta), hi = RelaxedBarrier(delta * (1 + 1e-12), mu, delta);
+  EXPECT_NEAR(lo.value, hi.value, 1e-9);
+  EXPECT_NEAR(lo.d1, hi.d1, 1e-7);
+  EXPECT_NEAR(lo.d2, hi.d2, 1e-5 * hi.d2);
+  EXPECT_EQ(AugmentedLagrangianUpdate(0.5, 2.0, 7.0), 0.0);
+  EXPECT_DOUBLE_EQ(AugmentedLagrangianUpdate(0.1, 2.0, 7.0), 1.3);
+}
 
 TEST(Robustness, NonConvexCostConvergesToALocalMinimum) {
   DoubleWellProblem problem;
