@@ -9,7 +9,7 @@ robot:
 objects:
   - id: door
     kind: door
-    hinge_position: [0.85, -0.3, 0.0]
+    hinge_position: [0.82, -0.3, 0.0]
     yaw: 1.5707963      # panel along +y from the hinge, its normal facing the robot
     width: 0.9
     height: 2.0
@@ -19,6 +19,8 @@ objects:
     damping: 2.0
     initial: [0.0]
     target: [0.5]
+    position_weight: 1000
+    velocity_weight: 50
 planner:
   horizon: 1.0
   dt: 0.0166666667
@@ -29,6 +31,7 @@ planner:
   initial_iterations: 30
   weights:
     alpha: [0, 1, 1]
+    arm_joint: 0.1
 run:
   duration: 4.0
 criteria:

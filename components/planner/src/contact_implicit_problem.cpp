@@ -160,7 +160,7 @@ ContactImplicitProblem::ContactImplicitProblem(std::shared_ptr<const model::Mode
   mass_ = model_->total_mass();
 
   const int npairs = layout_.NumPairs();
-  max_equalities_ = 4 * kNumFeet + 5 * npairs;
+  max_equalities_ = 4 * kNumFeet + 7 * npairs;
   max_inequalities_ = kNumFeet + 4 * npairs + 2 * static_cast<int>(arm_joints_.size()) + 2 * na;
 
   gait_ = Gait::FromName(config_.gait);
@@ -462,6 +462,16 @@ bool ContactImplicitProblem::Evaluate(double t, const VectorXd& x, const VectorX
       if (deriv) ap->D.block<2, 2>(ne, sk).setIdentity();
       ne += 2;
       continue;
+    }
+    if (objects_[j]->IsGeometric()) {
+      // Frictionless hard contact with a surface: the manipulation force acts along the normal only, so the
+      // complementarity on lambda (2.11) governs the whole force (no force at a distance through tangential parts).
+      out.g.segment<2>(ne) = pq.tangential_force;
+      if (deriv) {
+        ap->C.block(ne, iq, 2, n) = pq.dtangential_dq;
+        ap->D.block<2, 3>(ne, fk) = pq.dtangential_df;
+      }
+      ne += 2;
     }
     const double phi = pq.gap, lambda = pq.normal_force, phidot = pq.gap_rate;
     // phi lambda - p1 = 0

@@ -26,6 +26,7 @@ template <typename S>
 struct PairOut {
   S gap, gap_rate, normal_force;
   S generalized_force[PairQuantities::kMaxDof];
+  S tangential_force[2];  ///< geometric objects: force components along the surface (frictionless contact)
   V3<S> frame;
 };
 
@@ -44,6 +45,8 @@ void DoorPair(const DoorParameters& p, const S* q, const S* v, const V3<S>& r, c
   out.normal_force = y_o.dot(f);  // (2.12)
   // (2.18): Q = -J_o^T f, J_o = omega_hat x d with omega_hat = -z.
   out.generalized_force[0] = -(f.x() * d.y() - f.y() * d.x());
+  out.tangential_force[0] = x_o.dot(f);
+  out.tangential_force[1] = f.z();
   out.frame = V3<S>(x_o.dot(d), y_o.dot(d), d.z());
 }
 
@@ -80,6 +83,8 @@ void BoxPair(const BoxParameters& p, const S* q, const S* v, const V3<S>& r, con
   out.normal_force = n.dot(f);
   out.generalized_force[0] = -f.x();
   out.generalized_force[1] = -f.y();
+  out.tangential_force[0] = t.dot(f);
+  out.tangential_force[1] = f.z();
   out.frame = V3<S>(t.dot(d), n.dot(d), d.z());
 }
 
@@ -104,6 +109,7 @@ void EvaluatePairAd(const double* q, const double* v, const ContactKinematics& c
   PairOut<Ad> o;
   o.gap = o.gap_rate = o.normal_force = Ad(0.0);
   for (auto& g : o.generalized_force) g = Ad(0.0);
+  o.tangential_force[0] = o.tangential_force[1] = Ad(0.0);
   for (int i = 0; i < 3; ++i) o.frame[i] = Ad(0.0);
   pair(qa, va, r, rdot, f, o);
   const int iq = 0, iv = n, ir = 2 * n, ird = 2 * n + 3, iff = 2 * n + 6;
@@ -125,6 +131,11 @@ void EvaluatePairAd(const double* q, const double* v, const ContactKinematics& c
     out.dQ_dq.row(i) = grad(Q, iq, n);
     out.dQ_dr.row(i) = grad(Q, ir, 3);
     out.dQ_df.row(i) = grad(Q, iff, 3);
+  }
+  for (int i = 0; i < 2; ++i) {
+    out.tangential_force[i] = o.tangential_force[i].value();
+    out.dtangential_dq.row(i) = grad(o.tangential_force[i], iq, n);
+    out.dtangential_df.row(i) = grad(o.tangential_force[i], iff, 3);
   }
   for (int i = 0; i < 3; ++i) {
     out.frame_coordinates[i] = o.frame[i].value();
@@ -239,6 +250,7 @@ void ResizeFor(int n, PairQuantities& q) {
   q.dQ_dr.setZero(n, 3);
   q.dQ_df.setZero(n, 3);
   q.dframe_dq.setZero(3, n);
+  q.dtangential_dq.setZero(2, n);
 }
 
 void ResizeFor(int n, FreeDynamics& d) {

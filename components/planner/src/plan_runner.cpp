@@ -33,9 +33,9 @@ Eigen::VectorXd DefaultStandingPose(const model::Model& model) {
     auto ends = [&](const char* s) { return n.size() >= 3 && n.compare(n.size() - 3, 3, s) == 0; };
     if ((front || hind) && ends("HFE")) q[i] = front ? 0.6 : -0.6;
     if ((front || hind) && ends("KFE")) q[i] = front ? -1.2 : 1.2;
-    if (n == "ARM_SH_FLE") q[i] = 0.9;   // upper arm forward
-    if (n == "ARM_EL_FLE") q[i] = 1.2;   // forearm further down/forward
-    if (n == "ARM_WR_FLE") q[i] = 0.5;
+    if (n == "ARM_SH_FLE") q[i] = 0.0;   // upper arm up
+    if (n == "ARM_EL_FLE") q[i] = 2.0;   // forearm forward, slightly down
+    if (n == "ARM_WR_FLE") q[i] = 0.6;   // end-effector about 0.65 m ahead of the base, 0.9 m high
   }
   return q.cwiseMax(model.lower_position_limit()).cwiseMin(model.upper_position_limit());
 }
@@ -217,14 +217,18 @@ PlanRunResult RunPlan(const Scenario& scenario, bool verbose) {
       result.samples.push_back(std::move(sample));
     }
     if (i == steps) break;
-    if (std::isnan(Rk4Step(*problem, t, h, x, u)) || !x.allFinite())
-      throw std::runtime_error("planner: the planner-model plant diverged at t = " + std::to_string(t));
+    VectorXd x_next = x;
+    if (std::isnan(Rk4Step(*problem, t, h, x_next, u)) || !x_next.allFinite()) {
+      result.diverged_at = t;  // reported as a failed run, with the samples so far
+      break;
+    }
+    x = x_next;
   }
   result.solve_ms = mpc.statistics().solve_ms;
   result.mpc_updates = mpc.statistics().updates;
   result.mpc_failures = mpc.statistics().failures;
 
-  result.success = true;
+  result.success = result.diverged_at < 0.0;
   for (const Criterion& c : scenario.criteria) {
     CriterionResult cr;
     cr.name = c.name;
@@ -263,6 +267,7 @@ std::string MetricsJson(const PlanRunResult& r) {
   std::sort(sorted.begin(), sorted.end());
   j["mpc"] = {{"updates", r.mpc_updates},
               {"failures", r.mpc_failures},
+              {"diverged_at", r.diverged_at},
               {"solve_ms_median", sorted.empty() ? 0.0 : sorted[sorted.size() / 2]},
               {"solve_ms_max", sorted.empty() ? 0.0 : sorted.back()}};
   j["model"] = "planner";  // the planner's own model (no Bullet)

@@ -78,6 +78,9 @@ struct PairQuantities {
   RowN dlambda_dq;  Eigen::RowVector3d dlambda_df;
   VecN generalized_force;   ///< Q = -J_o(r)^T f, n (2.18)
   MatN dQ_dq;  MatN3 dQ_dr, dQ_df;
+  Eigen::Vector2d tangential_force;   ///< geometric objects: force along the surface (zero: frictionless contact)
+  Eigen::Matrix<double, 2, Eigen::Dynamic, 0, 2, kMaxDof> dtangential_dq;
+  Eigen::Matrix<double, 2, 3> dtangential_df;
   Eigen::Vector3d frame_coordinates;  ///< r expressed in O (door-frame constraint), derivatives below
   Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, kMaxDof> dframe_dq;
   Eigen::Matrix3d dframe_dr;

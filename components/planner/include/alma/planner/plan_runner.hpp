@@ -39,6 +39,7 @@ struct PlanRunResult {
   std::vector<ObjectResult> objects;
   std::vector<double> solve_ms;
   int mpc_updates = 0, mpc_failures = 0;
+  double diverged_at = -1.0;  ///< time at which the plant integration became non-finite (-1: never)
   bool success = false;
 };
 

@@ -1,0 +1,37 @@
+// Closed-loop MPC runs in the planner's own model (issue acceptance: door push with the arm end-effector for
+// stiffness 5 N m/rad). Each asserts the scenario's own success criteria.
+#include "alma/planner/plan_runner.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <sstream>
+
+namespace alma::planner {
+namespace {
+
+void ExpectScenarioSucceeds(const std::string& name, std::vector<std::string> overrides = {}) {
+  // ALMA_TEST_SETS="k=v k=v": extra overrides, for exploring settings from the shell.
+  if (const char* extra = std::getenv("ALMA_TEST_SETS")) {
+    std::istringstream in(extra);
+    for (std::string kv; in >> kv;) overrides.push_back(kv);
+  }
+  const Scenario s = LoadScenario(name, overrides);
+  const PlanRunResult r = RunPlan(s, std::getenv("ALMA_TEST_VERBOSE") != nullptr);
+  for (const auto& c : r.criteria)
+    EXPECT_TRUE(c.pass) << name << ": " << c.name << " = " << c.value << (c.at_least ? " (need >= " : " (need <= ")
+                        << c.threshold << ")";
+  for (const auto& o : r.objects)
+    std::cout << name << ": object " << o.id << " final " << o.final_position.transpose() << " target "
+              << o.target.transpose() << "\n";
+  if (const char* out = std::getenv("ALMA_TEST_OUT")) WritePlanOutputs(r, std::string(out) + "/" + s.name);
+  EXPECT_TRUE(r.success);
+  EXPECT_EQ(r.mpc_failures, 0);
+}
+
+// Stiffness 0 is not in the suite yet: the door still overshoots the 0.5 rad target (0.64 rad) because the
+// planner pushes through a residual force at a distance (see docs/planner.md, "Known limitations").
+TEST(PlannerClosedLoop, DoorPushArmStiffness5) { ExpectScenarioSucceeds("door_push_arm", {"objects.door.stiffness=5"}); }
+
+}  // namespace
+}  // namespace alma::planner

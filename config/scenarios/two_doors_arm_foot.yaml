@@ -1,0 +1,44 @@
+# Two doors, arm end-effector and left-front foot as manipulation points (thesis 3.3, fig. 3.8, (2.18)).
+# n_obj = 2, n_mp = 2, n_cio = 4: nx = 34, nu = 50. Used by `alma bench mpc` case (c).
+name: two_doors_arm_foot
+description: Push two doors to their targets with the arm end-effector and the left-front foot
+robot:
+  urdf: config/robot/alma_c.urdf
+  base_position: [0.0, 0.0, 0.0]
+objects:
+  - id: door1
+    kind: door
+    hinge_position: [0.82, -0.6, 0.0]
+    yaw: 1.5707963
+    width: 0.6
+    height: 2.0
+    mass: 6.0
+    stiffness: 5.0
+    damping: 2.0
+    target: [0.4]
+    position_weight: 1000
+    velocity_weight: 50
+  - id: door2
+    kind: door
+    hinge_position: [0.52, 0.05, 0.0]
+    yaw: 1.5707963
+    width: 0.5
+    height: 0.6
+    mass: 3.0
+    stiffness: 2.0
+    damping: 1.0
+    target: [0.3]
+    position_weight: 1000
+    velocity_weight: 50
+planner:
+  horizon: 1.0
+  dt: 0.0166666667
+  mpc_rate: 60
+  gait: paw_up_lf
+  contacts: [ARM_EE, LF_FOOT]
+  weights: {alpha: [0, 1, 1], arm_joint: 0.1}
+run:
+  duration: 4.0
+criteria:
+  - {name: door1_angle_error, metric: object_final_error, object: door1, threshold: 0.05}
+  - {name: door2_angle_error, metric: object_final_error, object: door2, threshold: 0.05}
