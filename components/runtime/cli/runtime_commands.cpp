@@ -150,7 +150,9 @@ void AddTopic(CLI::App& app) {
     auto wait = std::make_shared<double>(2.0);
     auto types = std::make_shared<bool>(false);
     auto verbose = std::make_shared<bool>(false);
+    auto participants = std::make_shared<bool>(false);
     cmd->add_option("--wait", *wait, "Seconds of discovery before printing")->capture_default_str();
+    cmd->add_flag("--participants", *participants, "Print the discovered participants and their locators instead");
     cmd->add_flag("-t,--show-types", *types, "Also print each topic's type");
     cmd->add_flag("-v,--verbose", *verbose, "Also print publisher and subscriber counts");
     cmd->callback([=] {
@@ -158,6 +160,14 @@ void AddTopic(CLI::App& app) {
       Participant participant("alma_topic_list");
       const auto start = Clock::now();
       while (Seconds(start) < *wait && WaitForTerminationSignal(50) == 0) {
+      }
+      if (*participants) {
+        for (const auto& p : DiscoveredParticipantInfo(participant)) {
+          std::cout << p.name << ":";
+          for (const auto& l : p.locators) std::cout << " " << l;
+          std::cout << "\n";
+        }
+        return;
       }
       for (const auto& t : DiscoveredTopics(participant)) {
         std::cout << t.name;

@@ -1,6 +1,7 @@
 // DDS round-trip benchmark: runtime wrappers vs plain Fast DDS, same QoS and transport, interleaved.
 #include "alma/runtime/bench.hpp"
 
+#include "alma/runtime/graph.hpp"
 #include "alma/runtime/host.hpp"
 #include "alma/runtime/messages.hpp"
 #include "alma/runtime/publisher.hpp"
@@ -49,7 +50,7 @@ class RawEndpoints : public dds::DataReaderListener {
   RawEndpoints(const std::string& name, int domain, const char* in, const char* out,
                std::function<void(alma::msg::JointState&)> on_sample)
       : on_sample_(std::move(on_sample)) {
-    TransportConfig config;
+    TransportConfig config = DefaultTransportConfig();
     config.domain_id = domain;
     auto* factory = dds::DomainParticipantFactory::get_instance();
     participant_ = factory->create_participant(domain, MakeParticipantQos(name, config));
@@ -77,10 +78,11 @@ class RawEndpoints : public dds::DataReaderListener {
   }
   bool Write(alma::msg::JointState& message) { return writer_->write(&message); }
   size_t Matched() const {
-    std::vector<eprosima::fastrtps::rtps::InstanceHandle_t> w, r;
-    writer_->get_matched_subscriptions(w);
-    reader_->get_matched_publications(r);
-    return std::min(w.size(), r.size());
+    dds::PublicationMatchedStatus w;
+    dds::SubscriptionMatchedStatus r;
+    writer_->get_publication_matched_status(w);
+    reader_->get_subscription_matched_status(r);
+    return static_cast<size_t>(std::max(0, std::min(w.current_count, r.current_count)));
   }
 
  private:
@@ -145,7 +147,7 @@ LatencyStats Summarize(std::vector<double> samples, size_t lost) {
 
 int RunDdsBenchPong(int domain_id, double lifetime_s) {
   BlockTerminationSignals();
-  TransportConfig config;
+  TransportConfig config = DefaultTransportConfig();
   config.domain_id = domain_id;
   {
     Participant participant("alma_bench_pong_runtime", config);
@@ -188,6 +190,7 @@ DdsBenchResult RunDdsBench(const DdsBenchOptions& options) {
   struct ChildGuard {
     pid_t pid;
     ~ChildGuard() {
+      if (pid <= 0) return;  // never signal a process group or every process
       kill(pid, SIGTERM);
       int status = 0;
       for (int i = 0; i < 200; ++i) {
@@ -203,7 +206,7 @@ DdsBenchResult RunDdsBench(const DdsBenchOptions& options) {
   std::vector<double> runtime_us, raw_us;
   size_t runtime_lost = 0, raw_lost = 0;
   {
-    TransportConfig config;
+    TransportConfig config = DefaultTransportConfig();
     config.domain_id = options.domain_id;
     ReplyWaiter runtime_waiter, raw_waiter;
     Participant participant("alma_bench_ping_runtime", config);
@@ -216,8 +219,15 @@ DdsBenchResult RunDdsBench(const DdsBenchOptions& options) {
     const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(options.timeout_s);
     while (ping.MatchedSubscriptions() == 0 || pong.MatchedPublishers() == 0 || raw.Matched() == 0) {
       int status = 0;
-      if (waitpid(child, &status, WNOHANG) == child) throw std::runtime_error("the echo process exited early");
-      if (std::chrono::steady_clock::now() > deadline) throw std::runtime_error("no match with the echo process");
+      if (child > 0 && waitpid(child, &status, WNOHANG) == child) throw std::runtime_error("the echo process exited early");
+      if (std::chrono::steady_clock::now() > deadline) {
+        throw std::runtime_error("no match with the echo process (runtime ping readers " +
+                                 std::to_string(ping.MatchedSubscriptions()) + ", runtime pong writers " +
+                                 std::to_string(pong.MatchedPublishers()) + ", raw pairs " +
+                                 std::to_string(raw.Matched()) + "; participants known: " +
+                                 std::to_string(DiscoveredParticipantInfo(participant).size()) + ", topics known: " +
+                                 std::to_string(DiscoveredTopics(participant).size()) + ")");
+      }
       std::this_thread::sleep_for(std::chrono::milliseconds(20));
     }
     // The remote readers may be matched a little after our writers: send until the first reply comes back.

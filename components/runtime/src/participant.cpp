@@ -37,6 +37,7 @@ TransportConfig DefaultTransportConfig() {
     }
     config.domain_id = static_cast<int>(value);
   }
+  if (const char* shm = std::getenv("ALMA_DDS_SHM")) config.shared_memory = std::string(shm) != "0";
   return config;
 }
 
@@ -283,9 +284,10 @@ bool WriterHandle::Write(const void* sample) {
 }
 
 size_t WriterHandle::MatchedReaders() const {
-  std::vector<eprosima::fastrtps::rtps::InstanceHandle_t> handles;
-  impl_->writer->get_matched_subscriptions(handles);
-  return handles.size();
+  // get_matched_subscriptions() is not implemented in Fast DDS 2.9; the matched status is.
+  dds::PublicationMatchedStatus status;
+  impl_->writer->get_publication_matched_status(status);
+  return static_cast<size_t>(std::max(0, status.current_count));
 }
 
 const std::string& WriterHandle::Topic() const { return impl_->topic_name; }
@@ -347,9 +349,9 @@ ReaderHandle::~ReaderHandle() {
 }
 
 size_t ReaderHandle::MatchedWriters() const {
-  std::vector<eprosima::fastrtps::rtps::InstanceHandle_t> handles;
-  impl_->reader->get_matched_publications(handles);
-  return handles.size();
+  dds::SubscriptionMatchedStatus status;
+  impl_->reader->get_subscription_matched_status(status);
+  return static_cast<size_t>(std::max(0, status.current_count));
 }
 
 const std::string& ReaderHandle::Topic() const { return impl_->topic_name; }
