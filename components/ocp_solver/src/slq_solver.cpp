@@ -120,8 +120,8 @@ struct SlqSolver::Impl {
   // Backward-pass workspace.
   MatrixXd S, SA, SB, Qxx, Quu, Qux, W, St;
   VectorXd s, sd, qx, qu, tu;
-  MatrixXd Dt, V, Qf, Y, G, Hux, QuuN, Qzz, Qzx;
-  VectorXd tau, wrow, y, f, hu, qz;
+  MatrixXd Dt, V, Y, Qh, Qxh, Kh, Qzz;
+  VectorXd tau, wrow, wcol, y, quh, kh;
   std::vector<int> eq_rows, eq_dropped;
   int dropped_rows = 0;
 
@@ -160,6 +160,12 @@ struct SlqSolver::Impl {
   bool CheckStage(const StageValues& v) const;
   int Backward();  // 0 ok, 1 indefinite, 2 numerical
   int Project(const StageApproximation& a, int m);
+  /// M <- Q^T M (transpose = true) or M <- Q M, Q = H_0 ... H_{m-1}; 2 nu m cols flops instead of nu^2 cols.
+  template <class M>
+  void ApplyQLeft(M&& mat, int m, bool transpose);
+  /// M <- M Q.
+  template <class M>
+  void ApplyQRight(M&& mat, int m);
   void RunTrial(Trial& t, int worker, bool feedforward);
   int LineSearch();  // index of the accepted trial or -1
   double ExpectedDecrease(double alpha) const {
@@ -214,11 +220,12 @@ void SlqSolver::Impl::Allocate() {
   Qux.setZero(nu, nx); W.setZero(nu, nx); St.setZero(nx, nx);
   s.setZero(nx); sd.setZero(nx); qx.setZero(nx); qu.setZero(nu); tu.setZero(nu);
   const int m = std::max(me, 1);
-  Dt.setZero(nu, m); V.setZero(nu, m); Qf.setZero(nu, nu); Y.setZero(m, nx); G.setZero(nu, nx);
-  Hux.setZero(nu, nx); QuuN.setZero(nu, nu); Qzz.setZero(nu, nu); Qzx.setZero(nu, nx);
+  Dt.setZero(nu, m); V.setZero(nu, m); Y.setZero(m, nx); Qh.setZero(nu, nu); Qxh.setZero(nu, nx);
+  Kh.setZero(nu, nx); Qzz.setZero(nu, nu);
   eq_rows.assign(m, 0);
   eq_dropped.assign(m, 0);
-  tau.setZero(m); wrow.setZero(nu); y.setZero(m); f.setZero(nu); hu.setZero(nu); qz.setZero(nu);
+  tau.setZero(m); wrow.setZero(std::max(nu, nx)); wcol.setZero(nu); y.setZero(m); quh.setZero(nu);
+  kh.setZero(nu);
 
   StageValues v;
   v.x_next = VectorXd::Zero(nx);
@@ -406,8 +413,9 @@ bool SlqSolver::Impl::RunLq() {
   return std::isfinite(nominal_merit);
 }
 
-// Equality projection at one stage: Householder QR of D^T = [Q1 Q2] [R1; 0] in preallocated storage,
-// D^+ = Q1 R1^{-T}, null-space basis N = Q2. Fills G = -D^+ C (nu x nx), f = -D^+ e (nu), Qf = [Q1 Q2].
+// Equality projection at one stage: Householder QR of D^T = Q [R1; 0], Q = [Q1 Q2] = H_0 ... H_{m-1}
+// (reflectors kept in V, tau), so D^+ = Q1 R1^{-T} and the null-space basis is N = Q2. Fills
+// Yw = -R1^{-T} C, yw = -R1^{-T} e: the range-space part of du in rotated coordinates.
 // Rows of D that are (numerically) linear combinations of the kept rows, e.g. a zero row of a pure state
 // constraint, are not projected: they enter the stage model as the quadratic penalty
 // (rho_eq / 2) |e_i + C_i dx + D_i du|^2 instead. Returns the number of projected rows.
@@ -457,29 +465,44 @@ int SlqSolver::Impl::Project(const StageApproximation& a, int m) {
     qu.noalias() += (w * e) * a.D.row(i).transpose();
   }
   if (kept == 0) return 0;
-  // Qf = H_0 H_1 ... H_{kept-1}.
-  Qf.setIdentity();
-  for (int jj = kept - 1; jj >= 0; --jj) {
-    const int len = nu - jj;
-    auto v = V.col(jj).tail(len);
-    auto rows = Qf.bottomRows(len);
-    auto wr = wrow.head(nu);
-    wr.noalias() = rows.transpose() * v;
-    rows.noalias() -= (tau[jj] * v) * wr.transpose();
-  }
-  // R1^T Y = C, R1^T y = e (kept rows); G = -Q1 Y, f = -Q1 y.
+  // w = Q1^T du = -R1^{-T} (e + C dx) =: Yw dx + yw (kept rows).
   auto R1t = Dt.topLeftCorner(kept, kept).transpose().triangularView<Eigen::Lower>();
   auto Ym = Y.topRows(kept);
   auto ym = y.head(kept);
   for (int i = 0; i < kept; ++i) {
-    Ym.row(i) = a.C.row(eq_rows[i]);
-    ym[i] = a.g[eq_rows[i]];
+    Ym.row(i) = -a.C.row(eq_rows[i]);
+    ym[i] = -a.g[eq_rows[i]];
   }
   R1t.solveInPlace(Ym);
   R1t.solveInPlace(ym);
-  G.noalias() = -Qf.leftCols(kept) * Ym;
-  f.noalias() = -Qf.leftCols(kept) * ym;
   return kept;
+}
+
+template <class M>
+void SlqSolver::Impl::ApplyQLeft(M&& mat, int m, bool transpose) {
+  const int cols = static_cast<int>(mat.cols());
+  for (int step = 0; step < m; ++step) {
+    const int j = transpose ? step : m - 1 - step;
+    const int len = nu - j;
+    auto v = V.col(j).tail(len);
+    auto rows = mat.bottomRows(len);
+    auto w = wrow.head(cols);
+    w.noalias() = rows.transpose() * v;
+    rows.noalias() -= (tau[j] * v) * w.transpose();
+  }
+}
+
+template <class M>
+void SlqSolver::Impl::ApplyQRight(M&& mat, int m) {
+  const int rows_count = static_cast<int>(mat.rows());
+  for (int j = 0; j < m; ++j) {
+    const int len = nu - j;
+    auto v = V.col(j).tail(len);
+    auto cols = mat.rightCols(len);
+    auto w = wcol.head(rows_count);
+    w.noalias() = cols * v;
+    cols.noalias() -= w * (tau[j] * v).transpose();
+  }
 }
 
 // Backward Riccati pass (discrete-time, with defects d_k = f(x_k, u_k) - x_{k+1}):
@@ -521,37 +544,68 @@ int SlqSolver::Impl::Backward() {
       kk = -qu;
       llt.solveInPlace(kk);
     } else {
+      // Rotated input coordinates du = Q [w; z]: w = Yw dx + yw fixed by the equalities, z free.
+      // Quu^ = Q^T Quu Q, Qux^ = Q^T Qux, qu^ = Q^T qu via the m reflectors (cheap for small m).
       const int p = nu - m;
-      if (p == 0) {
-        Kk = G;
-        kk = f;
-      } else {
-        auto Nz = Qf.rightCols(p);
-        auto quun = QuuN.leftCols(p);
-        quun.noalias() = Quu * Nz;
+      Qh = Quu;
+      ApplyQLeft(Qh, m, true);
+      ApplyQRight(Qh, m);
+      Qxh = Qux;
+      ApplyQLeft(Qxh, m, true);
+      quh = qu;
+      ApplyQLeft(quh, m, true);
+      auto Yw = Y.topRows(m);
+      auto yw = y.head(m);
+      auto Kh_w = Kh.topRows(m);
+      Kh_w = Yw;
+      kh.head(m) = yw;
+      if (p > 0) {
+        auto H21 = Qh.bottomLeftCorner(p, m);
         auto qzz = Qzz.topLeftCorner(p, p);
-        qzz.noalias() = Nz.transpose() * quun;
+        qzz = Qh.bottomRightCorner(p, p);
         qzz.diagonal().array() += reg;
-        Hux = Qux;
-        Hux.noalias() += Quu * G;
-        hu = qu;
-        hu.noalias() += Quu * f;
-        auto qzx = Qzx.topRows(p);
-        qzx.noalias() = -Nz.transpose() * Hux;
-        auto qzv = qz.head(p);
-        qzv.noalias() = -Nz.transpose() * hu;
+        auto qzx = Kh.bottomRows(p);  // -(Qux^_z + H21 Yw), then Kz in place
+        qzx = -Qxh.bottomRows(p);
+        qzx.noalias() -= H21 * Yw;
+        auto qzv = kh.tail(p);
+        qzv = -quh.tail(p);
+        qzv.noalias() -= H21 * yw;
         Eigen::Ref<MatrixXd> qzz_ref(qzz);
         Eigen::LLT<Eigen::Ref<MatrixXd>> llt(qzz_ref);
         if (llt.info() != Eigen::Success) return 1;
         llt.solveInPlace(qzx);  // Kz
         llt.solveInPlace(qzv);  // kz
-        Kk = G;
-        Kk.noalias() += Nz * qzx;
-        kk = f;
-        kk.noalias() += Nz * qzv;
-        W = Hux;  // = Qux + Quu K, reusing Quu G and Quu N
-        W.noalias() += quun * qzx;
       }
+      // Value function in rotated coordinates (the z rows of Quu^ K^ + Qux^ vanish up to -reg Kz):
+      //   S = Qxx + Qux^T K^ + Yw^T (Quu^_w K^ + Qux^_w),  s = qx + Qux^T k^ + K^T (Quu^ k^ + qu^).
+      auto W1 = W.topRows(m);
+      W1 = Qxh.topRows(m);
+      W1.noalias() += Qh.topRows(m) * Kh;
+      tu = quh;
+      tu.noalias() += Qh * kh;
+      S = Qxx;
+      S.noalias() += Qxh.transpose() * Kh;
+      S.noalias() += Yw.transpose() * W1;
+      s = qx;
+      s.noalias() += Qxh.transpose() * kh;
+      s.noalias() += Kh.transpose() * tu;
+      if (p > 0 && reg > 1e-6 * (1.0 + Qzz.diagonal().head(p).cwiseAbs().maxCoeff())) {
+        auto Kz = Kh.bottomRows(p);
+        S.noalias() -= reg * (Kz.transpose() * Kz);
+      }
+      const double kq = kh.dot(quh);
+      dV1 += kq;
+      dV2 += kh.dot(tu) - kq;
+      // Back to the original coordinates: K = Q K^, k = Q k^.
+      Kk = Kh;
+      ApplyQLeft(Kk, m, false);
+      kk = kh;
+      ApplyQLeft(kk, m, false);
+      St = S.transpose();
+      S += St;
+      S *= 0.5;
+      if (!(std::isfinite(dV1) && std::isfinite(dV2) && Kk.allFinite())) return 2;
+      continue;
     }
     // Value function of the affine policy du = K dx + k:
     //   S = Qxx + K^T Quu K + K^T Qux + Qux^T K,  s = qx + K^T (Quu k + qu) + Qux^T k.
@@ -563,18 +617,10 @@ int SlqSolver::Impl::Backward() {
     S.noalias() += Qux.transpose() * Kk;
     s = qx;
     s.noalias() += Qux.transpose() * kk;
-    if (m == 0 && reg > 1e-6 * (1.0 + Quu.diagonal().cwiseAbs().maxCoeff())) {
+    if (reg > 1e-6 * (1.0 + Quu.diagonal().cwiseAbs().maxCoeff())) {
       // Large Levenberg-Marquardt shift (indefinite Quu): keep the exact value of the regularised policy.
       S.noalias() -= reg * (Kk.transpose() * Kk);
       s.noalias() -= reg * (Kk.transpose() * kk);
-    }
-    if (m > 0) {
-      if (m == nu) {
-        W = Qux;
-        W.noalias() += Quu * Kk;
-      }
-      S.noalias() += Kk.transpose() * W;
-      s.noalias() += Kk.transpose() * tu;
     }
     St = S.transpose();
     S += St;
