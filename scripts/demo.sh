@@ -1,0 +1,19 @@
+#!/usr/bin/env bash
+# The main job: the most end-to-end run the project has today.
+#  1. The contact-implicit MPC pushes a door (stiffness 5 N m/rad, target 0.5 rad) with the arm end-effector,
+#     in closed loop against the planner's own model (`alma plan`), writing CSV, metrics.json and PNG plots.
+#  2. The Bullet world with ALMA C next to the door runs for 2 s through the sim + joint-driver components.
+# The closed loop in Bullet (planner + WBC + estimator over DDS) is issue 6; see docs/planner.md for status.
+set -euo pipefail
+build_dir="${1:-build}"
+here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+cd "$here"
+alma="$build_dir/bin/alma"
+out="${ALMA_DEMO_OUT:-out/door_push}"
+echo "== alma plan door_push_arm --set objects.door.stiffness=5 --out $out"
+"$alma" plan door_push_arm --set objects.door.stiffness=5 --out "$out"
+echo "plots: $(ls "$out"/*.png 2>/dev/null | tr '\n' ' ')"
+if [ -f config/worlds/alma_c_door.yaml ]; then
+  echo "== alma sim config/worlds/alma_c_door.yaml --lockstep --duration 2"
+  "$alma" sim config/worlds/alma_c_door.yaml --lockstep --duration 2
+fi
