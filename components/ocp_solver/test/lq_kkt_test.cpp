@@ -162,6 +162,21 @@ TEST_P(LqKkt, FeedbackGainsAreTheKktSensitivity) {
 
 INSTANTIATE_TEST_SUITE_P(Equalities, LqKkt, ::testing::Values(0, 1, 2, 3));
 
+TEST(LqKktLarger, ManyEqualitiesAndThreads) {
+  // Larger stages (nx 12, nu 10, 6 equalities) so that several reflectors act on every block, 2 threads.
+  LqProblem problem = LqProblem::Random(12, 10, 12, 6, 77);
+  const VectorXd x0 = VectorXd::LinSpaced(12, -0.5, 0.7);
+  const KktSolution kkt = SolveKkt(problem, x0);
+  SolverSettings s = OneIteration();
+  s.threads = 2;
+  SlqSolver solver(problem, s);
+  const SolveResult& r = solver.Solve(0.0, x0);
+  EXPECT_EQ(r.status, SolveStatus::kRealTimeIterationDone) << ToString(r.status);
+  EXPECT_LT(MaxDiff(solver.Solution().x, kkt.x), 1e-8);
+  EXPECT_LT(MaxDiff(solver.Solution().u, kkt.u), 1e-8);
+  EXPECT_LT(r.max_equality_violation, 1e-9);
+}
+
 TEST(LqProblem, BadSizesThrow) {
   LqProblem p = LqProblem::Random(3, 2, 4, 1, 1);
   auto stages = p.Stages();
