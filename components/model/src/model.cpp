@@ -274,6 +274,11 @@ Model Model::FromUrdfString(const std::string& xml, const ModelOptions& options,
   m.velocity_limit_.resize(nj);
   m.effort_limit_.resize(nj);
   m.total_mass_ = 0.0;
+  // Mass carried by each body's moving descendants (parents precede children in depth-first order).
+  std::vector<double> descendant_mass(nb, 0.0);
+  for (int i = nb - 1; i > 0; --i) {
+    descendant_mass[m.bodies_[i].parent] += descendant_mass[i] + builder.lumped_[i].mass;
+  }
   for (int i = 0; i < nb; ++i) {
     Body& b = m.bodies_[i];
     const LumpedInertia& li = builder.lumped_[i];
@@ -297,6 +302,9 @@ Model Model::FromUrdfString(const std::string& xml, const ModelOptions& options,
     }
     m.total_mass_ += li.mass;
     if (!moving) continue;  // a fixed root's inertia does not matter
+    // A massless intermediate body (e.g. between the two axes of a universal joint) is fine: what it moves
+    // carries the inertia. A moving body with nothing to move is an error.
+    if (!(li.mass > 0.0) && descendant_mass[i] > 0.0 && i > 0) continue;
     if (!(li.mass > 0.0)) {
       throw ModelError(source_name + ": link '" + b.name + "'" +
                        (b.joint_name.empty() ? std::string(" (the floating base)")

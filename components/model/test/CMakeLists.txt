@@ -13,3 +13,11 @@ if(ALMA_MODEL_HAVE_BULLET_CHECK AND DART_FOUND)
 else()
   message(STATUS "alma_model: test_model_engines needs sim/bullet_robot and DART (libdart-dev); not built")
 endif()
+
+# The CLI as a user runs it (the `alma` target is defined later, in components/cli).
+if(ALMA_MODEL_HAVE_BULLET_CHECK)
+  add_test(NAME test_model_cli
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:alma> ${PROJECT_SOURCE_DIR}
+    WORKING_DIRECTORY ${PROJECT_BINARY_DIR})
+  set_tests_properties(test_model_cli PROPERTIES TIMEOUT 600)
+endif()

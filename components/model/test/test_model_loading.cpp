@@ -1,6 +1,8 @@
 // URDF loading: ALMA C, the third-party ANYmal C description, joint ordering, and every bad-input case.
 #include <gtest/gtest.h>
 
+#include <Eigen/Cholesky>
+
 #include "alma/model/centroidal_kinematics.hpp"
 #include "test_util.hpp"
 
@@ -101,6 +103,24 @@ TEST(ModelBadInput, DisconnectedTree) {
   ExpectError("bad_disconnected.urdf", {"bad_disconnected.urdf", "ORPHAN"});
   ExpectError("bad_missing_child.urdf", {"bad_missing_child.urdf", "GHOST"});
 }
+TEST(ModelLoading, MasslessIntermediateBodyIsAccepted) {
+  // Two revolute joints with a massless link between them (a universal joint): the outer link carries the mass.
+  const std::string xml = R"(<robot name="u"><link name="base"/>
+    <joint name="U1" type="revolute"><parent link="base"/><child link="cross"/><axis xyz="1 0 0"/>
+      <limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+    <link name="cross"/>
+    <joint name="U2" type="revolute"><parent link="cross"/><child link="arm"/><axis xyz="0 1 0"/>
+      <limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+    <link name="arm"><inertial><origin xyz="0 0 -0.5"/><mass value="1"/>
+      <inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial></link></robot>)";
+  const Model m = Model::FromUrdfString(xml, ModelOptions{false, {}}, "universal.urdf");
+  EXPECT_EQ(m.nv(), 2);
+  Data<double> d(m);
+  const Eigen::VectorXd q = Eigen::VectorXd::Constant(2, 0.3);
+  const Eigen::MatrixXd M = Crba(m, d, q);
+  EXPECT_GT(M.ldlt().vectorD().minCoeff(), 0.0);
+}
+
 TEST(ModelBadInput, MissingFile) {
   EXPECT_THROW(Model::FromUrdfFile(Fixture("does_not_exist.urdf")), ModelError);
 }
