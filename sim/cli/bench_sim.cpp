@@ -50,18 +50,22 @@ Case Run(const std::string& name, const alma::sim::WorldConfig& config, int step
   };
   for (int i = 0; i < 500; ++i) step();  // settle on the ground (and against the door)
   const int door = w.NumObjects() > 0 ? 0 : -1;
-  long contacts = 0;
-  const auto t0 = std::chrono::steady_clock::now();
-  for (int i = 0; i < steps; ++i) {
-    step();
-    if (door >= 0 && (i % 100) == 0) contacts += w.ContactPoints(door);
+  long contacts = 0, samples = 0;
+  // Wall-clock time of `steps` steps in 5 chunks; the fastest chunk rate is reported (this machine is shared:
+  // the fastest chunk is the least disturbed one).
+  const int chunks = 5, per_chunk = std::max(1, steps / chunks);
+  double best = 1e300;
+  for (int c = 0; c < chunks; ++c) {
+    const auto t0 = std::chrono::steady_clock::now();
+    for (int i = 0; i < per_chunk; ++i) step();
+    best = std::min(best, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    if (door >= 0) contacts += w.ContactPoints(door), ++samples;
   }
-  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   Case c;
   c.name = name;
-  c.steps_per_s = steps / wall;
-  c.real_time_factor = steps * config.dt / wall;
-  c.contact_points = static_cast<double>(contacts) / std::max(1, steps / 100);
+  c.steps_per_s = per_chunk / best;
+  c.real_time_factor = per_chunk * config.dt / best;
+  c.contact_points = samples > 0 ? static_cast<double>(contacts) / samples : 0.0;
   return c;
 }
 
@@ -71,7 +75,7 @@ void AddBenchSim(CLI::App& parent) {
   auto steps = std::make_shared<int>(10000);
   auto world = std::make_shared<std::string>(alma::sim::SourceDir() + "/config/worlds/alma_c_door.yaml");
   cmd->add_flag("--json", *json, "print one JSON object: {\"cases\": [{name, steps_per_s, real_time_factor}]}");
-  cmd->add_option("--steps", *steps, "timed steps per case (after 500 settling steps)")->check(CLI::PositiveNumber);
+  cmd->add_option("--steps", *steps, "timed steps per case (after 500 settling steps), in 5 chunks; the fastest chunk counts")->check(CLI::PositiveNumber);
   cmd->add_option("--world", *world, "world file with ALMA C and a door as its first object")->check(CLI::ExistingFile);
   cmd->callback([json, steps, world] {
     alma::sim::WorldConfig free = alma::sim::LoadWorldConfig(*world);

@@ -37,6 +37,16 @@ const std::vector<std::string> kAlmaJointOrder = {
 
 constexpr int kMaxPendingForces = 64;
 
+// Bullet 3.24 predicts multibody link transforms every step for continuous collision detection and deformables;
+// this world uses neither, so the prediction pass (a second forward-kinematics sweep) is skipped.
+class MultiBodyWorld : public btMultiBodyDynamicsWorld {
+ public:
+  using btMultiBodyDynamicsWorld::btMultiBodyDynamicsWorld;
+
+ protected:
+  void predictUnconstraintMotion(btScalar dt) override { btDiscreteDynamicsWorld::predictUnconstraintMotion(dt); }
+};
+
 }  // namespace
 
 struct World::Impl {
@@ -84,7 +94,7 @@ World::World(const WorldConfig& config) : config_(config), impl_(std::make_uniqu
   CheckBulletDoublePrecision();
   dt_ns_ = static_cast<std::int64_t>(std::llround(config_.dt * 1e9));
   Impl& w = *impl_;
-  w.world = std::make_unique<btMultiBodyDynamicsWorld>(&w.dispatcher, &w.broadphase, &w.solver, &w.config);
+  w.world = std::make_unique<MultiBodyWorld>(&w.dispatcher, &w.broadphase, &w.solver, &w.config);
   dyn_ = w.world.get();
   dyn_->setGravity(btVector3(0, 0, config_.gravity));
   dyn_->getSolverInfo().m_numIterations = config_.solver_iterations;

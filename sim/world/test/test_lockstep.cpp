@@ -10,10 +10,20 @@
 #include "alma/runtime/testing.hpp"
 #include "alma/sim/sim_component.hpp"
 
+// The runtime's test harness namespace is being renamed (testing -> testkit): accept either.
+namespace alma::runtime {
+namespace testing {}
+namespace testkit {}
+}  // namespace alma::runtime
+
 namespace alma::sim {
 namespace {
 
 namespace rt = alma::runtime;
+namespace tk {
+using namespace alma::runtime::testing;
+using namespace alma::runtime::testkit;
+}  // namespace tk
 const std::string kSrc = ALMA_SOURCE_DIR;
 const std::string kUrdf = kSrc + "/config/robot/alma_c.urdf";
 
@@ -72,7 +82,7 @@ RunResult RunSim(rt::Participant& p, std::uint64_t seed, const std::string& mode
   // The command must be in the driver before step 0 (a constant command keeps the run deterministic).
   rt::Publisher<msg::JointCommand> cmd(p, "/alma/joint_command", rt::QosProfile::kCommand);
   const msg::JointCommand c = StandCommand();
-  EXPECT_TRUE(rt::testing::WaitUntil([&] {
+  EXPECT_TRUE(tk::WaitUntil([&] {
     cmd.Publish(c);
     return driver.CommandsReceived() > 0;
   }));
@@ -83,8 +93,8 @@ RunResult RunSim(rt::Participant& p, std::uint64_t seed, const std::string& mode
   sp["record_trajectory"] = true;
   EXPECT_TRUE(sim.Configure(sp, "<test>")) << sim.LastError();
   EXPECT_TRUE(sim.Activate()) << sim.LastError();
-  EXPECT_TRUE(rt::testing::WaitUntil([&] { return sim.Finished(); }, std::chrono::minutes(5)));
-  rt::testing::WaitUntil([&] { return states.Count() > 0 && clock.Count() > 0 && truth.Count() > 0; });
+  EXPECT_TRUE(tk::WaitUntil([&] { return sim.Finished(); }, std::chrono::minutes(5)));
+  tk::WaitUntil([&] { return states.Count() > 0 && clock.Count() > 0 && truth.Count() > 0; });
   sim.Deactivate();
   driver.Deactivate();
   RunResult r;
@@ -106,11 +116,11 @@ class Lockstep : public ::testing::Test {
   void SetUp() override {
     if (!std::filesystem::exists(kUrdf)) GTEST_SKIP() << kUrdf << " missing";
   }
-  rt::testing::ShmGuard shm_;
+  tk::ShmGuard shm_;
 };
 
 TEST_F(Lockstep, SameSeedIdenticalJointTrajectories) {
-  rt::Participant p("test_lockstep", rt::testing::IsolatedTransport());
+  rt::Participant p("test_lockstep", tk::IsolatedTransport());
   const double T = 2.0;
   const RunResult a = RunSim(p, 7, "lockstep", T);
   const RunResult b = RunSim(p, 7, "lockstep", T);
@@ -132,19 +142,39 @@ TEST_F(Lockstep, SameSeedIdenticalJointTrajectories) {
 }
 
 TEST_F(Lockstep, RealTimeModeSteps) {
-  rt::Participant p("test_realtime", rt::testing::IsolatedTransport());
+  rt::Participant p("test_realtime", tk::IsolatedTransport());
   const RunResult r = RunSim(p, 1, "realtime", 0.5);
   EXPECT_EQ(r.steps, 500u);
   EXPECT_GT(r.last_truth.base_position()[2], 0.4);
 }
 
 TEST_F(Lockstep, BadWorldFailsConfigure) {
-  rt::Participant p("test_bad", rt::testing::IsolatedTransport());
+  rt::Participant p("test_bad", tk::IsolatedTransport());
   SimComponent sim({"sim", "sim", &p});
   YAML::Node sp;
   sp["world"] = "/nonexistent/world.yaml";
   EXPECT_FALSE(sim.Configure(sp, "<test>"));
   EXPECT_NE(sim.LastError().find("/nonexistent/world.yaml"), std::string::npos) << sim.LastError();
+}
+
+// `alma sim` runs a world on its own; a bad world file is a clear error.
+TEST_F(Lockstep, AlmaSimCommand) {
+  if (!std::filesystem::exists(tk::AlmaExecutable())) GTEST_SKIP() << "alma executable not built";
+  std::string out;
+  const int rc = tk::RunCommand({tk::AlmaExecutable(), "sim", kSrc + "/config/worlds/alma_c_door.yaml",
+                                          "--lockstep", "--duration", "0.5"},
+                                         &out, std::chrono::minutes(3));
+  EXPECT_EQ(rc, 0) << out;
+  EXPECT_NE(out.find("500 steps"), std::string::npos) << out;
+  const std::string bad = std::string(ALMA_BINARY_DIR) + "/test_bad_world_" + std::to_string(::getpid()) + ".yaml";
+  {
+    std::ofstream f(bad);
+    f << "robot: {urdf: " << kUrdf << "}\nobjects:\n  - {kind: door, mass: -3}\n";
+  }
+  const int rc_bad = tk::RunCommand({tk::AlmaExecutable(), "sim", bad, "--duration", "0.1"}, &out);
+  EXPECT_EQ(rc_bad, 2) << out;
+  EXPECT_NE(out.find("objects[0].mass"), std::string::npos) << out;
+  std::filesystem::remove(bad);
 }
 
 }  // namespace
