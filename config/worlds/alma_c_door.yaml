@@ -1,5 +1,5 @@
 # ALMA C standing in front of a door (thesis ch. 3 door push). Keys: docs/sim.md.
-world: {dt: 0.001, gravity: -9.81, seed: 1, solver_iterations: 10}
+world: {dt: 0.001, gravity: -9.81, seed: 1, solver_iterations: 5}
 ground: {friction: 0.8, restitution: 0.0}
 robot:
   urdf: ../robot/alma_c.urdf

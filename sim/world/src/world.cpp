@@ -55,7 +55,7 @@ struct World::Impl {
   btDbvtBroadphase broadphase;
   btMultiBodyConstraintSolver solver;
   std::unique_ptr<btMultiBodyDynamicsWorld> world;
-  std::unique_ptr<btStaticPlaneShape> ground_shape;
+  std::unique_ptr<btBoxShape> ground_shape;
   std::unique_ptr<btCollisionObject> ground;
   std::vector<std::unique_ptr<btMultiBodyConstraint>> constraints;
   // Joint limit constraints are in the solver only near their limit (each row costs an articulated-body solve).
@@ -101,9 +101,12 @@ World::World(const WorldConfig& config) : config_(config), impl_(std::make_uniqu
   w.pending.reserve(kMaxPendingForces);
 
   if (config_.ground) {
-    w.ground_shape = std::make_unique<btStaticPlaneShape>(btVector3(0, 0, 1), 0.0);
+    // Ground: the top face (z = 0) of a 200 m x 200 m x 1 m static box. Unlike an infinite plane its bounding box
+    // ends at z = 0, so the broadphase only pairs it with bodies near the ground (a plane pairs with every link).
+    w.ground_shape = std::make_unique<btBoxShape>(btVector3(100.0, 100.0, 0.5));
     w.ground = std::make_unique<btCollisionObject>();
     w.ground->setCollisionShape(w.ground_shape.get());
+    w.ground->setWorldTransform(btTransform(btQuaternion::getIdentity(), btVector3(0, 0, -0.5)));
     w.ground->setFriction(config_.ground_friction);
     w.ground->setRestitution(config_.ground_restitution);
     dyn_->addCollisionObject(w.ground.get(), 2, -1);
