@@ -52,6 +52,14 @@ std::string DescribeNode(const YAML::Node& node) {
   }
 }
 
+YAML::Node Lookup(const YAML::Node& node, const std::vector<std::string>& parts, size_t i) {
+  if (i == parts.size()) return node;
+  if (!node.IsMap()) return YAML::Node(YAML::NodeType::Undefined);
+  const YAML::Node child = node[parts[i]];
+  if (!child.IsDefined()) return YAML::Node(YAML::NodeType::Undefined);
+  return Lookup(child, parts, i + 1);
+}
+
 bool ParseBool(const YAML::Node& node, bool& out) {
   if (!node.IsScalar()) return false;
   const std::string& s = node.Scalar();
@@ -304,22 +312,15 @@ Params ParamSchema::Validate(const YAML::Node& node, const std::string& source, 
   }
   if (!empty) ValidateMap(node, "", source, key_prefix, problems);
   for (const auto& e : entries_) {
-    // Walk the dotted path.
-    YAML::Node value;
-    bool found = !empty;
-    if (found) {
-      YAML::Node current = YAML::Clone(node);
-      std::stringstream parts(e.key);
+    // Walk the dotted path (no Node assignment: that would write into the tree and lose the marks).
+    std::vector<std::string> parts;
+    {
+      std::stringstream split(e.key);
       std::string part;
-      while (std::getline(parts, part, '.')) {
-        if (!current.IsMap() || !current[part]) {
-          found = false;
-          break;
-        }
-        current = current[part];
-      }
-      if (found) value = current;
+      while (std::getline(split, part, '.')) parts.push_back(part);
     }
+    const YAML::Node value = empty ? YAML::Node() : Lookup(node, parts, 0);
+    const bool found = value.IsDefined();
     if (!found || value.IsNull()) {
       if (e.required) {
         problems.push_back(source + ": missing required key '" + key_prefix + e.key + "' (" + e.Expectation() + ")");

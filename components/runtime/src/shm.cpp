@@ -7,6 +7,9 @@
 #include <unistd.h>
 
 #include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <set>
 #include <regex>
 
 namespace alma::runtime {
@@ -41,11 +44,50 @@ bool IsLocked(const std::string& name) {
 const std::regex kSegmentLock("^(fastrtps_[0-9a-z]{16}|fast_datasharing_[0-9a-f._]+?)_el$");
 const std::regex kPortLock("^(fastrtps_port[0-9]{1,5})_(el|sl)$");
 
+// /dev/shm files mapped by any process we can inspect (data-sharing segments have no lock file: a segment
+// nobody maps is a zombie). Returns false when a process's maps could not be read, except pid 1 (the
+// sandbox/init process, which never runs DDS).
+bool MappedShmFiles(std::set<std::string>& mapped) {
+  bool complete = true;
+  DIR* proc = opendir("/proc");
+  if (proc == nullptr) return false;
+  while (dirent* entry = readdir(proc)) {
+    if (entry->d_name[0] < '0' || entry->d_name[0] > '9') continue;
+    std::ifstream maps(std::string("/proc/") + entry->d_name + "/maps");
+    if (!maps) {
+      if (std::strcmp(entry->d_name, "1") != 0 && access((std::string("/proc/") + entry->d_name).c_str(), F_OK) == 0) {
+        complete = false;
+      }
+      continue;
+    }
+    std::string line;
+    while (std::getline(maps, line)) {
+      const auto pos = line.find(kShmDir);
+      if (pos != std::string::npos) mapped.insert(line.substr(pos + std::strlen(kShmDir)));
+    }
+  }
+  closedir(proc);
+  return complete;
+}
+
 // Files of zombie segments/ports: {lock file, segment file, (port mutex)}.
 std::vector<std::string> Zombies(const std::vector<std::string>& names) {
   std::vector<std::string> out;
   std::smatch m;
+  std::set<std::string> mapped;
+  bool mapped_known = false, mapped_complete = false;
   for (const auto& name : names) {
+    if (name.rfind("fast_datasharing_", 0) == 0 && name.size() > 3 && name.compare(name.size() - 3, 3, "_el") != 0) {
+      if (!mapped_known) {
+        mapped_complete = MappedShmFiles(mapped);
+        mapped_known = true;
+      }
+      // Only when every process could be inspected (root, or all processes ours).
+      if (mapped_complete && mapped.count(name) == 0 && access((kShmDir + name + "_el").c_str(), F_OK) != 0) {
+        out.push_back(name);
+      }
+      continue;
+    }
     if (std::regex_match(name, m, kSegmentLock)) {
       if (!IsLocked(name)) {
         out.push_back(name);

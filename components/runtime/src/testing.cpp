@@ -19,7 +19,7 @@
 
 extern char** environ;
 
-namespace alma::runtime::testing {
+namespace alma::runtime::testkit {
 
 int IsolatedDomainId() {
   static const int domain = [] {
@@ -147,4 +147,4 @@ std::vector<std::string> ShmGuard::NewFiles() const {
   return out;
 }
 
-}  // namespace alma::runtime::testing
+}  // namespace alma::runtime::testkit

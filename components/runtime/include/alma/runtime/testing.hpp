@@ -2,12 +2,12 @@
 // Component-test harness: isolated DDS domains, child processes with clean-up, polling with generous timeouts,
 // and removal of the shared-memory segments a test run leaves behind (even when the test fails).
 //
-//   alma::runtime::testing::ShmGuard shm;                    // cleans zombie segments on scope exit
-//   auto transport = alma::runtime::testing::IsolatedTransport();
+//   alma::runtime::testkit::ShmGuard shm;                    // cleans zombie segments on scope exit
+//   auto transport = alma::runtime::testkit::IsolatedTransport();
 //   Participant p("test", transport);
 //   ComponentHost host(p, registry); host.Add({"talker", "demo_talker", params, "<test>"}); host.Start();
 //   Subscription<JointState> sub(p, "/alma/demo/joint_state", QosProfile::kSensor);
-//   ASSERT_TRUE(sub.WaitForCount(10, testing::kGenerousTimeout));
+//   ASSERT_TRUE(sub.WaitForCount(10, testkit::kGenerousTimeout));
 #include "alma/runtime/participant.hpp"
 
 #include <sys/types.h>
@@ -18,7 +18,7 @@
 #include <string>
 #include <vector>
 
-namespace alma::runtime::testing {
+namespace alma::runtime::testkit {
 
 /// This machine is noisy: waits in tests use this unless they have a reason not to.
 inline constexpr std::chrono::milliseconds kGenerousTimeout{20000};
@@ -73,4 +73,4 @@ class ShmGuard {
   std::set<std::string> before_;
 };
 
-}  // namespace alma::runtime::testing
+}  // namespace alma::runtime::testkit

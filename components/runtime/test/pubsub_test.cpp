@@ -1,0 +1,119 @@
+// Typed publisher/subscription: delivery, latest-value cache, callbacks, large bounded messages, errors.
+#include "alma/runtime/messages.hpp"
+#include "alma/runtime/publisher.hpp"
+#include "alma/runtime/subscription.hpp"
+#include "alma/runtime/testing.hpp"
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <thread>
+
+using namespace alma::runtime;
+using alma::msg::JointState;
+
+namespace {
+const std::chrono::milliseconds kTimeout = testkit::kGenerousTimeout;
+
+template <class P, class S>
+void WaitMatched(P& pub, S& sub) {
+  ASSERT_TRUE(testkit::WaitUntil([&] { return pub.MatchedSubscriptions() > 0 && sub.MatchedPublishers() > 0; }));
+}
+}  // namespace
+
+TEST(PubSub, DeliversJointStateWithCacheAndCallback) {
+  testkit::ShmGuard shm;
+  Participant pub_side("pub", testkit::IsolatedTransport());
+  Participant sub_side("sub", testkit::IsolatedTransport());
+  std::atomic<int> callbacks{0};
+  std::atomic<uint64_t> last_seq{0};
+  Subscription<JointState> sub(sub_side, "/test/joint_state", QosProfile::kSensor, [&](const JointState& m) {
+    last_seq = m.header().seq();
+    ++callbacks;
+  });
+  Publisher<JointState> pub(pub_side, "/test/joint_state", QosProfile::kSensor);
+  WaitMatched(pub, sub);
+  JointState out;
+  EXPECT_FALSE(sub.Latest(out));
+  JointState m{};
+  for (uint64_t i = 0; i < 20; ++i) {
+    FillHeader(m.header(), WallNowNs(), i, "base");
+    for (size_t j = 0; j < alma::msg::NUM_JOINTS; ++j) m.q()[j] = static_cast<double>(i) + 0.01 * j;
+    ASSERT_TRUE(pub.Publish(m));
+    // Best effort: wait for each so the test does not depend on queue depth.
+    ASSERT_TRUE(sub.WaitForCount(i + 1, kTimeout)) << "sample " << i;
+  }
+  ASSERT_TRUE(sub.Latest(out));
+  EXPECT_EQ(out.header().seq(), 19u);
+  EXPECT_EQ(FrameId(out.header()), "base");
+  EXPECT_DOUBLE_EQ(out.q()[17], 19.17);
+  EXPECT_EQ(callbacks.load(), 20);
+  EXPECT_EQ(last_seq.load(), 19u);
+  EXPECT_GT(sub.LastArrivalNs(), 0u);
+}
+
+TEST(PubSub, LargeMpcPlanRoundTrip) {
+  testkit::ShmGuard shm;
+  Participant pub_side("planner", testkit::IsolatedTransport());
+  Participant sub_side("wbc", testkit::IsolatedTransport());
+  Subscription<alma::msg::MpcPlan> sub(sub_side, "/test/plan", QosProfile::kPlan);
+  Publisher<alma::msg::MpcPlan> pub(pub_side, "/test/plan", QosProfile::kPlan);
+  WaitMatched(pub, sub);
+  alma::msg::MpcPlan plan;
+  plan.nodes(100);
+  plan.nx(50);
+  plan.nu(60);
+  plan.dt(0.01);
+  plan.x().resize(100 * 50);
+  plan.u().resize(100 * 60);
+  for (size_t i = 0; i < plan.x().size(); ++i) plan.x()[i] = 1e-3 * static_cast<double>(i);
+  for (size_t i = 0; i < plan.u().size(); ++i) plan.u()[i] = -1e-3 * static_cast<double>(i);
+  plan.foot_contact(std::vector<uint8_t>(100, 0x0f));
+  plan.manip_contact(std::vector<uint8_t>(100, 0x01));
+  plan.has_gains(true);
+  plan.gain_nodes(16);
+  plan.gains().assign(16 * 60 * 50, 0.5);
+  ASSERT_TRUE(pub.Publish(plan));
+  ASSERT_TRUE(sub.WaitForCount(1, kTimeout));
+  alma::msg::MpcPlan out;
+  ASSERT_TRUE(sub.Latest(out));
+  EXPECT_EQ(out.x().size(), 5000u);
+  EXPECT_DOUBLE_EQ(out.x()[4999], 4.999);
+  EXPECT_DOUBLE_EQ(out.u()[5999], -5.999);
+  EXPECT_EQ(out.gains().size(), 48000u);
+  EXPECT_EQ(out.foot_contact()[99], 0x0f);
+}
+
+TEST(PubSub, LateJoinerGetsLastPlan) {
+  Participant pub_side("planner", testkit::IsolatedTransport());
+  Publisher<alma::msg::TaskReference> pub(pub_side, "/test/task", QosProfile::kPlan);
+  alma::msg::TaskReference task{};
+  task.alpha({1.0, 0.0, 0.5});
+  ASSERT_TRUE(pub.Publish(task));
+  Participant sub_side("late", testkit::IsolatedTransport());
+  Subscription<alma::msg::TaskReference> sub(sub_side, "/test/task", QosProfile::kPlan);
+  ASSERT_TRUE(sub.WaitForCount(1, kTimeout));
+  alma::msg::TaskReference out;
+  ASSERT_TRUE(sub.Latest(out));
+  EXPECT_DOUBLE_EQ(out.alpha()[2], 0.5);
+}
+
+TEST(PubSub, PublishNeverBlocksWithoutReaders) {
+  Participant p("lonely", testkit::IsolatedTransport());
+  Publisher<JointState> pub(p, "/test/nobody", QosProfile::kState);
+  JointState m{};
+  const auto start = std::chrono::steady_clock::now();
+  for (int i = 0; i < 1000; ++i) ASSERT_TRUE(pub.Publish(m));
+  // Not a timing assertion on performance: 1000 writes must simply not wait for anything (generous bound).
+  EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::seconds(10));
+}
+
+TEST(PubSub, Errors) {
+  Participant p("errors", testkit::IsolatedTransport());
+  EXPECT_THROW(Publisher<JointState>(p, "/bad//name", QosProfile::kSensor), std::invalid_argument);
+  EXPECT_THROW(Publisher<JointState>(p, "/alma/joint-state", QosProfile::kSensor), std::invalid_argument);
+  Publisher<JointState> js(p, "/test/typed", QosProfile::kSensor);
+  EXPECT_THROW(Publisher<alma::msg::Imu>(p, "/test/typed", QosProfile::kSensor), std::invalid_argument);
+  EXPECT_EQ(QosProfileFromName("plan"), QosProfile::kPlan);
+  EXPECT_THROW(QosProfileFromName("fast"), std::invalid_argument);
+}
