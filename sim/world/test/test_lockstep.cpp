@@ -3,7 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <atomic>
 #include <fstream>
+#include <thread>
 
 #include "alma/joint_driver/joint_driver_component.hpp"
 #include "alma/joint_driver/limits.hpp"
@@ -155,6 +157,47 @@ TEST_F(Lockstep, BadWorldFailsConfigure) {
   sp["world"] = "/nonexistent/world.yaml";
   EXPECT_FALSE(sim.Configure(sp, "<test>"));
   EXPECT_NE(sim.LastError().find("/nonexistent/world.yaml"), std::string::npos) << sim.LastError();
+}
+
+// A further lockstep participant: the sim waits for its answer on /alma/sim/lockstep_ack at every due step.
+TEST_F(Lockstep, WaitsForEveryParticipant) {
+  rt::Participant p("test_participant", tk::IsolatedTransport());
+  const std::string world = WriteWorld(3);
+  joint_driver::JointDriverComponent driver({"joint_driver", "joint_driver", &p});
+  SimComponent sim({"sim", "sim", &p});
+  YAML::Node dp;
+  dp["urdf"] = kUrdf;
+  ASSERT_TRUE(driver.Configure(dp, "<test>")) << driver.LastError();
+  ASSERT_TRUE(driver.Activate());
+  // The fake participant answers every second step (period 2) until step 40, then falls silent.
+  rt::Publisher<msg::SimClock> ack(p, "/alma/sim/lockstep_ack", rt::QosProfile::kState);
+  std::atomic<std::uint64_t> last_seen{0};
+  rt::Subscription<msg::SimClock> clock(p, "/alma/sim/clock", rt::QosProfile::kStatus, [&](const msg::SimClock& c) {
+    last_seen.store(c.step());
+    if (c.step() <= 40 && c.step() % 2 == 0) {
+      msg::SimClock a{};
+      rt::FillHeader(a.header(), c.sim_time_ns(), c.step(), "planner_fake");
+      a.step(c.step());
+      ack.Publish(a);
+    }
+  });
+  YAML::Node sp;
+  sp["world"] = world;
+  sp["mode"] = "lockstep";
+  sp["lockstep_participants"] = std::vector<std::string>{"planner_fake"};
+  sp["lockstep_periods"] = std::vector<int>{2};
+  sp["lockstep_timeout_s"] = 0.2;
+  ASSERT_TRUE(sim.Configure(sp, "<test>")) << sim.LastError();
+  ASSERT_TRUE(tk::WaitUntil([&] { return ack.MatchedSubscriptions() > 0 && clock.MatchedPublishers() > 0; }));
+  ASSERT_TRUE(sim.Activate());
+  // Steps 0..41 are answered (41 is odd: not due); step 42 is due and never answered.
+  EXPECT_TRUE(tk::WaitUntil([&] { return sim.Steps() >= 42; }));
+  std::this_thread::sleep_for(std::chrono::milliseconds(600));  // re-sends happen, no further step
+  EXPECT_EQ(sim.Steps(), 42u);
+  EXPECT_EQ(last_seen.load(), 42u);
+  sim.Shutdown();
+  driver.Shutdown();
+  std::filesystem::remove(world);
 }
 
 // `alma sim` runs a world on its own; a bad world file is a clear error.
