@@ -5,6 +5,7 @@ alma_add_library(alma_model
     src/algorithms_double.cpp
     src/algorithms_ad.cpp
     src/centroidal_kinematics.cpp
+    src/derivatives.cpp
   PUBLIC_LIBS Eigen3::Eigen
   PRIVATE_LIBS urdfdom::urdfdom_model ${console_bridge_LIBRARIES})
 target_include_directories(alma_model PRIVATE ${urdfdom_INCLUDE_DIRS})

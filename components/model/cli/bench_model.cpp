@@ -9,6 +9,7 @@
 #include "alma/cli/registry.hpp"
 #include "alma/model/algorithms.hpp"
 #include "alma/model/centroidal_kinematics.hpp"
+#include "alma/model/derivatives.hpp"
 #include "bullet_check.hpp"
 
 namespace alma::model {
@@ -87,6 +88,13 @@ void AddModelBench(CLI::App& bench) {
           sink += out.dh_dq(0, 0);
         },
         B, C);
+    RneaDerivatives rd(m);
+    const double rnea_derivatives = MedianMicroseconds(
+        [&](int c) {
+          rd.Compute(qs[c % 16], vs[c % 16], vs[(c + 1) % 16]);
+          sink += rd.dtau_dq(0, 0);
+        },
+        B, std::max(1, C / 10));
     if (args->json) {
       nlohmann::json j;
       j["robot"] = m.name();
@@ -98,7 +106,8 @@ void AddModelBench(CLI::App& bench) {
                  {"crba", crba},
                  {"rnea", rnea},
                  {"planner_node_derivatives", node},
-                 {"kinematics_contact_jacobians_and_cmm", kin_cmm}};
+                 {"kinematics_contact_jacobians_and_cmm", kin_cmm},
+                 {"rnea_derivatives_ad", rnea_derivatives}};
       std::cout << j.dump(2) << "\n";
     } else {
       std::cout << "alma bench model: " << m.name() << " (nq " << m.nq() << ", nv " << m.nv() << "), median us/call\n"
@@ -107,7 +116,8 @@ void AddModelBench(CLI::App& bench) {
                 << "  FK + Jacobians + CMM:         " << kin_cmm << "\n"
                 << "  CRBA (incl. FK):              " << crba << "\n"
                 << "  RNEA (incl. FK):              " << rnea << "\n"
-                << "  planner node derivatives:     " << node << "\n";
+                << "  planner node derivatives:     " << node << "\n"
+                << "  RNEA derivatives (AD):        " << rnea_derivatives << "\n";
     }
     if (sink == 1234.5678) std::cerr << "";  // keep the results alive
   });

@@ -26,6 +26,13 @@ check "check passes on ALMA C (exit 0)" $rc
 "$alma" model check "$src/components/model/test/data/serial_arm.urdf" --fixed-base --samples 100 --json > check.json; rc=$?
 check "check passes on the serial arm (fixed base)" $rc
 grep -q '"passed": true' check.json; check "check --json says passed" $?
+anymal="$src/../shared/data/anymal_c/anymal.urdf"
+if [ -f "$anymal" ]; then
+  "$alma" model check "$anymal" --samples 200 > /dev/null 2>&1; check "check passes on the ANYmal C description" $?
+  "$alma" model info "$anymal" 2> /dev/null | grep -q "actuated joints 12"; check "info on ANYmal C shows 12 joints" $?
+else
+  echo "skip: no $anymal (../shared is absent)"
+fi
 json="$("$alma" bench model --json --batches 3 --calls 20)"; rc=$?
 check "bench model --json runs" $rc
 for key in robot nq nv kinematics cmm crba rnea planner_node_derivatives; do

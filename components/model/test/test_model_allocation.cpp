@@ -8,6 +8,7 @@
 
 #include "alma/model/autodiff.hpp"
 #include "alma/model/centroidal_kinematics.hpp"
+#include "alma/model/derivatives.hpp"
 #include "test_util.hpp"
 
 namespace {
@@ -94,7 +95,11 @@ TEST(ModelAllocation, AutoDiffPathsAllocateNothing) {
   }
   Integrate(m, qc, dq, q);
   Rnea(m, d, q, v, a);
+  RneaDerivatives rd(m);
+  const Eigen::VectorXd vd = RandomVelocity(m, rng), ad = RandomVelocity(m, rng);
+  rd.Compute(q0, vd, ad);
   const long before = g_allocations.load();
+  rd.Compute(q0, vd, ad);
   Integrate(m, qc, dq, q);
   ForwardKinematics(m, d, q, v);
   CentroidalMomentumMatrix(m, d, q);

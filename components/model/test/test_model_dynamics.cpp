@@ -7,6 +7,7 @@
 
 #include "alma/model/autodiff.hpp"
 #include "alma/model/centroidal_kinematics.hpp"
+#include "alma/model/derivatives.hpp"
 #include "test_util.hpp"
 
 namespace alma::model::test {
@@ -266,6 +267,34 @@ TEST_P(ModelInvariants, AutomaticDifferentiationMatchesAnalyticAndFiniteDifferen
   const Eigen::MatrixXd dtau_fd =
       TangentFiniteDifference(m, q, [&](const Eigen::VectorXd& x) { return Eigen::VectorXd(Rnea(m, d, x, v, a)); });
   EXPECT_LT(RelError(dtau, dtau_fd), 1e-6) << c.name;
+}
+
+TEST_P(ModelInvariants, RneaDerivativesMatchFiniteDifferences) {
+  const Case& c = GetParam();
+  const Model m = Model::FromUrdfFile(c.path, c.options);
+  RneaDerivatives rd(m);
+  Data<double> d(m);
+  std::mt19937 rng(19);
+  for (int trial = 0; trial < 5; ++trial) {
+    const Eigen::VectorXd q = RandomConfiguration(m, rng);
+    const Eigen::VectorXd v = RandomVelocity(m, rng, 2.0);
+    const Eigen::VectorXd a = RandomVelocity(m, rng, 3.0);
+    rd.Compute(q, v, a);
+    EXPECT_LT(RelError(rd.tau, Rnea(m, d, q, v, a)), 1e-12);
+    const Eigen::MatrixXd dq_fd =
+        TangentFiniteDifference(m, q, [&](const Eigen::VectorXd& x) { return Eigen::VectorXd(Rnea(m, d, x, v, a)); });
+    EXPECT_LT(RelError(rd.dtau_dq, dq_fd), 1e-6) << c.name;
+    Eigen::MatrixXd dv_fd(m.nv(), m.nv());
+    const double eps = 1e-6;
+    for (int k = 0; k < m.nv(); ++k) {
+      Eigen::VectorXd vp = v, vm = v;
+      vp[k] += eps;
+      vm[k] -= eps;
+      const Eigen::VectorXd tp = Rnea(m, d, q, vp, a);
+      dv_fd.col(k) = (tp - Rnea(m, d, q, vm, a)) / (2 * eps);
+    }
+    EXPECT_LT(RelError(rd.dtau_dv, dv_fd), 1e-6) << c.name;
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(Models, ModelInvariants, ::testing::ValuesIn(Cases()),

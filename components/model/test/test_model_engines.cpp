@@ -15,7 +15,6 @@
 #include <sstream>
 
 #include "alma/model/centroidal_kinematics.hpp"
-#include "alma/sim/bullet_robot.hpp"
 #include "bullet_check.hpp"
 #include "test_util.hpp"
 
@@ -203,16 +202,6 @@ TEST_P(Engines, MassMatrixNonlinearEffectsFramesAndMomentumMatchDart) {
 
 TEST_P(Engines, DynamicsMatchBullet) {
   const EngineCase& c = GetParam();
-  if (c.name == "anymal_c") {
-    // Our loader handles this description (see the DART test); skip only while the simulator's Bullet builder
-    // rejects it, so that the limitation is visible as a skip rather than hidden.
-    try {
-      sim::BulletRobotOptions bo;
-      sim::BulletRobot::FromUrdfFile(c.path, bo);
-    } catch (const std::exception& e) {
-      GTEST_SKIP() << "sim/bullet_robot cannot load the ANYmal C description yet: " << e.what();
-    }
-  }
   BulletCheckOptions o;
   o.samples = 100;
   o.floating_base = c.floating;
