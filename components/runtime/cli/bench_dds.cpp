@@ -63,7 +63,7 @@ void AddBenchDds(CLI::App& bench) {
       throw alma::cli::ExitCode(1);
     }
     if (*json) {
-      nlohmann::json out = {{"runtime_us", {{"median", r.runtime.median_us}, {"p99", r.runtime.p99_us}}},
+      nlohmann::ordered_json out = {{"runtime_us", {{"median", r.runtime.median_us}, {"p99", r.runtime.p99_us}}},
                             {"raw_us", {{"median", r.raw.median_us}, {"p99", r.raw.p99_us}}},
                             {"ratio_median", r.ratio_median}};
       std::cout << out.dump() << std::endl;
