@@ -75,6 +75,12 @@ void SimComponent::OnConfigure(const runtime::Params& p) {
     if (period < 1) throw std::runtime_error(p.Source() + ": key 'lockstep_periods': periods must be >= 1");
     participants_.push_back({names[i], static_cast<std::uint64_t>(period), 0});
   }
+  // Ground-truth contact flags/forces of the docs/notation.md contact frames that this robot has.
+  contact_slots_.clear();
+  const char* frames[] = {"LF_FOOT", "RF_FOOT", "LH_FOOT", "RH_FOOT", "ARM_EE", "ARM_ELBOW"};
+  for (int i = 0; i < static_cast<int>(msg::NUM_CONTACTS); ++i) {
+    if (world_->Robot().HasLink(frames[i])) contact_slots_.push_back({i, world_->AddContactFrame(frames[i], 0.06)});
+  }
   tau_in_ = Eigen::VectorXd::Zero(n);
   tau_step_ = Eigen::VectorXd::Zero(n);
   q_.resize(world_->Robot().nq());
@@ -192,6 +198,12 @@ void SimComponent::Publish() {
       truth_robot_.q()[j] = q_[oq + j];
       truth_robot_.qd()[j] = v_[ov + j];
       truth_robot_.tau()[j] = w.AppliedTorques()[j];
+    }
+    for (size_t i = 0; i < msg::NUM_CONTACTS; ++i) truth_robot_.contact()[i] = false;
+    for (size_t i = 0; i < 3 * msg::NUM_CONTACTS; ++i) truth_robot_.contact_force()[i] = 0.0;
+    for (const auto& [slot, frame] : contact_slots_) {
+      truth_robot_.contact()[slot] = w.FrameInContact(frame);
+      for (int k = 0; k < 3; ++k) truth_robot_.contact_force()[3 * slot + k] = w.FrameContactForce(frame)[k];
     }
     truth_robot_.valid(true);
     truth_robot_pub_->Publish(truth_robot_);

@@ -378,6 +378,7 @@ void World::Step() {
   }
   ++steps_;
   UpdateSensors(false);
+  UpdateContactFrames();
 }
 
 void World::UpdateSensors(bool first) {
@@ -437,6 +438,47 @@ int World::RobotContactPoints() const {
     }
   }
   return points;
+}
+
+int World::AddContactFrame(const std::string& link, double radius) {
+  ContactFrame f;
+  f.link = link;
+  f.bullet_link = robot_->BulletLinkIndex(link);  // throws for an unknown link
+  f.radius = radius;
+  contact_frames_.push_back(f);
+  return static_cast<int>(contact_frames_.size()) - 1;
+}
+
+void World::UpdateContactFrames() {
+  if (contact_frames_.empty()) return;
+  SyncKinematics();
+  btMultiBody& mb = robot_->MultiBody();
+  btDispatcher* d = dyn_->getDispatcher();
+  for (auto& f : contact_frames_) {
+    f.in_contact = false;
+    f.force.setZero();
+    const btCollisionObject* me = f.bullet_link < 0 ? static_cast<const btCollisionObject*>(mb.getBaseCollider())
+                                                    : mb.getLink(f.bullet_link).m_collider;
+    if (!me) continue;
+    const Eigen::Vector3d p = robot_->FramePose(f.link).translation();
+    for (int i = 0; i < d->getNumManifolds(); ++i) {
+      const btPersistentManifold* m = d->getManifoldByIndexInternal(i);
+      const bool a = m->getBody0() == me, b = m->getBody1() == me;
+      if (!a && !b) continue;
+      for (int k = 0; k < m->getNumContacts(); ++k) {
+        const btManifoldPoint& cp = m->getContactPoint(k);
+        if (cp.getDistance() > 0.005) continue;
+        const Eigen::Vector3d pt = Eig(a ? cp.m_positionWorldOnA : cp.m_positionWorldOnB);
+        if ((pt - p).norm() > f.radius) continue;
+        f.in_contact = true;
+        // Impulses act on body A along +normal (normalWorldOnB points from B to A) and the friction directions.
+        const Eigen::Vector3d J = Eig(cp.m_normalWorldOnB * cp.m_appliedImpulse +
+                                      cp.m_lateralFrictionDir1 * cp.m_appliedImpulseLateral1 +
+                                      cp.m_lateralFrictionDir2 * cp.m_appliedImpulseLateral2);
+        f.force += (a ? 1.0 : -1.0) * J / config_.dt;
+      }
+    }
+  }
 }
 
 ObjectTruth World::Object(int i) const {

@@ -141,6 +141,11 @@ TEST_F(Lockstep, SameSeedIdenticalJointTrajectories) {
   EXPECT_GT(a.last_truth.base_position()[2], 0.4);
   EXPECT_LT(std::abs(a.last_truth.base_position()[0]), 0.03);
   EXPECT_NEAR(a.last_state.q()[1], 0.6, 0.1);  // LF_HFE
+  for (int f = 0; f < 4; ++f) EXPECT_TRUE(a.last_truth.contact()[f]) << "foot " << f;  // feet on the ground
+  EXPECT_FALSE(a.last_truth.contact()[4]);                                            // ARM_EE free
+  double fz = 0.0;
+  for (int f = 0; f < 4; ++f) fz += a.last_truth.contact_force()[3 * f + 2];
+  EXPECT_GT(fz, 400.0);  // about m g = 557 N, give or take the standing dynamics
 }
 
 TEST_F(Lockstep, RealTimeModeSteps) {

@@ -176,6 +176,9 @@ TEST(World, AlmaCStandsUnderJointPdFor10s) {
   ASSERT_EQ(n, 18);
   Eigen::VectorXd q0 = w.EncoderQ(), tau(n), kp, kd;
   StandGains(w, kp, kd);
+  std::vector<int> feet;
+  for (const char* f : {"LF_FOOT", "RF_FOOT", "LH_FOOT", "RH_FOOT"}) feet.push_back(w.AddContactFrame(f, 0.06));
+  const int ee = w.AddContactFrame("ARM_EE", 0.06);
   Eigen::VectorXd q(w.Robot().nq()), v(w.Robot().nv());
   w.RobotState(q, v);
   const Eigen::Vector3d base0 = q.head<3>();
@@ -194,6 +197,15 @@ TEST(World, AlmaCStandsUnderJointPdFor10s) {
   // Base stays level.
   const Eigen::Quaterniond quat(q[6], q[3], q[4], q[5]);
   EXPECT_GT((quat.toRotationMatrix() * Eigen::Vector3d::UnitZ()).z(), 0.99);
+  // Ground truth contacts: four feet carry the weight, the arm touches nothing.
+  Eigen::Vector3d total = Eigen::Vector3d::Zero();
+  for (int f : feet) {
+    EXPECT_TRUE(w.FrameInContact(f));
+    total += w.FrameContactForce(f);
+  }
+  EXPECT_FALSE(w.FrameInContact(ee));
+  EXPECT_NEAR(total.z(), w.Robot().TotalMass() * 9.81, 0.05 * w.Robot().TotalMass() * 9.81) << total.transpose();
+  EXPECT_LT(total.head<2>().norm(), 5.0);
   // IMU at rest: proper acceleration ~ +g up in the base frame.
   EXPECT_NEAR(w.Imu().linear_acceleration.norm(), 9.81, 0.2);
 }

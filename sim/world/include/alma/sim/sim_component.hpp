@@ -62,6 +62,7 @@ class SimComponent : public runtime::Component {
   double rtf_target_ = 1.0, duration_s_ = 0.0, lockstep_timeout_s_ = 1.0;
   int truth_every_ = 1;
   std::vector<Participant> participants_;
+  std::vector<std::pair<int, int>> contact_slots_;  // (RobotState contact slot, World contact frame)
   std::unique_ptr<runtime::Publisher<msg::SimClock>> clock_pub_;
   std::unique_ptr<runtime::Publisher<msg::RobotState>> truth_robot_pub_;
   std::unique_ptr<runtime::Publisher<msg::ObjectState>> truth_objects_pub_;

@@ -156,6 +156,13 @@ class World {
   int ContactPoints(int object) const;
   /// Contact points between the robot and anything after the last step.
   int RobotContactPoints() const;
+  /// Registers a robot frame (URDF link) for ground-truth contact detection: after every step, contact points on
+  /// that link's body within `radius` of the frame origin count for it. Returns its index (configure time only).
+  int AddContactFrame(const std::string& link, double radius);
+  /// Whether registered frame i touched anything in the last step, and the total contact force on the robot
+  /// there (N, in I) from the solver's impulses.
+  bool FrameInContact(int i) const { return contact_frames_[i].in_contact; }
+  const Eigen::Vector3d& FrameContactForce(int i) const { return contact_frames_[i].force; }
   /// Applied (clamped) motor torques of the last step (n_j).
   const Eigen::VectorXd& AppliedTorques() const { return tau_applied_; }
 
@@ -173,7 +180,16 @@ class World {
   void UpdateSensors(bool first);
   void UpdateLimitConstraints();
   void SyncKinematics() const;
+  void UpdateContactFrames();
   mutable bool kinematics_dirty_ = false;
+  struct ContactFrame {
+    std::string link;
+    int bullet_link = -1;
+    double radius = 0.0;
+    bool in_contact = false;
+    Eigen::Vector3d force = Eigen::Vector3d::Zero();
+  };
+  std::vector<ContactFrame> contact_frames_;
   WorldConfig config_;
   std::int64_t dt_ns_ = 1000000;
   std::uint64_t steps_ = 0;
