@@ -20,7 +20,7 @@ objects:
     initial: [0.0]
     target: [0.5]
     position_weight: 1000
-    velocity_weight: 50
+    velocity_weight: 500
 planner:
   horizon: 1.0
   dt: 0.0166666667
@@ -32,6 +32,7 @@ planner:
   weights:
     alpha: [0, 1, 1]
     arm_joint: 0.1
+    slack: 3000
 run:
   duration: 4.0
 criteria:

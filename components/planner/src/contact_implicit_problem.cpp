@@ -655,6 +655,28 @@ void ContactImplicitProblem::AddCost(double t, const VectorXd& x, const VectorXd
       }
     }
   }
+  if (state_only && alpha[2] != 0.0) {
+    // Terminal cost on where each object comes to rest if left alone after the horizon (the value of the free
+    // motion beyond T): a door without spring coasts to theta + I v / d. Without this term a 1 s horizon is shorter
+    // than the door's decay time I / d and the planner pushes too hard.
+    for (int j = 0; j < layout_.NumObjects(); ++j) {
+      const auto& oc = config_.objects[j];
+      if (oc.kind != ObjectKind::kDoor || oc.door.stiffness > 0.0 || !(oc.door.damping > 0.0)) continue;
+      const double coast = oc.door.HingeInertia() / oc.door.damping;
+      const int iq = layout_.ObjectPosition(j), iv = layout_.ObjectVelocity(j);
+      const double e = x[iq] + coast * x[iv] - targets_.object_position[j][0];
+      const double w = scale * alpha[2] * oc.position_weight;
+      cost += w * e * e;
+      if (deriv) {
+        (*gq)[iq] += 2 * w * e;
+        (*gq)[iv] += 2 * w * e * coast;
+        (*Hq)(iq, iq) += 2 * w;
+        (*Hq)(iq, iv) += 2 * w * coast;
+        (*Hq)(iv, iq) += 2 * w * coast;
+        (*Hq)(iv, iv) += 2 * w * coast * coast;
+      }
+    }
+  }
   if (state_only) return;
   // Inputs: gait forces about the static weight share, manipulation forces, joint velocities and slacks about 0.
   const StanceFlags stance = gait_.Stance(t);

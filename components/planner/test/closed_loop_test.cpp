@@ -1,5 +1,5 @@
 // Closed-loop MPC runs in the planner's own model (issue acceptance: door push with the arm end-effector for
-// stiffness 5 N m/rad). Each asserts the scenario's own success criteria.
+// stiffness 0 and 5 N m/rad). Each asserts the scenario's own success criteria.
 #include "alma/planner/plan_runner.hpp"
 
 #include <gtest/gtest.h>
@@ -29,8 +29,7 @@ void ExpectScenarioSucceeds(const std::string& name, std::vector<std::string> ov
   EXPECT_EQ(r.mpc_failures, 0);
 }
 
-// Stiffness 0 is not in the suite yet: the door still overshoots the 0.5 rad target (0.64 rad) because the
-// planner pushes through a residual force at a distance (see docs/planner.md, "Known limitations").
+TEST(PlannerClosedLoop, DoorPushArmStiffness0) { ExpectScenarioSucceeds("door_push_arm", {"objects.door.stiffness=0"}); }
 TEST(PlannerClosedLoop, DoorPushArmStiffness5) { ExpectScenarioSucceeds("door_push_arm", {"objects.door.stiffness=5"}); }
 
 }  // namespace
