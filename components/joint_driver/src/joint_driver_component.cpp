@@ -1,5 +1,6 @@
 #include "alma/joint_driver/joint_driver_component.hpp"
 
+#include <filesystem>
 #include <stdexcept>
 
 #include "alma/joint_driver/limits.hpp"
@@ -29,7 +30,11 @@ void JointDriverComponent::DeclareParams(runtime::ParamSchema& s) {
 void JointDriverComponent::OnConfigure(const runtime::Params& p) {
   const int n = static_cast<int>(msg::NUM_JOINTS);
   JointLawConfig c;
-  const std::string urdf = p.Get<std::string>("urdf");
+  std::string urdf = p.Get<std::string>("urdf");
+  if (!urdf.empty() && std::filesystem::path(urdf).is_relative() && !std::filesystem::exists(urdf)) {
+    const auto alt = std::filesystem::path(p.Source()).parent_path() / urdf;  // relative to the params file
+    if (std::filesystem::exists(alt)) urdf = alt.string();
+  }
   if (!urdf.empty()) {
     c = LimitsFromUrdf(urdf, AlmaJointNames(), p.Get<double>("kd_damping"));
   } else if (!p.Has("tau_max") || !p.Has("qd_max")) {

@@ -123,11 +123,14 @@ void SimComponent::OnTorque(const msg::JointCommand& m) {
 }
 
 void SimComponent::OnAck(const msg::SimClock& m) {
-  const std::string name = runtime::FrameId(m.header());
+  const char* name = m.header().frame_id().data();  // NUL-terminated (no allocation on the receive thread)
+  const std::size_t len = strnlen(name, m.header().frame_id().size());
   {
     std::lock_guard<std::mutex> lock(mutex_);
     for (auto& pt : participants_) {
-      if (pt.name == name) pt.answered = std::max<std::uint64_t>(pt.answered, m.step() + 1);
+      if (pt.name.size() == len && std::strncmp(pt.name.c_str(), name, len) == 0) {
+        pt.answered = std::max<std::uint64_t>(pt.answered, m.step() + 1);
+      }
     }
   }
   answered_cv_.notify_all();

@@ -225,5 +225,15 @@ TEST_F(Lockstep, AlmaSimCommand) {
   std::filesystem::remove(bad);
 }
 
+// The example launch file composes sim + joint driver and runs under `alma launch`.
+TEST_F(Lockstep, LaunchFileRuns) {
+  if (!std::filesystem::exists(tk::AlmaExecutable())) GTEST_SKIP() << "alma executable not built";
+  const std::string launch = kSrc + "/config/worlds/sim_door.launch.yaml";
+  std::string out;
+  EXPECT_EQ(tk::RunCommand({tk::AlmaExecutable(), "launch", launch, "--check"}, &out), 0) << out;
+  EXPECT_EQ(tk::RunCommand({tk::AlmaExecutable(), "launch", launch, "--duration", "3"}, &out, std::chrono::minutes(2)), 0)
+      << out;
+}
+
 }  // namespace
 }  // namespace alma::sim
