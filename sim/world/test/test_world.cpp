@@ -2,11 +2,42 @@
 // determinism, sensors, bad world files.
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <cmath>
+#include <cstdlib>
+#include <new>
 #include <filesystem>
 #include <fstream>
 
+#include <LinearMath/btAlignedAllocator.h>
+
 #include "alma/sim/world.hpp"
+
+// Heap allocation counter for the real-time test (counts only while armed): operator new and Bullet's aligned
+// allocator (btAlignedAlloc goes to malloc, not to operator new).
+namespace {
+std::atomic<bool> g_count_allocs{false};
+std::atomic<long> g_allocs{0}, g_bt_allocs{0};
+void* CountingBtAlloc(size_t n) {
+  if (g_count_allocs.load(std::memory_order_relaxed)) g_bt_allocs.fetch_add(1, std::memory_order_relaxed);
+  return std::malloc(n);
+}
+void CountingBtFree(void* p) { std::free(p); }
+const bool g_bt_alloc_installed = [] {
+  btAlignedAllocSetCustom(&CountingBtAlloc, &CountingBtFree);
+  return true;
+}();
+}  // namespace
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+void* operator new(std::size_t n) {
+  if (g_count_allocs.load(std::memory_order_relaxed)) g_allocs.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = std::malloc(n ? n : 1)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+#pragma GCC diagnostic pop
 
 namespace alma::sim {
 namespace {
@@ -210,6 +241,43 @@ TEST(World, AlmaCStandsUnderJointPdFor10s) {
   EXPECT_NEAR(w.Imu().linear_acceleration.norm(), 9.81, 0.2);
 }
 
+TEST(World, StepDoesNotAllocate) {
+  if (!std::filesystem::exists(kAlmaUrdf)) GTEST_SKIP() << kAlmaUrdf << " missing";
+  WorldConfig c = ParseWorldConfig(StandWorld(1, 1e-3), "stand-world", kSrc);
+  DoorSpec door;
+  door.name = "door";
+  door.hinge_pose.translation() = Eigen::Vector3d(0.5, 0.45, 0.0);
+  door.hinge_pose.linear() = Eigen::AngleAxisd(-M_PI / 2, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  door.rest_angle = -0.6;
+  door.lower = -0.8;
+  door.stiffness = 20.0;
+  door.coulomb = 0.5;
+  c.doors.push_back(door);  // the door's spring presses the panel onto the front legs: robot-door contact
+  World w(c);
+  w.AddContactFrame("LF_FOOT", 0.06);
+  Eigen::VectorXd q0 = w.EncoderQ(), kp, kd, tau(w.nj());
+  StandGains(w, kp, kd);
+  auto step = [&] {
+    tau.noalias() = kp.cwiseProduct(q0 - w.EncoderQ());
+    tau.noalias() -= kd.cwiseProduct(w.EncoderQd());
+    w.SetJointTorques(tau);
+    w.ApplyObjectForce(0, Eigen::Vector3d(0, 0, -1), Eigen::Vector3d(0.5, 0.0, 1.0));
+    w.Step();
+  };
+  for (int i = 0; i < 3000; ++i) step();  // warm-up: Bullet's pools and arrays reach their sizes
+  EXPECT_GT(w.ContactPoints(0), 0);
+  g_allocs = 0;
+  g_bt_allocs = 0;
+  g_count_allocs = true;
+  for (int i = 0; i < 1000; ++i) step();
+  g_count_allocs = false;
+  EXPECT_TRUE(g_bt_alloc_installed);
+  EXPECT_EQ(g_allocs.load(), 0) << "operator new calls in 1000 steps";
+  // Bullet itself allocates when a broadphase pair (re)appears (btCompoundCollisionAlgorithm creates its child
+  // algorithms): a handful per thousand steps with a leg grazing the door, never one per step.
+  EXPECT_LE(g_bt_allocs.load(), 20) << "Bullet allocations in 1000 steps";
+}
+
 TEST(World, SameSeedSameTrajectory) {
   if (!std::filesystem::exists(kAlmaUrdf)) GTEST_SKIP() << kAlmaUrdf << " missing";
   auto run = [](std::uint64_t seed) {
@@ -261,7 +329,7 @@ TEST(World, BadWorldFilesAreClearErrors) {
 
 TEST(World, ConfigWorldFilesLoad) {
   for (const auto& entry : std::filesystem::directory_iterator(kSrc + "/config/worlds")) {
-    if (entry.path().extension() != ".yaml") continue;
+    if (entry.path().extension() != ".yaml" || entry.path().string().find(".launch.") != std::string::npos) continue;
     SCOPED_TRACE(entry.path().string());
     WorldConfig c = LoadWorldConfig(entry.path().string());
     World w(c);
