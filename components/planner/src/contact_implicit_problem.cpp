@@ -232,6 +232,13 @@ VectorXd ContactImplicitProblem::StaticInput(double t) const {
   const int n_stance = static_cast<int>(std::count(stance.begin(), stance.end(), true));
   for (int i = 0; i < kNumFeet; ++i)
     if (stance[i] && n_stance > 0) u[layout_.GaitForce(i) + 2] = mass_ * 9.81 / n_stance;
+  // A ball that starts in the gripper is held: it pushes the contact point down with its weight.
+  for (int j = 0; j < layout_.NumObjects(); ++j) {
+    const ObjectConfig& o = config_.objects[j];
+    for (int i = 0; i < layout_.NumManipulationPoints(); ++i)
+      if (o.kind == ObjectKind::kBall && o.attached_to == config_.manipulation_frames[i])
+        u[layout_.ManipulationForce(layout_.Pair(i, j)) + 2] = -o.ball.mass * 9.81;
+  }
   return u;
 }
 
@@ -661,11 +668,15 @@ void ContactImplicitProblem::AddCost(double t, const VectorXd& x, const VectorXd
     // than the door's decay time I / d and the planner pushes too hard.
     for (int j = 0; j < layout_.NumObjects(); ++j) {
       const auto& oc = config_.objects[j];
+      if (oc.kind == ObjectKind::kBall) {
+        AddBallLandingCost(j, x, scale * alpha[2] * oc.RestWeight(), deriv, cost, gq, Hq);
+        continue;
+      }
       if (oc.kind != ObjectKind::kDoor || oc.door.stiffness > 0.0 || !(oc.door.damping > 0.0)) continue;
       const double coast = oc.door.HingeInertia() / oc.door.damping;
       const int iq = layout_.ObjectPosition(j), iv = layout_.ObjectVelocity(j);
       const double e = x[iq] + coast * x[iv] - targets_.object_position[j][0];
-      const double w = scale * alpha[2] * oc.position_weight;
+      const double w = scale * alpha[2] * oc.RestWeight();
       cost += w * e * e;
       if (deriv) {
         (*gq)[iq] += 2 * w * e;
@@ -697,6 +708,35 @@ void ContactImplicitProblem::AddCost(double t, const VectorXd& x, const VectorXd
   }
   for (int k = 0; k < layout_.NumPairs(); ++k)
     for (int i = 0; i < 2; ++i) diagonal_input(layout_.Slack(k) + i, w.slack, u[layout_.Slack(k) + i]);
+}
+
+void ContactImplicitProblem::AddBallLandingCost(int j, const VectorXd& x, double w, bool deriv, double& cost,
+                                                VectorXd* gq, MatrixXd* Hq) const {
+  // Ballistic landing point of the free ball on the plane z = radius: t* = (vz + S) / g, S = sqrt(vz^2 + 2 g dz),
+  // L = c_xy + v_xy t*; cost w |L - target_xy|^2 (Gauss-Newton Hessian).
+  const double g = 9.81, radius = config_.objects[j].ball.radius;
+  const int iq = layout_.ObjectPosition(j), iv = layout_.ObjectVelocity(j);
+  const double dz = std::max(x[iq + 2] - radius, 0.0), vz = x[iv + 2];
+  const double S = std::sqrt(vz * vz + 2 * g * dz) + 1e-9;
+  const double t = (vz + S) / g;
+  const Eigen::Vector2d e = x.segment<2>(iq) + t * x.segment<2>(iv) - targets_.object_position[j].head<2>();
+  cost += w * e.squaredNorm();
+  if (!deriv) return;
+  const double dt_dvz = (1.0 + vz / S) / g, dt_dz = (x[iq + 2] > radius) ? 1.0 / S : 0.0;
+  Eigen::Matrix<double, 2, 6> J = Eigen::Matrix<double, 2, 6>::Zero();  // w.r.t. (c, v)
+  for (int a = 0; a < 2; ++a) {
+    J(a, a) = 1.0;
+    J(a, 3 + a) = t;
+    J(a, 2) = x[iv + a] * dt_dz;
+    J(a, 5) = x[iv + a] * dt_dvz;
+  }
+  const Eigen::Matrix<double, 6, 1> grad = 2 * w * J.transpose() * e;
+  const Eigen::Matrix<double, 6, 6> hess = 2 * w * J.transpose() * J;
+  const int idx[6] = {iq, iq + 1, iq + 2, iv, iv + 1, iv + 2};
+  for (int a = 0; a < 6; ++a) {
+    (*gq)[idx[a]] += grad[a];
+    for (int b = 0; b < 6; ++b) (*Hq)(idx[a], idx[b]) += hess(a, b);
+  }
 }
 
 bool ContactImplicitProblem::Flow(double t, const VectorXd& x, const VectorXd& u, VectorXd& xdot) const {

@@ -179,7 +179,7 @@ class Ball final : public ObjectModel {
   ObjectKind Kind() const override { return ObjectKind::kBall; }
   int Dofs() const override { return 3; }
   bool IsGeometric() const override { return false; }
-  void EvaluateFree(const double*, const double*, FreeDynamics& out) const override {
+  void EvaluateFree(const double* q, const double* v, FreeDynamics& out) const override {
     // m c_dd = Q - b, b = -m g (gravity along -z).
     out.inverse_mass.setIdentity();
     out.inverse_mass /= p_.mass;
@@ -187,6 +187,14 @@ class Ball final : public ObjectModel {
     out.bias[2] = p_.mass * 9.81;
     out.dbias_dq.setZero();
     out.dbias_dv.setZero();
+    if (q[2] < p_.radius) {
+      // Ground: a stiff, critically damped spring below z = radius, so a landed ball rests instead of falling
+      // forever (the planner only cares about where it lands; see the landing rest cost).
+      const double k = 4000.0 * p_.mass, d = 2.0 * std::sqrt(k * p_.mass);
+      out.bias[2] -= k * (p_.radius - q[2]) - d * v[2];
+      out.dbias_dq(2, 2) = k;
+      out.dbias_dv(2, 2) = d;
+    }
   }
   void EvaluatePair(const double* q, const double* v, const ContactKinematics& c, PairQuantities& out) const override {
     EvaluatePairAd<3>(q, v, c, [this](auto&&... a) { BallPair(p_, a...); }, out);

@@ -192,6 +192,9 @@ PlanRunResult RunPlan(const Scenario& scenario, bool verbose) {
   result.input_names = InputNames(*problem, result.pair_names);
 
   VectorXd x = problem->InitialState(), u = VectorXd::Zero(l.nu());
+  for (int j = 0; j < l.NumObjects(); ++j)  // balls that start in the gripper
+    if (!config.objects[j].attached_to.empty())
+      x.segment<3>(l.ObjectPosition(j)) = problem->FramePosition(x, config.objects[j].attached_to);
   const double h = run.plant_step, period = 1.0 / run.mpc_rate;
   const int steps = static_cast<int>(std::lround(run.duration / h));
   const int log_every = std::max(1, static_cast<int>(std::lround(0.01 / h)));

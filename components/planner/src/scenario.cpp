@@ -192,6 +192,9 @@ ObjectConfig ReadObject(MapReader r) {
   o.target_velocity = r.Vector("target_velocity", Eigen::VectorXd::Zero(n), n);
   o.position_weight = r.Number("position_weight", o.position_weight, 0, 1e8);
   o.velocity_weight = r.Number("velocity_weight", o.velocity_weight, 0, 1e8);
+  o.rest_weight = r.Number("rest_weight", o.rest_weight, -1, 1e8);
+  o.attached_to = r.String("attached_to", "");
+  if (!o.attached_to.empty() && o.kind != ObjectKind::kBall) r.Fail("attached_to", "only balls can start attached to a contact frame");
   r.Finish();
   return o;
 }

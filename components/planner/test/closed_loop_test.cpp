@@ -32,5 +32,8 @@ void ExpectScenarioSucceeds(const std::string& name, std::vector<std::string> ov
 TEST(PlannerClosedLoop, DoorPushArmStiffness0) { ExpectScenarioSucceeds("door_push_arm", {"objects.door.stiffness=0"}); }
 TEST(PlannerClosedLoop, DoorPushArmStiffness5) { ExpectScenarioSucceeds("door_push_arm", {"objects.door.stiffness=5"}); }
 
+// The ball throw (config/scenarios/ball_throw.yaml) is not in the suite yet: the planner releases the ball at once
+// and the plant then violates the complementarity under the feedback policy (docs/planner.md, status).
+
 }  // namespace
 }  // namespace alma::planner

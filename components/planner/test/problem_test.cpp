@@ -154,7 +154,10 @@ TEST(PlannerProblem, DerivativesMatchFiniteDifferencesBallBothContactModels) {
 }
 
 TEST(PlannerProblem, TerminalCostGradient) {
+  // Includes the rest terms: coasting angle of a spring-less door and the ballistic landing point of a ball.
   PlannerConfig c = test::DoorConfig();
+  c.objects[0].door.stiffness = 0.0;
+  c.objects.push_back(test::Ball("ball"));
   c.weights.alpha = {1.0, 1.0, 1.0};
   ContactImplicitProblem p(test::AlmaC(), c);
   std::mt19937 rng(5);

@@ -102,6 +102,9 @@ class ContactImplicitProblem final : public ocp::Problem {
                double scale, bool state_terms_only, double& cost, Eigen::VectorXd* q, Eigen::VectorXd* r,
                Eigen::MatrixXd* Q, Eigen::MatrixXd* R) const;
 
+  void AddBallLandingCost(int object, const Eigen::VectorXd& x, double weight, bool derivatives, double& cost,
+                          Eigen::VectorXd* gq, Eigen::MatrixXd* Hq) const;
+
   std::shared_ptr<const model::Model> model_;
   PlannerConfig config_;
   Layout layout_;

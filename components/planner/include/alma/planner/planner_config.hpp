@@ -24,6 +24,12 @@ struct ObjectConfig {
   Eigen::VectorXd target_position, target_velocity;    ///< n_dof each
   double position_weight = 200.0;                      ///< Q_o (position part), per DoF
   double velocity_weight = 5.0;                        ///< Q_o (velocity part), per DoF
+  /// Terminal weight on where the object comes to rest if released after the horizon (door without spring: coast
+  /// angle; ball: ballistic landing point on the ground); < 0 means position_weight.
+  double rest_weight = -1.0;
+  /// Ball only: start held at this contact frame (initial position = the frame's position), e.g. ARM_EE.
+  std::string attached_to;
+  double RestWeight() const { return rest_weight < 0 ? position_weight : rest_weight; }
   int Dofs() const { return kind == ObjectKind::kDoor ? 1 : (kind == ObjectKind::kBall ? 3 : 2); }
 };
 
