@@ -670,7 +670,7 @@ void SlqSolver::Impl::RunTrial(Trial& t, int worker, bool feedforward) {
   t.ok = std::isfinite(t.merit);
 }
 
-// Backtracking line search, `threads` step sizes at a time (the largest accepted step wins, so the
+// Backtracking line search, several step sizes at a time (the largest accepted step wins, so the
 // result does not depend on the number of threads). A dynamically infeasible nominal (first iteration
 // from a guess or after a shift) has no comparable merit: if no step passes Armijo, the best trial is taken.
 int SlqSolver::Impl::LineSearch() {
@@ -679,8 +679,9 @@ int SlqSolver::Impl::LineSearch() {
   int best = -1;
   double best_merit = std::numeric_limits<double>::infinity();
   int best_slot_alpha_index = -1;
-  for (int start = 0; start < count; start += T) {
-    const int batch = std::min(T, count - start);
+  // The full step alone first (usually accepted in MPC), then `threads` step sizes at a time.
+  for (int start = 0; start < count;) {
+    const int batch = start == 0 ? 1 : std::min(T, count - start);
     for (int i = 0; i < batch; ++i) trials[i].alpha = alphas[start + i];
     auto task = [this](int i, int worker) { RunTrial(trials[i], worker, true); };
     pool.Run(batch, task);
@@ -693,6 +694,7 @@ int SlqSolver::Impl::LineSearch() {
         best_slot_alpha_index = start + i;
       }
     }
+    start += batch;
   }
   if (best_slot_alpha_index >= 0) {  // re-run the best step (its slot was overwritten by later batches)
     trials[0].alpha = alphas[best_slot_alpha_index];
