@@ -120,8 +120,8 @@ struct SlqSolver::Impl {
   // Backward-pass workspace.
   MatrixXd S, SA, SB, Qxx, Quu, Qux, W, St;
   VectorXd s, sd, qx, qu, tu;
-  MatrixXd Dt, V, Y, Qh, Qxh, Kh, Qzz;
-  VectorXd tau, wrow, wcol, y, quh, kh;
+  MatrixXd Dt, V, Twy, Y, Qh, Qxh, Kh, Qzz, Wy1, Wy1b, Wy2, Wy2b;
+  VectorXd tau, wrow, wcol, y, quh, kh, tcol, tcol2;
   std::vector<int> eq_rows, eq_dropped;
   int dropped_rows = 0;
 
@@ -166,6 +166,10 @@ struct SlqSolver::Impl {
   /// M <- M Q.
   template <class M>
   void ApplyQRight(M&& mat, int m);
+  /// Level-3 versions for matrices with the compact WY form: Q^T M = M - V T^T V^T M, Q M = M - V T V^T M.
+  void ApplyQLeftWy(MatrixXd& mat, int m, bool transpose);
+  /// M Q = M - (M V) T V^T.
+  void ApplyQRightWy(MatrixXd& mat, int m);
   void RunTrial(Trial& t, int worker, bool feedforward);
   int LineSearch();  // index of the accepted trial or -1
   double ExpectedDecrease(double alpha) const {
@@ -220,7 +224,8 @@ void SlqSolver::Impl::Allocate() {
   Qux.setZero(nu, nx); W.setZero(nu, nx); St.setZero(nx, nx);
   s.setZero(nx); sd.setZero(nx); qx.setZero(nx); qu.setZero(nu); tu.setZero(nu);
   const int m = std::max(me, 1);
-  Dt.setZero(nu, m); V.setZero(nu, m); Y.setZero(m, nx); Qh.setZero(nu, nu); Qxh.setZero(nu, nx);
+  Dt.setZero(nu, m); V.setZero(nu, m); Twy.setZero(m, m); Wy1.setZero(m, std::max(nu, nx));
+  Wy1b.setZero(m, std::max(nu, nx)); Wy2.setZero(std::max(nu, nx), m); Wy2b.setZero(std::max(nu, nx), m); tcol.setZero(m); tcol2.setZero(m); Y.setZero(m, nx); Qh.setZero(nu, nu); Qxh.setZero(nu, nx);
   Kh.setZero(nu, nx); Qzz.setZero(nu, nu);
   eq_rows.assign(m, 0);
   eq_dropped.assign(m, 0);
@@ -438,6 +443,7 @@ int SlqSolver::Impl::Project(const StageApproximation& a, int m) {
       continue;
     }
     const double alpha = x[0] > 0 ? -norm : norm;
+    V.col(j).head(j).setZero();
     auto v = V.col(j).tail(len);
     v = x;
     v[0] -= alpha;
@@ -465,6 +471,19 @@ int SlqSolver::Impl::Project(const StageApproximation& a, int m) {
     qu.noalias() += (w * e) * a.D.row(i).transpose();
   }
   if (kept == 0) return 0;
+  // Compact WY form Q = I - V T V^T (T upper triangular) for level-3 application to matrices.
+  auto Tm = Twy.topLeftCorner(kept, kept);
+  Tm.setZero();
+  for (int c = 0; c < kept; ++c) {
+    Twy(c, c) = tau[c];
+    if (c > 0) {
+      auto t = tcol.head(c);
+      t.noalias() = V.leftCols(c).transpose() * V.col(c);
+      auto t2 = tcol2.head(c);
+      t2.noalias() = Twy.topLeftCorner(c, c) * t;
+      Twy.col(c).head(c) = -tau[c] * t2;
+    }
+  }
   // w = Q1^T du = -R1^{-T} (e + C dx) =: Yw dx + yw (kept rows).
   auto R1t = Dt.topLeftCorner(kept, kept).transpose().triangularView<Eigen::Lower>();
   auto Ym = Y.topRows(kept);
@@ -503,6 +522,30 @@ void SlqSolver::Impl::ApplyQRight(M&& mat, int m) {
     w.noalias() = cols * v;
     cols.noalias() -= w * (tau[j] * v).transpose();
   }
+}
+
+void SlqSolver::Impl::ApplyQLeftWy(MatrixXd& mat, int m, bool transpose) {
+  const int cols = static_cast<int>(mat.cols());
+  auto Vm = V.leftCols(m);
+  auto X = Wy1.topLeftCorner(m, cols);
+  X.noalias() = Vm.transpose() * mat;
+  auto Z = Wy1b.topLeftCorner(m, cols);
+  if (transpose) {
+    Z.noalias() = Twy.topLeftCorner(m, m).transpose() * X;
+  } else {
+    Z.noalias() = Twy.topLeftCorner(m, m) * X;
+  }
+  mat.noalias() -= Vm * Z;
+}
+
+void SlqSolver::Impl::ApplyQRightWy(MatrixXd& mat, int m) {
+  const int rows = static_cast<int>(mat.rows());
+  auto Vm = V.leftCols(m);
+  auto X = Wy2.topLeftCorner(rows, m);
+  X.noalias() = mat * Vm;
+  auto Z = Wy2b.topLeftCorner(rows, m);
+  Z.noalias() = X * Twy.topLeftCorner(m, m);
+  mat.noalias() -= Z * Vm.transpose();
 }
 
 // Backward Riccati pass (discrete-time, with defects d_k = f(x_k, u_k) - x_{k+1}):
@@ -548,10 +591,10 @@ int SlqSolver::Impl::Backward() {
       // Quu^ = Q^T Quu Q, Qux^ = Q^T Qux, qu^ = Q^T qu via the m reflectors (cheap for small m).
       const int p = nu - m;
       Qh = Quu;
-      ApplyQLeft(Qh, m, true);
-      ApplyQRight(Qh, m);
+      ApplyQLeftWy(Qh, m, true);
+      ApplyQRightWy(Qh, m);
       Qxh = Qux;
-      ApplyQLeft(Qxh, m, true);
+      ApplyQLeftWy(Qxh, m, true);
       quh = qu;
       ApplyQLeft(quh, m, true);
       auto Yw = Y.topRows(m);
@@ -598,7 +641,7 @@ int SlqSolver::Impl::Backward() {
       dV2 += kh.dot(tu) - kq;
       // Back to the original coordinates: K = Q K^, k = Q k^.
       Kk = Kh;
-      ApplyQLeft(Kk, m, false);
+      ApplyQLeftWy(Kk, m, false);
       kk = kh;
       ApplyQLeft(kk, m, false);
       St = S.transpose();
