@@ -6,6 +6,12 @@ alma_add_library(alma_qp
 # WBC formulation on the model library (no DDS).
 if(TARGET alma_model)
   alma_add_library(alma_wbc SOURCES src/whole_body_controller.cpp PUBLIC_LIBS alma_qp alma_model)
+  # `alma bench wbc` (compiled into the alma CLI).
+  alma_add_library(alma_wbc_cli_paths SOURCES cli/wbc_paths.cpp)
+  target_include_directories(alma_wbc_cli_paths PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/cli)
+  target_compile_definitions(alma_wbc_cli_paths PRIVATE
+    ALMA_WBC_DEFAULT_URDF="${PROJECT_SOURCE_DIR}/config/robot/alma_c.urdf")
+  alma_add_cli_sources(SOURCES cli/bench_wbc.cpp LIBS alma_wbc alma_wbc_cli_paths nlohmann_json::nlohmann_json)
 endif()
 
 alma_add_cli_sources(SOURCES cli/bench_qp.cpp LIBS alma_qp nlohmann_json::nlohmann_json)

@@ -2,6 +2,7 @@
 // WBC-sized problems (42 variables: 24 accelerations + 6 contact forces x 3, see MakeWbcLikeQp), for comparison
 // with GUIDE section 6 (qpOASES 0.33 ms mean for 42 variables; Goldfarb-Idnani 30 variables 0.05-0.17 ms).
 #include "alma/cli/registry.hpp"
+#include "realtime.hpp"
 #include "alma/wbc/hierarchical_qp.hpp"
 #include "alma/wbc/qp_problems.hpp"
 #include "alma/wbc/qp_solver.hpp"
@@ -150,9 +151,12 @@ void AddBenchQp(CLI::App& parent) {
   cmd->add_flag("--json", json, "print JSON");
   cmd->add_option("--problems", count, "problems per case")->check(CLI::Range(1, 100000));
   cmd->add_option("--seed", seed, "random seed");
+  static bool realtime = true;
+  cmd->add_option("--realtime", realtime, "measure under SCHED_FIFO 50 if permitted (true|false)");
   cmd->callback([] {
     nlohmann::json cases = nlohmann::json::array();
     const int cycles = 10;
+    const std::string scheduler = realtime ? cli::TryRealtime() : std::string("other");
     {
       std::vector<DenseQp> problems;
       for (int i = 0; i < count; ++i) problems.push_back(MakeWbcLikeQp(seed * 100003 + i, 24, 6));
@@ -180,7 +184,9 @@ void AddBenchQp(CLI::App& parent) {
       cases.push_back(Case(name, o.n, o.m_eq, o.m_in, false, cold));
       cases.push_back(Case(name, o.n, o.m_eq, o.m_in, true, warm));
     }
+    if (realtime) cli::LeaveRealtime();
     nlohmann::json out = {{"benchmark", "qp"},
+                          {"scheduler", scheduler},
                           {"solver", "goldfarb-idnani dense active set (alma_qp)"},
                           {"cases", cases},
                           {"reference", {{"qpoases_42_vars_mean_us", 330}, {"qpoases_42_vars_worst_us", 4500},

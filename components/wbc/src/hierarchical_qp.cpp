@@ -55,7 +55,11 @@ HierarchicalQp::HierarchicalQp(int n, const std::vector<HqpTaskSpec>& tasks, con
       level.max_eq += t.max_eq;
       (t.hard_inequalities ? level.max_hard : level.max_soft) += t.max_in;
     }
-    if (levels_.empty()) level0_eq = level.max_eq;
+    if (levels_.empty()) {
+      level0_eq = level.max_eq;
+    } else {
+      for (int id : ids) level0_eq += tasks[id].hard_equalities ? tasks[id].max_eq : 0;  // weighted-mode rows
+    }
     total_in += level.max_soft + level.max_hard;
     total_soft += level.max_soft;
     max_level_eq = std::max(max_level_eq, level.max_eq);
@@ -81,6 +85,8 @@ HierarchicalQp::HierarchicalQp(int n, const std::vector<HqpTaskSpec>& tasks, con
   Cq_.setZero(nin, nvar);
   Chi_.setZero(nin, n);
   bbar_.setZero(neq);
+  perm_.setZero(neq);
+  zp_.setZero(n);
   tau_.setZero(n);
   wtmp_.setZero(n);
   gq_.setZero(nvar);
@@ -149,10 +155,12 @@ QpStatus HierarchicalQp::Solve(HqpMode mode) {
   return result_.status;
 }
 
-int HierarchicalQp::UpdateNullSpace(int m, int r) {
-  // Column-pivoted Householder QR of Mt = (Abar Z)' (r x m): Mt P = Q [R; 0]. null(Abar Z) = Q(:, k:r).
-  if (m == 0 || r == 0) return r;
+int HierarchicalQp::FactorRows(int m, int r) {
+  // Column-pivoted Householder QR of Mt = (A Z)' (r x m): Mt P = Q [R; 0]; null(A Z) = Q(:, k:r).
+  rank_ = 0;
+  if (m == 0 || r == 0) return 0;
   Mt_.topLeftCorner(r, m) = M_.topLeftCorner(m, r).transpose();
+  for (int c = 0; c < m; ++c) perm_(c) = c;
   const int kmax = std::min(r, m);
   double first = 0.0;
   int k = 0;
@@ -169,7 +177,10 @@ int HierarchicalQp::UpdateNullSpace(int m, int r) {
     best_norm = std::sqrt(best_norm);
     if (j == 0) first = best_norm;
     if (!(best_norm > settings_.rank_tol * std::max(first, 1e-300)) || best_norm == 0.0) break;
-    if (best != j) Mt_.col(j).segment(0, r).swap(Mt_.col(best).segment(0, r));
+    if (best != j) {
+      Mt_.col(j).segment(0, r).swap(Mt_.col(best).segment(0, r));
+      std::swap(perm_(j), perm_(best));
+    }
     // Reflector H = I - tau v v' with H x = alpha e1.
     auto x = Mt_.col(j).segment(j, r - j);
     const double alpha = x(0) >= 0.0 ? -best_norm : best_norm;
@@ -186,6 +197,11 @@ int HierarchicalQp::UpdateNullSpace(int m, int r) {
     x(0) = alpha;
     ++k;
   }
+  rank_ = k;
+  return k;
+}
+
+void HierarchicalQp::ShrinkNullSpace(int k, int r) {
   // Z <- Z H_0 H_1 ... H_{k-1}; keep the last r - k columns.
   for (int j = 0; j < k; ++j) {
     const auto v = V_.col(j).segment(0, r - j);
@@ -194,7 +210,47 @@ int HierarchicalQp::UpdateNullSpace(int m, int r) {
     Zj.noalias() -= (tau_(j) * wtmp_.head(n_)) * v.transpose();
   }
   for (int c = 0; c < r - k; ++c) Z_.col(c) = Z_.col(c + k);
-  return r - k;
+}
+
+bool HierarchicalQp::EliminateHardEqualities(int p, int& r) {
+  // Stack the hard equality rows, M = A_h Z, rhs = b_h - A_h x.
+  int m = 0;
+  for (int id : levels_[p].tasks) {
+    const HqpTask& t = tasks_[id];
+    if (!t.spec().hard_equalities || t.m_eq() == 0) continue;
+    Abar_.middleRows(m, t.m_eq()) = t.A();
+    bbar_.segment(m, t.m_eq()) = t.b();
+    m += t.m_eq();
+  }
+  if (m == 0) return true;
+  auto x = result_.x.head(n_);
+  res_.head(m) = bbar_.head(m);
+  res_.head(m).noalias() -= Abar_.topRows(m) * x;
+  const double scale = 1.0 + res_.head(m).lpNorm<Eigen::Infinity>();
+  if (r == 0) return res_.head(m).lpNorm<Eigen::Infinity>() <= 1e-9 * scale;
+  M_.topLeftCorner(m, r).noalias() = Abar_.topRows(m) * Z_.leftCols(r);
+  const int k = FactorRows(m, r);
+  // M = P R' Q'  ->  R(0:k,0:k)' w = (P' rhs)(0:k), minimum-norm z_p = Q [w; 0].
+  for (int j = 0; j < k; ++j) {
+    double sum = res_(perm_(j));
+    for (int i = 0; i < j; ++i) sum -= Mt_(i, j) * zp_(i);
+    zp_(j) = sum / Mt_(j, j);
+  }
+  for (int j = k; j < m; ++j) {  // dependent rows must be consistent
+    double sum = 0.0;
+    for (int i = 0; i < k; ++i) sum += Mt_(i, j) * zp_(i);
+    if (std::abs(sum - res_(perm_(j))) > 1e-9 * scale) return false;
+  }
+  zp_.segment(k, r - k).setZero();
+  for (int j = k - 1; j >= 0; --j) {
+    const auto v = V_.col(j).segment(0, r - j);
+    auto seg = zp_.segment(j, r - j);
+    seg -= (tau_(j) * v.dot(seg)) * v;
+  }
+  x.noalias() += Z_.leftCols(r) * zp_.head(r);
+  ShrinkNullSpace(k, r);
+  r -= k;
+  return true;
 }
 
 QpStatus HierarchicalQp::SolveHierarchical() {
@@ -207,15 +263,20 @@ QpStatus HierarchicalQp::SolveHierarchical() {
   const double tol = settings_.inherited_slack_tol;
   for (int p = 0; p < num_levels(); ++p) {
     const Level& level = levels_[p];
-    // Stack the weighted equality parts: Abar = [sqrt(w_t) A_t], bbar = [sqrt(w_t) b_t].
+    if (!EliminateHardEqualities(p, r)) {
+      result_.failed_level = p;
+      return QpStatus::Infeasible;
+    }
+    // Stack the weighted (soft) equality parts: Abar = [sqrt(w_t) A_t], bbar = [sqrt(w_t) b_t].
     int m = 0, s = 0, h = 0;
     for (int id : level.tasks) {
       const HqpTask& t = tasks_[id];
+      (t.spec().hard_inequalities ? h : s) += t.m_in();
+      if (t.spec().hard_equalities) continue;
       const double sw = std::sqrt(t.weight);
       Abar_.middleRows(m, t.m_eq()) = sw * t.A();
       bbar_.segment(m, t.m_eq()) = sw * t.b();
       m += t.m_eq();
-      (t.spec().hard_inequalities ? h : s) += t.m_in();
     }
     const int nv = r + s;
     const int nin = s + h + nh;
@@ -250,6 +311,9 @@ QpStatus HierarchicalQp::SolveHierarchical() {
         Cq_.block(row, 0, nh, r).noalias() = Chi_.topRows(nh) * Z_.leftCols(r);
         ubq_.segment(row, nh) = dhi_.head(nh);
         ubq_.segment(row, nh).noalias() -= Chi_.topRows(nh) * x;
+        // x_{p-1} satisfies the inherited rows up to the previous QPs' tolerance: never start infeasible
+        // (z = 0 stays feasible, so round-off cannot make a lower level infeasible).
+        ubq_.segment(row, nh) = ubq_.segment(row, nh).cwiseMax(0.0);
       }
       lbq_.head(nin).setConstant(-kInf);
       QpSolver& qp = *level_solvers_[p];
@@ -263,20 +327,24 @@ QpStatus HierarchicalQp::SolveHierarchical() {
       }
       x.noalias() += Z_.leftCols(r) * qp.result().x.head(r);
     }
-    // Inherit this level's inequalities with the slacks it reached: C x <= d + w* (+ round-off margin).
+    // Inherit this level's inequalities with the slacks it reached: C x <= max(d, C x_p) + margin, so x_p itself
+    // stays feasible for the next levels (no round-off infeasibility).
+    const bool solved_by_qp = r > 0;
     for (int id : level.tasks) {
       const HqpTask& t = tasks_[id];
       for (int i = 0; i < t.m_in(); ++i) {
         const double cx = t.C().row(i).dot(x);
-        double bound = t.d()(i);
-        if (!t.spec().hard_inequalities) {
-          bound = std::max(bound, cx);
-        } else if (cx > bound + tol * (1.0 + std::abs(bound))) {
-          result_.failed_level = p;  // only reachable with r == 0 (else the QP enforced it)
+        const double d = t.d()(i);
+        if (t.spec().hard_inequalities && !solved_by_qp &&
+            cx - d > settings_.qp.feasibility_tol * std::max(1.0, t.C().row(i).norm()) * (1.0 + std::abs(d))) {
+          result_.failed_level = p;  // x is fixed (no freedom left) and violates a hard row
           return QpStatus::Infeasible;
         }
+        const double bound = std::max(d, cx);
+        // Margin: 10x what a later level's QP may violate (feasibility_tol * |row|), plus a relative term.
+        const double row_norm = t.C().row(i).norm();
         Chi_.row(nh) = t.C().row(i);
-        dhi_(nh) = bound + tol * (1.0 + std::abs(bound));
+        dhi_(nh) = bound + 10.0 * settings_.qp.feasibility_tol * row_norm + tol * (1.0 + std::abs(bound));
         ++nh;
       }
     }
@@ -296,7 +364,7 @@ QpStatus HierarchicalQp::SolveWeighted() {
       const HqpTask& t = tasks_[id];
       const bool hard = t.spec().hard_inequalities || (hard0 && p == 0);
       if (!hard) s += t.m_in();
-      if (hard0 && p == 0) meq += t.m_eq();
+      if ((hard0 && p == 0) || t.spec().hard_equalities) meq += t.m_eq();
       nin += t.m_in();
     }
   }
@@ -310,7 +378,7 @@ QpStatus HierarchicalQp::SolveWeighted() {
     for (int id : levels_[p].tasks) {
       const HqpTask& t = tasks_[id];
       const bool constraint_level = hard0 && p == 0;
-      if (constraint_level) {
+      if (constraint_level || t.spec().hard_equalities) {
         Aq_.block(eq, 0, t.m_eq(), n) = t.A();
         bq_.segment(eq, t.m_eq()) = t.b();
         eq += t.m_eq();

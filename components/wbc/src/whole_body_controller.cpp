@@ -5,6 +5,7 @@
 
 #include <Eigen/Geometry>
 
+#include <chrono>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -12,6 +13,8 @@
 namespace alma::wbc {
 namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
+using Clock = std::chrono::steady_clock;
+double Us(Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double, std::micro>(b - a).count(); }
 
 std::vector<std::string> ResolveContacts(const model::Model& model, const WbcConfig& config) {
   std::vector<std::string> names =
@@ -71,9 +74,9 @@ WbcReference WbcReference::Zero(int n_j, int n_c) {
 std::vector<HqpTaskSpec> WbcTaskSpecs(int nv, int nj, int nc, int n_arm, const WbcConfig& c) {
   const int nx = nv + 3 * nc;
   return {
-      {"floating_base_eom", 0, 6, 0},
-      {"stance_no_motion", 0, 3 * nc, 0},
-      {"free_contact_zero_force", 0, 3 * nc, 0},
+      {"floating_base_eom", 0, 6, 0, 1.0, false, c.hard_priority0_equalities},
+      {"stance_no_motion", 0, 3 * nc, 0, 1.0, false, c.hard_priority0_equalities},
+      {"free_contact_zero_force", 0, 3 * nc, 0, 1.0, false, c.hard_priority0_equalities},
       {"torque_limits", 0, 0, 2 * nj, 1.0, true},
       {"friction_cones", 0, 0, 6 * nc, 1.0, true},
       {"manipulation_force_box", 0, 0, 6 * nc, 1.0, true},
@@ -401,6 +404,8 @@ WbcStatus WholeBodyController::Update(const Eigen::VectorXd& q, const Eigen::Vec
     rejection_ = "command: not sized by MakeCommand()";
     return WbcStatus::RejectedInput;
   }
+  const Clock::time_point t0 = Clock::now();
+  timing_ = WbcTiming{};
   if (fault_) {
     Damping(q, command);
     return WbcStatus::Fault;
@@ -410,7 +415,11 @@ WbcStatus WholeBodyController::Update(const Eigen::VectorXd& q, const Eigen::Vec
     return WbcStatus::RejectedInput;
   }
   BuildTasks(q, v, reference);
+  const Clock::time_point t1 = Clock::now();
   const QpStatus st = hqp_.Solve(config_.mode);
+  const Clock::time_point t2 = Clock::now();
+  timing_.model_us = Us(t0, t1);
+  timing_.qp_us = Us(t1, t2);
   bool ok = st == QpStatus::Optimal && hqp_.result().x.allFinite();
   if (ok) {
     // Priority 0 must hold: the equalities are least-squares objectives of level 0 (Bellicoso et al.), so an
@@ -466,6 +475,7 @@ WbcStatus WholeBodyController::Update(const Eigen::VectorXd& q, const Eigen::Vec
   last_q_des_ = reference.q_j;
   last_qd_des_ = reference.qd_j;
   have_last_ = true;
+  timing_.total_us = Us(t0, Clock::now());
   return WbcStatus::Ok;
 }
 

@@ -224,6 +224,39 @@ TEST(HierarchicalQp, AgreesWithSequenceOfIpoptProblems) {
   EXPECT_LE((analytic.result().x - SolveHierarchyWithIpopt(analytic)).lpNorm<Eigen::Infinity>(), 1e-6);
 }
 
+TEST(HierarchicalQp, HardEqualitiesGiveTheSameAnswerWhenConsistent) {
+  RandomStack soft_stack;
+  RandomStack hard_stack;
+  hard_stack.specs[0].hard_equalities = true;  // l0_eq is consistent: eliminating it changes nothing
+  for (int trial = 0; trial < 6; ++trial) {
+    HierarchicalQp soft(soft_stack.n, soft_stack.specs);
+    HierarchicalQp hard(hard_stack.n, hard_stack.specs);
+    soft_stack.Fill(soft, 700 + trial);
+    hard_stack.Fill(hard, 700 + trial);
+    ASSERT_EQ(soft.Solve(), QpStatus::Optimal);
+    ASSERT_EQ(hard.Solve(), QpStatus::Optimal);
+    EXPECT_LE((soft.result().x - hard.result().x).lpNorm<Eigen::Infinity>(), 1e-6) << trial;
+    for (int p = 0; p < soft.num_levels(); ++p) {
+      EXPECT_NEAR(soft.result().level_cost(p), hard.result().level_cost(p), 1e-7 * (1 + soft.result().level_cost(p)));
+    }
+    ASSERT_EQ(hard.Solve(HqpMode::Weighted), QpStatus::Optimal);
+  }
+  // Inconsistent hard rows: x0 = 1 and x0 = 2.
+  HierarchicalQp bad(2, {{"a", 0, 2, 0, 1.0, false, true}, {"b", 1, 2, 0}});
+  bad.task(0).SetSizes(2, 0);
+  bad.task(0).A() << 1, 0, 1, 0;
+  bad.task(0).b() << 1, 2;
+  bad.task(1).SetSizes(2, 0);
+  bad.task(1).A().setIdentity();
+  bad.task(1).b().setZero();
+  EXPECT_EQ(bad.Solve(), QpStatus::Infeasible);
+  EXPECT_EQ(bad.result().failed_level, 0);
+  bad.task(0).b() << 1, 1;  // redundant but consistent
+  ASSERT_EQ(bad.Solve(), QpStatus::Optimal);
+  EXPECT_NEAR(bad.result().x(0), 1.0, 1e-12);
+  EXPECT_NEAR(bad.result().x(1), 0.0, 1e-9);
+}
+
 TEST(HierarchicalQp, HardInfeasibleLevelIsReported) {
   HierarchicalQp hqp(2, {{"a", 0, 0, 2, 1.0, true}, {"b", 1, 2, 0}});
   hqp.task(0).SetSizes(0, 2);

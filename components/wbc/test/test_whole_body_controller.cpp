@@ -133,6 +133,25 @@ TEST_P(WbcStanding, BalancesGravityAndSatisfiesPriorityZero) {
 
 INSTANTIATE_TEST_SUITE_P(Modes, WbcStanding, ::testing::Values(HqpMode::Hierarchical, HqpMode::Weighted));
 
+TEST(Wbc, LeastSquaresAndEliminatedPriorityZeroAgree) {
+  const model::Model& m = AlmaC();
+  WbcConfig hard_cfg, soft_cfg;
+  soft_cfg.hard_priority0_equalities = false;
+  WholeBodyController hard(m, hard_cfg), soft(m, soft_cfg);
+  const Eigen::VectorXd q = StandingQ(m);
+  Eigen::VectorXd v = Eigen::VectorXd::Zero(m.nv());
+  v(6) = 0.3;
+  WbcReference r = StandingReference(hard, q);
+  r.base_linear_acceleration = Eigen::Vector3d(0.2, -0.1, 0.3);
+  r.contact_mode[1] = ContactMode::Free;  // RF swing
+  r.contact_position.col(1) = Eigen::Vector3d(0.4, -0.2, 0.1);
+  WbcCommand a = hard.MakeCommand(), b = soft.MakeCommand();
+  ASSERT_EQ(hard.Update(q, v, r, a), WbcStatus::Ok);
+  ASSERT_EQ(soft.Update(q, v, r, b), WbcStatus::Ok);
+  EXPECT_LE((a.tau_ff - b.tau_ff).lpNorm<Eigen::Infinity>(), 1e-3);  // N m
+  EXPECT_LE((hard.solution().head(m.nv()) - soft.solution().head(m.nv())).lpNorm<Eigen::Infinity>(), 1e-3);
+}
+
 TEST(Wbc, TracksPlannedManipulationForceAndBaseAcceleration) {
   const model::Model& m = AlmaC();
   WholeBodyController wbc(m, WbcConfig{});
@@ -215,38 +234,39 @@ TEST(Wbc, RejectsNonFiniteAndOutOfRangeInputWithDamping) {
 
 TEST(Wbc, RepeatedSolveFailuresHoldLastThenLatchTheDampingFault) {
   const model::Model& m = AlmaC();
+  // Actuators of 0.01 % of the URDF effort and an almost friction-less ground: in flight (no contact) the
+  // priority-0 physics is feasible (free fall), but standing with f_z >= 0, |f_t| <= mu f_z and no joint torque
+  // cannot keep the feet still while the legs collapse.
   WbcConfig config;
   config.max_consecutive_failures = 3;
+  config.torque_limit_scale = 1e-4;
+  config.friction_coefficient = 1e-3;
   WholeBodyController wbc(m, config);
   const Eigen::VectorXd q = StandingQ(m);
   const Eigen::VectorXd v = Eigen::VectorXd::Zero(m.nv());
   const WbcReference standing = StandingReference(wbc, q);
+  WbcReference flight = standing;
+  for (auto& mode : flight.contact_mode) mode = ContactMode::Free;
+  flight.contact_force.setZero();
   WbcCommand cmd = wbc.MakeCommand();
-  ASSERT_EQ(wbc.Update(q, v, standing, cmd), WbcStatus::Ok);
+  ASSERT_EQ(wbc.Update(q, v, flight, cmd), WbcStatus::Ok);
   const Eigen::VectorXd good_tau = cmd.tau_ff;
-  // Hanging from the arm (feet free, EE and elbow in stance): the arm torque limits cannot carry 57 kg, so
-  // the priority-0 physics is not achievable.
-  WbcReference hanging = standing;
-  for (int c = 0; c < wbc.num_contacts(); ++c) {
-    const bool foot = wbc.contact_frames()[c].find("_FOOT") != std::string::npos;
-    hanging.contact_mode[c] = foot ? ContactMode::Free : ContactMode::Stance;
-  }
-  EXPECT_EQ(wbc.Update(q, v, hanging, cmd), WbcStatus::HoldingLast);
+  EXPECT_EQ(wbc.Update(q, v, standing, cmd), WbcStatus::HoldingLast) << ToString(wbc.hqp().result().status);
   EXPECT_TRUE(cmd.tau_ff.isApprox(good_tau));
   EXPECT_EQ(wbc.consecutive_failures(), 1);
-  EXPECT_EQ(wbc.Update(q, v, hanging, cmd), WbcStatus::HoldingLast);
+  EXPECT_EQ(wbc.Update(q, v, standing, cmd), WbcStatus::HoldingLast);
   EXPECT_TRUE(cmd.tau_ff.isApprox(good_tau));
-  EXPECT_EQ(wbc.Update(q, v, hanging, cmd), WbcStatus::Fault);
+  EXPECT_EQ(wbc.Update(q, v, standing, cmd), WbcStatus::Fault);
   const auto expect_damping = [&] {
     EXPECT_TRUE(cmd.tau_ff.isZero());
     EXPECT_TRUE(cmd.kp.isZero());
     EXPECT_TRUE((cmd.kd.array() == config.damping_kd).all());
   };
   expect_damping();
-  EXPECT_EQ(wbc.Update(q, v, standing, cmd), WbcStatus::Fault);  // latched even with a good reference
+  EXPECT_EQ(wbc.Update(q, v, flight, cmd), WbcStatus::Fault);  // latched even with a feasible reference
   expect_damping();
   wbc.Reset();
-  EXPECT_EQ(wbc.Update(q, v, standing, cmd), WbcStatus::Ok);
+  EXPECT_EQ(wbc.Update(q, v, flight, cmd), WbcStatus::Ok);
   EXPECT_TRUE(cmd.tau_ff.isApprox(good_tau, 1e-9));
 }
 

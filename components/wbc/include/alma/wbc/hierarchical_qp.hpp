@@ -35,6 +35,9 @@ struct HqpTaskSpec {
   int max_in = 0;                  ///< capacity of the inequality part (rows of C)
   double weight = 1.0;             ///< weight within its level (and in the weighted mode), > 0
   bool hard_inequalities = false;  ///< true: C x <= d without slack (infeasible -> the level fails)
+  /// true: A x = b is a constraint, eliminated before the level's QP (x += Z z_p, Z <- Z N(A Z)); an
+  /// inconsistent system fails the level (Infeasible). Cheaper and exact when the rows are consistent.
+  bool hard_equalities = false;
 };
 
 /// Data of one task, rewritten every control cycle: A (m_eq x n), b (m_eq), C (m_in x n), d (m_in).
@@ -117,7 +120,10 @@ class HierarchicalQp {
   QpStatus SolveHierarchical();
   QpStatus SolveWeighted();
   bool CheckTasks();
-  int UpdateNullSpace(int m, int r);  // Z <- Z N(Mbar Z), returns the new dimension
+  int FactorRows(int m, int r);            // pivoted QR of Mt_ = M_(0:m, 0:r)': rank k, reflectors, perm_
+  void ShrinkNullSpace(int k, int r);      // Z <- Z H_0 .. H_{k-1}, keep the last r - k columns
+  int UpdateNullSpace(int m, int r) { return (ShrinkNullSpace(FactorRows(m, r), r), r - rank_); }
+  bool EliminateHardEqualities(int level, int& r);  // x += Z z_p, Z <- Z N(A_h Z); false if inconsistent
 
   int n_;
   HqpSettings settings_;
@@ -129,7 +135,9 @@ class HierarchicalQp {
 
   // Workspace.
   Eigen::MatrixXd Z_, Abar_, M_, Mt_, V_, Hq_, Aq_, Cq_, Chi_;
-  Eigen::VectorXd bbar_, tau_, wtmp_, gq_, bq_, lbq_, ubq_, dhi_, res_;
+  Eigen::VectorXd bbar_, tau_, wtmp_, zp_, gq_, bq_, lbq_, ubq_, dhi_, res_;
+  Eigen::VectorXi perm_;
+  int rank_ = 0;
 };
 
 }  // namespace alma::wbc

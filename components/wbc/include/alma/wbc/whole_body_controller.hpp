@@ -59,6 +59,9 @@ struct WbcConfig {
   // Input sanity limits (values beyond are rejected).
   double max_base_speed = 10.0, max_joint_speed = 50.0, max_reference_force = 5000.0;
   double position_limit_margin = 0.2;  ///< rad beyond the URDF joint limits
+  /// Priority-0 equalities (EOM rows, stance, free contacts) eliminated as constraints (exact, cheaper) instead of
+  /// least-squares objectives of level 0 (Bellicoso et al.); both give the same answer when they are consistent.
+  bool hard_priority0_equalities = true;
   HqpMode mode = HqpMode::Hierarchical;
   HqpSettings hqp;
 };
@@ -84,6 +87,13 @@ struct WbcReference {
 /// Joint command of the joint law (2.19); n_j each.
 struct WbcCommand {
   Eigen::VectorXd tau_ff, q_des, qd_des, kp, kd;
+};
+
+/// Wall-clock timings of the last Update (microseconds).
+struct WbcTiming {
+  double model_us = 0.0;  ///< rigid-body algorithms and task assembly
+  double qp_us = 0.0;     ///< hierarchical (or weighted) QP
+  double total_us = 0.0;  ///< the whole Update
 };
 
 enum class WbcStatus {
@@ -119,6 +129,7 @@ class WholeBodyController {
   /// Why the last Update was rejected ("" if it was not): a static string naming the field.
   const char* rejection_reason() const { return rejection_; }
   int consecutive_failures() const { return failures_; }
+  const WbcTiming& timing() const { return timing_; }
   const WbcConfig& config() const { return config_; }
 
  private:
@@ -146,6 +157,7 @@ class WholeBodyController {
   Eigen::Matrix<double, 6, Eigen::Dynamic> Jb_;
   Eigen::Matrix3Xd bias_c_;
   Eigen::VectorXd x_, res_, tau_, last_tau_, last_q_des_, last_qd_des_;
+  WbcTiming timing_;
   bool have_last_ = false;
   int failures_ = 0;
   bool fault_ = false;
