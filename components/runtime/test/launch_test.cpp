@@ -7,6 +7,8 @@
 #include <signal.h>
 
 #include <fstream>
+#include <set>
+#include <sstream>
 
 using namespace alma::runtime;
 namespace t = alma::runtime::testkit;
@@ -47,19 +49,49 @@ class LaunchTest : public ::testing::Test {
 
 }  // namespace
 
+// Subcommand names listed under "Subcommands:" in a --help text.
+std::vector<std::string> Subcommands(const std::string& help) {
+  std::vector<std::string> names;
+  const auto start = help.find("Subcommands:");
+  if (start == std::string::npos) return names;
+  std::istringstream lines(help.substr(start));
+  std::string line;
+  std::getline(lines, line);
+  while (std::getline(lines, line)) {
+    if (line.empty()) break;
+    if (line.size() < 3 || line[0] != ' ' || line[2] == ' ') continue;  // continuation of a description
+    names.push_back(line.substr(2, line.find(' ', 2) - 2));
+  }
+  return names;
+}
+
 TEST_F(LaunchTest, EveryCommandHasHelp) {
-  const std::vector<std::vector<std::string>> commands = {
-      {"--help"},          {"launch", "--help"},         {"run", "--help"},   {"topic", "--help"},
-      {"topic", "list", "--help"}, {"topic", "echo", "--help"}, {"topic", "hz", "--help"}, {"topic", "types", "--help"},
-      {"component", "--help"}, {"component", "list", "--help"}, {"component", "types", "--help"},
-      {"bench", "--help"}, {"bench", "dds", "--help"}};
-  for (const auto& c : commands) {
+  // Walks the whole command tree (every component's commands, not only the runtime's).
+  std::vector<std::vector<std::string>> pending = {{}};
+  std::set<std::string> seen;
+  while (!pending.empty()) {
+    std::vector<std::string> command = pending.back();
+    pending.pop_back();
+    std::vector<std::string> args = command;
+    args.push_back("--help");
     int rc = -1;
-    const std::string out = RunAlma(c, &rc);
-    std::string joined;
-    for (const auto& a : c) joined += a + " ";
-    EXPECT_EQ(rc, 0) << joined << "\n" << out;
-    EXPECT_TRUE(Contains(out, "Usage:")) << joined << "\n" << out;
+    const std::string out = RunAlma(args, &rc);
+    std::string joined = "alma";
+    for (const auto& a : command) joined += " " + a;
+    seen.insert(joined);
+    EXPECT_EQ(rc, 0) << joined << " --help\n" << out;
+    EXPECT_TRUE(Contains(out, "Usage:")) << joined << " --help\n" << out;
+    if (command.size() < 3) {
+      for (const auto& sub : Subcommands(out)) {
+        auto next = command;
+        next.push_back(sub);
+        pending.push_back(next);
+      }
+    }
+  }
+  for (const char* expected : {"alma launch", "alma run", "alma topic list", "alma topic echo", "alma topic hz",
+                               "alma component list", "alma component types", "alma bench dds"}) {
+    EXPECT_EQ(seen.count(expected), 1u) << expected << " not found in the help tree";
   }
 }
 
