@@ -1,7 +1,8 @@
-// Real-time path: the wrappers add no heap allocation. Subscription::Latest() allocates nothing, and
-// Publisher::Publish() allocates exactly as much as a plain Fast DDS DataWriter::write() of the same sample with
-// the same QoS (Fast DDS 2.9 itself allocates inside write(): 1 block per best-effort write, more for reliable).
-// Heap allocations on the calling thread are counted by replacing the global operator new in this test binary.
+// Real-time path: the wrappers add no heap allocation. Subscription::Latest() allocates nothing (with a matched,
+// delivering writer), and Publisher::Publish() allocates exactly as much as a plain Fast DDS DataWriter::write() of
+// the same sample with the same QoS. The write comparison is made without matched readers: in one process Fast DDS
+// delivers intra-process, sometimes on the writer's thread and sometimes not, so the reader's work would be counted
+// on one side only. Heap allocations on the calling thread are counted by replacing the global operator new.
 #include "alma/runtime/messages.hpp"
 #include "alma/runtime/publisher.hpp"
 #include "alma/runtime/subscription.hpp"
@@ -58,7 +59,6 @@ Counts Measure(QosProfile profile, const std::string& topic) {
   Participant pub_side("alloc_pub", testkit::IsolatedTransport());
   Participant sub_side("alloc_sub", testkit::IsolatedTransport());
   Subscription<T> sub(sub_side, topic, profile);
-  Subscription<T> raw_sub(sub_side, topic + "_raw", profile);  // both readers exist before their writers
   Publisher<T> pub(pub_side, topic, profile);
   // Plain Fast DDS writer on a second topic, same participant QoS and writer QoS, also matched to a reader.
   namespace dds = eprosima::fastdds::dds;
@@ -67,26 +67,27 @@ Counts Measure(QosProfile profile, const std::string& topic) {
   dds::DomainParticipant* raw = factory->create_participant(config.domain_id, MakeParticipantQos("alloc_raw", config));
   dds::TypeSupport type(new PubSubT());
   type.register_type(raw);
-  dds::Topic* raw_topic = raw->create_topic(topic + "_raw", type.get_type_name(), dds::TOPIC_QOS_DEFAULT);
+  dds::Topic* raw_topic = raw->create_topic(topic + "_unread", type.get_type_name(), dds::TOPIC_QOS_DEFAULT);
   dds::DataWriter* writer = raw->create_publisher(dds::PUBLISHER_QOS_DEFAULT)->create_datawriter(raw_topic, MakeWriterQos(profile));
-  EXPECT_TRUE(testkit::WaitUntil([&] {
-    return pub.MatchedSubscriptions() > 0 && sub.MatchedPublishers() > 0 && raw_sub.MatchedPublishers() > 0;
-  }));
+  Publisher<T> unread(pub_side, topic + "_unread_runtime", profile);  // no reader, like the raw writer
+  EXPECT_TRUE(testkit::WaitUntil([&] { return pub.MatchedSubscriptions() > 0 && sub.MatchedPublishers() > 0; }));
   T message{};
   T latest{};
   for (int i = 0; i < 200; ++i) {  // warm-up: pools, caches
     pub.Publish(message);
+    unread.Publish(message);
     writer->write(&message);
   }
   EXPECT_TRUE(sub.WaitForCount(1, testkit::kGenerousTimeout));
   // Interleaved, so that any state that builds up over the run affects both the same way.
   for (int i = 0; i < kWrites; ++i) {
-    c.publish += Count([&] { pub.Publish(message); });
+    c.publish += Count([&] { unread.Publish(message); });
     c.raw_write += Count([&] { writer->write(&message); });
   }
-  c.latest = Count([&] {
-    for (int i = 0; i < kWrites; ++i) sub.Latest(latest);
-  });
+  for (int i = 0; i < kWrites; ++i) {
+    pub.Publish(message);  // keeps samples arriving; only Latest() is counted
+    c.latest += Count([&] { sub.Latest(latest); });
+  }
   raw->delete_contained_entities();
   factory->delete_participant(raw);
   return c;
