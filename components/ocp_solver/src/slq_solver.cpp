@@ -172,6 +172,7 @@ struct SlqSolver::Impl {
   void ApplyQRightWy(MatrixXd& mat, int m);
   void RunTrial(Trial& t, int worker, bool feedforward);
   int LineSearch();  // index of the accepted trial or -1
+  int rollouts = 0;  // of the last line search
   double ExpectedDecrease(double alpha) const {
     // LQ model of the cost change plus the first-order decrease alpha * rho_eq * |g|_1 of the l1 term
     // (the linearised equalities and defects shrink by (1 - alpha) along the step).
@@ -717,6 +718,7 @@ void SlqSolver::Impl::RunTrial(Trial& t, int worker, bool feedforward) {
 // result does not depend on the number of threads). A dynamically infeasible nominal (first iteration
 // from a guess or after a shift) has no comparable merit: if no step passes Armijo, the best trial is taken.
 int SlqSolver::Impl::LineSearch() {
+  rollouts = 0;
   const int T = static_cast<int>(trials.size());
   const int count = static_cast<int>(alphas.size());
   int best = -1;
@@ -728,10 +730,11 @@ int SlqSolver::Impl::LineSearch() {
     for (int i = 0; i < batch; ++i) trials[i].alpha = alphas[start + i];
     auto task = [this](int i, int worker) { RunTrial(trials[i], worker, true); };
     pool.Run(batch, task);
+    rollouts += batch;
     for (int i = 0; i < batch; ++i) {
       const Trial& t = trials[i];
       if (!t.ok) continue;
-      if (Acceptable(t)) return i;
+      if (Acceptable(t) || (settings.real_time_iteration && settings.rti_full_step)) return i;
       if (nominal_infeasible && t.merit < best_merit) {
         best_merit = t.merit;
         best_slot_alpha_index = start + i;
@@ -742,6 +745,7 @@ int SlqSolver::Impl::LineSearch() {
   if (best_slot_alpha_index >= 0) {  // re-run the best step (its slot was overwritten by later batches)
     trials[0].alpha = alphas[best_slot_alpha_index];
     RunTrial(trials[0], 0, true);
+    ++rollouts;
     if (trials[0].ok) best = 0;
   }
   return best;
@@ -855,6 +859,9 @@ const SolveResult& SlqSolver::Impl::Solve(double t0, const VectorXd& x0_in) {
     timing.backward_ms = Ms(t_lq, t_backward);
     timing.forward_ms = Ms(t_backward, t_forward);
     timing.total_ms = Ms(t_begin, t_forward);
+    timing.step = accepted >= 0 ? trials[accepted].alpha : 0.0;
+    timing.rollouts = rollouts;
+    timing.regularization = reg;
     result.iteration_timings.push_back(timing);
 
     const double scale = std::max(1.0, std::abs(merit_before));

@@ -261,6 +261,29 @@ TEST(Mpc, RealTimeIterationDoesExactlyTheRequestedIterations) {
   }
 }
 
+TEST(Mpc, FullStepRtiUsesOneRolloutPerIteration) {
+  UnicycleProblem problem;
+  SolverSettings s;
+  s.real_time_iteration = true;
+  s.rti_iterations = 5;
+  s.rti_full_step = true;
+  SlqSolver solver(problem, s);
+  const SolveResult& r = solver.Solve(0.0, VectorXd::Zero(3));
+  EXPECT_EQ(r.status, SolveStatus::kRealTimeIterationDone) << ToString(r.status);
+  ASSERT_EQ(r.iteration_timings.size(), 5u);
+  for (const Timing& t : r.iteration_timings) {
+    EXPECT_EQ(t.rollouts, 1);
+    EXPECT_EQ(t.step, 1.0);
+  }
+  // With the merit line search the first iterations backtrack on this problem.
+  s.rti_full_step = false;
+  SlqSolver backtracking(problem, s);
+  const SolveResult& rb = backtracking.Solve(0.0, VectorXd::Zero(3));
+  int rollouts = 0;
+  for (const Timing& t : rb.iteration_timings) rollouts += t.rollouts;
+  EXPECT_GT(rollouts, 5);
+}
+
 TEST(Mpc, ShiftAndWarmStartTrackTheConvergedSolution) {
   // Converge, then run a receding-horizon loop on the exact model: shift by one node, start from the
   // predicted state, one RTI iteration per step. The warm-started RTI solution must stay close to the

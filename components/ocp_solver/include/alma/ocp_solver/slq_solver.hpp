@@ -35,6 +35,9 @@ struct SolverSettings {
   double min_step = 1e-3;
   double armijo = 1e-4;                              ///< backtracking line search on the merit
   double regularization = 1e-6, max_regularization = 1e6;  ///< Levenberg-Marquardt on Quu (projected)
+  /// RTI mode only: take the largest step whose rollout is finite, without the merit test (one rollout per
+  /// iteration, as in acados/OCS2 real-time iterations). Default off: backtracking on the merit.
+  bool rti_full_step = false;
   bool print = false;
 };
 
@@ -50,6 +53,9 @@ const char* ToString(SolveStatus);
 
 struct Timing {
   double lq_ms = 0, backward_ms = 0, forward_ms = 0, total_ms = 0;
+  double step = 0;  ///< accepted line-search step alpha (0: rejected)
+  int rollouts = 0; ///< closed-loop rollouts evaluated by the line search
+  double regularization = 0;  ///< Levenberg-Marquardt shift used by the backward pass
 };
 
 struct SolveResult {
