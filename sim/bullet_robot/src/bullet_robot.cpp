@@ -14,6 +14,7 @@
 #include <Eigen/LU>
 #include <Eigen/Cholesky>
 
+#include <algorithm>
 #include <cassert>
 #include <fstream>
 #include <iostream>
@@ -273,8 +274,8 @@ std::unique_ptr<BulletRobot> BulletRobot::FromUrdfString(const std::string& xml,
 
   mb.setBaseWorldTransform(ToBt(options.base_pose * r->T_base_body_));  // fixed base: forever; floating: initial
 
+  std::vector<std::vector<std::pair<Eigen::Isometry3d, btCollisionShape*>>> parts(bodies.size());
   if (options.collision_shapes) {
-    std::vector<std::vector<std::pair<Eigen::Isometry3d, btCollisionShape*>>> parts(bodies.size());
     for (int k = 0; k < n_urdf; ++k) {
       const urdf::Link& link = *order[k];
       const Body& b = bodies[body_of[k]];
@@ -306,8 +307,25 @@ std::unique_ptr<BulletRobot> BulletRobot::FromUrdfString(const std::string& xml,
         }
       }
     }
+  }
+  {
     for (size_t bi = 0; bi < bodies.size(); ++bi) {
-      if (parts[bi].empty()) continue;
+      if (parts[bi].empty()) {
+        // A body without shapes still needs a collider: Bullet assigns multibody constraints (joint limits,
+        // friction motors) to islands through the links' colliders. This one collides with nothing.
+        auto* shape = new btSphereShape(0.001);
+        r->shapes_.push_back(shape);
+        auto* col = new btMultiBodyLinkCollider(&mb, static_cast<int>(bi) - 1);
+        col->setCollisionShape(shape);
+        r->placeholders_.push_back(col);
+        r->colliders_.push_back(col);
+        if (bi == 0) {
+          mb.setBaseCollider(col);
+        } else {
+          mb.getLink(static_cast<int>(bi) - 1).m_collider = col;
+        }
+        continue;
+      }
       btCollisionShape* shape = parts[bi][0].second;
       if (parts[bi].size() > 1 || !parts[bi][0].first.isApprox(Eigen::Isometry3d::Identity(), 1e-12)) {
         auto* compound = new btCompoundShape(false, static_cast<int>(parts[bi].size()));
@@ -554,6 +572,7 @@ Eigen::Vector3d BulletRobot::CenterOfMass() const {
 double BulletRobot::LowestColliderZ() const {
   double z = std::numeric_limits<double>::infinity();
   for (const auto* c : colliders_) {
+    if (std::find(placeholders_.begin(), placeholders_.end(), c) != placeholders_.end()) continue;
     btVector3 lo, hi;
     c->getCollisionShape()->getAabb(c->getWorldTransform(), lo, hi);
     z = std::min(z, static_cast<double>(lo.z()));
@@ -563,7 +582,10 @@ double BulletRobot::LowestColliderZ() const {
 
 void BulletRobot::AddToWorld(btMultiBodyDynamicsWorld& world, int collision_group, int collision_mask) {
   world.addMultiBody(mb_);
-  for (auto* c : colliders_) world.addCollisionObject(c, collision_group, collision_mask);
+  for (auto* c : colliders_) {
+    const bool placeholder = std::find(placeholders_.begin(), placeholders_.end(), c) != placeholders_.end();
+    world.addCollisionObject(c, placeholder ? 0 : collision_group, placeholder ? 0 : collision_mask);
+  }
 }
 
 void BulletRobot::RemoveFromWorld(btMultiBodyDynamicsWorld& world) {

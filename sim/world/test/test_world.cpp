@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <new>
+#include <BulletDynamics/Featherstone/btMultiBody.h>
 #include <filesystem>
 #include <fstream>
 
@@ -88,6 +89,57 @@ TEST(World, PendulumPeriodMatchesAnalytic) {
     max_th = std::max(max_th, std::abs(w.EncoderQ()[0]));
   }
   EXPECT_NEAR(max_th, theta0, 2e-3);
+}
+
+// Joint damping, Coulomb friction and limits from the URDF <dynamics>/<limit>, each switched on alone.
+TEST(World, JointDampingFrictionAndLimits) {
+  const double m = 1.2, l = 0.5, I = 0.04 + m * l * l, mgl = m * 9.81 * l;
+  auto world = [&](double damping_scale, double friction_scale, bool limits, double theta0) {
+    std::ostringstream s;
+    s << "ground: {enabled: false}\nrobot: {urdf: pendulum_dynamics.urdf, floating_base: false, "
+      << "joint_damping_scale: " << damping_scale << ", joint_friction_scale: " << friction_scale
+      << ", joint_limits: " << (limits ? "true" : "false") << ", initial_joints: {hinge: " << theta0 << "}}\n";
+    return ParseWorldConfig(s.str(), "dyn-world", kData);
+  };
+  {  // damping only: small-angle envelope decays as exp(-d t / (2 I)); compare positive peaks over 6 s
+    World w(world(1.0, 0.0, false, 0.1));
+    const double d = 0.2;
+    double prev = 0.0, prev2 = 0.0, first_peak = 0.0, first_t = 0.0, last_peak = 0.0, last_t = 0.0;
+    for (int i = 0; i < 6000; ++i) {
+      w.Step();
+      const double th = w.EncoderQ()[0];
+      if (i >= 2 && prev > prev2 && prev >= th && prev > 0.0) {  // a positive peak at the previous step
+        if (first_peak == 0.0) first_peak = prev, first_t = w.Time() - 0.001;
+        last_peak = prev, last_t = w.Time() - 0.001;
+      }
+      prev2 = prev;
+      prev = th;
+    }
+    ASSERT_GT(last_t - first_t, 2.5);
+    const double rate = std::log(first_peak / last_peak) / (last_t - first_t);
+    EXPECT_NEAR(rate, d / (2.0 * I), 0.03 * d / (2.0 * I)) << "decay rate";
+  }
+  {  // friction only: the pendulum stops where gravity no longer beats friction, and stays there
+    World w(world(0.0, 1.0, false, 0.45));
+    for (int i = 0; i < 8000; ++i) w.Step();
+    const double th = w.Robot().MultiBody().getJointPos(0);
+    EXPECT_LE(mgl * std::abs(std::sin(th)), 0.3 + 1e-6) << th;
+    EXPECT_LT(std::abs(w.EncoderQd()[0]), 1e-6);
+    EXPECT_LT(std::abs(th), 0.45 - 0.05);  // it did swing and lose energy
+    for (int i = 0; i < 1000; ++i) w.Step();
+    EXPECT_NEAR(w.Robot().MultiBody().getJointPos(0), th, 1e-6);  // stuck
+  }
+  {  // limit only: released at 0 with a 3 rad/s kick, the rod never passes 0.5 rad (beyond solver slack)
+    World w(world(0.0, 0.0, true, 0.0));
+    w.Robot().MultiBody().setJointVel(0, 3.0);
+    double max_th = 0.0;
+    for (int i = 0; i < 2000; ++i) {
+      w.Step();
+      max_th = std::max(max_th, w.EncoderQ()[0]);
+    }
+    EXPECT_GT(max_th, 0.45);  // 3 rad/s would reach ~0.9 rad without the limit
+    EXPECT_LT(max_th, 0.52);
+  }
 }
 
 std::string DoorWorld(double k, double d, double coulomb, double mass = 12.0) {

@@ -125,7 +125,8 @@ class BulletRobot {
   /// ClearForces). Real-time safe.
   void ApplyExternalForce(int bullet_link, const Eigen::Vector3d& force_I, const Eigen::Vector3d& point_I);
   void ClearForces();
-  /// Colliders built from the URDF (owned by this object).
+  /// Colliders built from the URDF (owned by this object); shape-less bodies get a placeholder collider that
+  /// collides with nothing (Bullet needs a collider per link to solve that link's joint constraints).
   const std::vector<btMultiBodyLinkCollider*>& Colliders() const { return colliders_; }
   /// Lowest world z of all collider bounding boxes at the current state (+inf without colliders).
   double LowestColliderZ() const;
@@ -154,6 +155,7 @@ class BulletRobot {
   std::vector<double> body_mass_;            // per Bullet body (0 = base, i+1 = Bullet link i)
   Eigen::Isometry3d T_base_body_ = Eigen::Isometry3d::Identity();  // root link frame -> Bullet base frame
   std::vector<btMultiBodyLinkCollider*> colliders_;
+  std::vector<btMultiBodyLinkCollider*> placeholders_;  // colliders of shape-less bodies (collide with nothing)
   std::vector<btCollisionShape*> shapes_;
   struct Scratch;
   std::unique_ptr<Scratch> scratch_;
