@@ -26,3 +26,15 @@ endif()
 if(ALMA_BUILD_TESTS)
   alma_add_gtest(planner_closed_loop_test SOURCES test/closed_loop_test.cpp LIBS alma_planner LABELS planner TIMEOUT 1200)
 endif()
+
+# The DDS component (only this part links the runtime; the algorithm library above stays DDS-free).
+if(TARGET alma_runtime)
+  alma_add_library(alma_planner_component
+    SOURCES src/planner_component.cpp
+    PUBLIC_LIBS alma_planner alma_runtime)
+  alma_add_cli_sources(SOURCES cli/register_planner.cpp LIBS alma_planner_component)
+  if(ALMA_BUILD_TESTS AND TARGET alma_runtime_testing)
+    alma_add_gtest(planner_component_test SOURCES test/planner_component_test.cpp
+      LIBS alma_planner_component alma_runtime_testing LABELS planner TIMEOUT 300)
+  endif()
+endif()

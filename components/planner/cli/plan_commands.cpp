@@ -80,8 +80,7 @@ Stat Stats(std::vector<double> v) {
 nlohmann::json BenchCase(const std::string& name, const std::string& scenario_name, int threads, int updates) {
   Scenario s = LoadScenario(scenario_name);
   auto model = std::make_shared<const model::Model>(model::Model::FromUrdfFile(s.planner.urdf_path, model::ModelOptions::AlmaC()));
-  PlannerConfig c = s.planner;
-  if (c.nominal_joints.size() == 0) c.nominal_joints = DefaultStandingPose(*model);
+  const PlannerConfig c = ResolveRobotDefaults(*model, s.planner);
   auto problem = std::make_shared<ContactImplicitProblem>(model, c, threads);
   MpcSettings ms;
   ms.iterations_per_update = 1;

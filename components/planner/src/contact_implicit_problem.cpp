@@ -226,6 +226,40 @@ VectorXd ContactImplicitProblem::InitialState() const {
   return x;
 }
 
+VectorXd ContactImplicitProblem::StateFromMeasurement(const Vector3d& r, const Eigen::Quaterniond& orientation,
+                                                      const Vector3d& v, const Vector3d& w, const VectorXd& qj,
+                                                      const VectorXd& qdj, const std::vector<VectorXd>& object_q,
+                                                      const std::vector<VectorXd>& object_v) const {
+  const int na = layout_.NumJoints();
+  if (qj.size() != na || qdj.size() != na)
+    throw std::invalid_argument("planner: measured joints have " + std::to_string(qj.size()) + " entries, expected " +
+                                std::to_string(na));
+  if (object_q.size() != objects_.size() || object_v.size() != objects_.size())
+    throw std::invalid_argument("planner: measured " + std::to_string(object_q.size()) + " objects, expected " +
+                                std::to_string(objects_.size()));
+  VectorXd x = VectorXd::Zero(layout_.nx());
+  const Matrix3d R = orientation.normalized().toRotationMatrix();
+  // ZYX Euler angles of R = Rz(yaw) Ry(pitch) Rx(roll).
+  const Vector3d e(std::atan2(R(1, 0), R(0, 0)), std::asin(std::clamp(-R(2, 0), -1.0, 1.0)), std::atan2(R(2, 1), R(2, 2)));
+  x.segment<3>(Layout::kBasePosition) = r;
+  x.segment<3>(Layout::kBaseEuler) = e;
+  x.segment(Layout::kJoints, na) = qj;
+  Workspace& ws = *workspaces_.back();
+  ws.q.head<3>() = r;
+  ws.q.segment<4>(3) = Eigen::Quaterniond(R).coeffs();
+  ws.q.tail(na) = qj;
+  ws.v << v, w, qdj;
+  x.segment<6>(Layout::kMomentum) = model::CentroidalMomentumMatrix(*model_, ws.data, ws.q) * ws.v;  // (2.6)
+  for (int j = 0; j < layout_.NumObjects(); ++j) {
+    const int n = layout_.ObjectDofs(j);
+    if (object_q[j].size() != n || object_v[j].size() != n)
+      throw std::invalid_argument("planner: object '" + config_.objects[j].id + "' measured with the wrong size");
+    x.segment(layout_.ObjectPosition(j), n) = object_q[j];
+    x.segment(layout_.ObjectVelocity(j), n) = object_v[j];
+  }
+  return x;
+}
+
 VectorXd ContactImplicitProblem::StaticInput(double t) const {
   VectorXd u = VectorXd::Zero(layout_.nu());
   const StanceFlags stance = gait_.Stance(t);

@@ -165,15 +165,19 @@ double Metric(const Criterion& c, const Scenario& s, const ContactImplicitProble
 
 }  // namespace
 
+PlannerConfig ResolveRobotDefaults(const model::Model& model, PlannerConfig config) {
+  if (config.nominal_joints.size() == 0) config.nominal_joints = DefaultStandingPose(model);
+  if (config.base_position.z() <= 0.0) {
+    config.base_position.z() = StandingHeight(model, config, 0.03);
+    config.base_target_position.z() = config.base_position.z();
+  }
+  return config;
+}
+
 PlanRunResult RunPlan(const Scenario& scenario, bool verbose) {
   auto model = std::make_shared<const model::Model>(
       model::Model::FromUrdfFile(scenario.planner.urdf_path, model::ModelOptions::AlmaC()));
-  PlannerConfig config = scenario.planner;
-  if (config.nominal_joints.size() == 0) config.nominal_joints = DefaultStandingPose(*model);
-  if (config.base_position.z() <= 0.0) {
-    config.base_position.z() = StandingHeight(*model, config, 0.03);
-    config.base_target_position.z() = config.base_position.z();
-  }
+  const PlannerConfig config = ResolveRobotDefaults(*model, scenario.planner);
   const RunSettings& run = scenario.run;
   auto problem = std::make_shared<ContactImplicitProblem>(model, config, run.threads);
   MpcSettings ms;

@@ -2,6 +2,7 @@
 // differences, on ALMA C with doors and a ball, in all gait modes and both contact models.
 #include "alma/model/model.hpp"
 #include "alma/planner/contact_implicit_problem.hpp"
+#include "alma/planner/euler.hpp"
 #include "test_support.hpp"
 
 #include <gtest/gtest.h>
@@ -200,5 +201,30 @@ TEST(PlannerProblem, BadConfigIsAClearError) {
   expect_error(c, "nominal_joints has 12 entries, the robot has 18 joints");
 }
 
+}  // namespace
+}  // namespace alma::planner
+
+namespace alma::planner {
+namespace {
+TEST(PlannerProblem, StateFromMeasurementRoundTrip) {
+  // A measured state built from a planner state (pose, twist from (2.6), joints, objects) maps back to it.
+  ContactImplicitProblem p(test::AlmaC(), test::DoorConfig());
+  std::mt19937 rng(9);
+  Eigen::VectorXd x, u;
+  RandomPoint(p, rng, x, u);
+  const Eigen::Vector3d e = x.segment<3>(Layout::kBaseEuler);
+  const Eigen::Quaterniond quat(RotationZyx<double>(e));
+  // Base twist that the planner's dynamics (2.6) implies for (h, v_j): read it from the flow map.
+  Eigen::VectorXd xdot;
+  ASSERT_TRUE(p.Flow(0.0, x, u, xdot));
+  const Eigen::Vector3d v = xdot.segment<3>(Layout::kBasePosition);
+  const Eigen::Vector3d w = EulerRateToOmega<double>(e) * xdot.segment<3>(Layout::kBaseEuler);
+  const int na = p.layout().NumJoints();
+  const Eigen::VectorXd qd = u.segment(p.layout().JointVelocity(), na);
+  const Eigen::VectorXd back = p.StateFromMeasurement(
+      x.segment<3>(Layout::kBasePosition), quat, v, w, x.segment(Layout::kJoints, na), qd,
+      {x.segment(p.layout().ObjectPosition(0), 1)}, {x.segment(p.layout().ObjectVelocity(0), 1)});
+  EXPECT_LT((back - x).cwiseAbs().maxCoeff(), 1e-9) << (back - x).transpose();
+}
 }  // namespace
 }  // namespace alma::planner

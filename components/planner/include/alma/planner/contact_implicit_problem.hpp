@@ -17,6 +17,8 @@
 #include "alma/planner/layout.hpp"
 #include "alma/planner/planner_config.hpp"
 
+#include <Eigen/Geometry>
+
 #include <memory>
 #include <vector>
 
@@ -72,6 +74,16 @@ class ContactImplicitProblem final : public ocp::Problem {
   /// Start time of the problem (set by PrepareSolve).
   double StartTime() const { return t0_; }
   NodeModes ModesAt(double t) const;
+
+  /// Planner state from a measured robot state (RobotState): base pose (r_IB, quaternion of R_IB), world-aligned
+  /// base twist, joints, and the objects' generalized positions/velocities (ObjectState); h_com = A(q) v (2.6).
+  /// Throws std::invalid_argument on wrong sizes.
+  Eigen::VectorXd StateFromMeasurement(const Eigen::Vector3d& base_position, const Eigen::Quaterniond& base_orientation,
+                                       const Eigen::Vector3d& base_linear_velocity,
+                                       const Eigen::Vector3d& base_angular_velocity, const Eigen::VectorXd& q_joints,
+                                       const Eigen::VectorXd& qd_joints,
+                                       const std::vector<Eigen::VectorXd>& object_positions,
+                                       const std::vector<Eigen::VectorXd>& object_velocities) const;
 
   /// Initial state from config (robot pose, nominal joints, object initial states, zero momentum).
   Eigen::VectorXd InitialState() const;

@@ -47,6 +47,10 @@ struct PlanRunResult {
 /// (legs bent, arm folded forward); zero for other joints.
 Eigen::VectorXd DefaultStandingPose(const model::Model& model);
 
+/// Fills what a scenario may leave open: the nominal joints (DefaultStandingPose) and, when base_position.z <= 0,
+/// the standing base height that puts the feet on the ground (also used as the base target height).
+PlannerConfig ResolveRobotDefaults(const model::Model& model, PlannerConfig config);
+
 /// Runs the scenario in the planner's own model. Throws ScenarioError/std::invalid_argument on bad config.
 PlanRunResult RunPlan(const Scenario& scenario, bool verbose = false);
 

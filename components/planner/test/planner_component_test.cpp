@@ -1,0 +1,67 @@
+// The planner component over DDS: RobotState (+ ObjectState) in, MpcPlan out, with the problem's dimensions and a
+// first state equal to the measurement.
+#include "alma/model/model.hpp"
+#include "alma/planner/plan_runner.hpp"
+#include "alma/planner/planner_component.hpp"
+#include "alma/runtime/host.hpp"
+#include "alma/runtime/registry.hpp"
+#include "alma/runtime/testing.hpp"
+
+#include <gtest/gtest.h>
+
+ALMA_REGISTER_COMPONENT(alma::planner::PlannerComponent, "planner", "contact-implicit MPC (test registration)");
+
+namespace alma::planner {
+namespace {
+
+using namespace alma::runtime;
+
+TEST(PlannerComponent, PublishesPlansFromRobotState) {
+  testkit::ShmGuard shm;
+  Participant test_side("test", testkit::IsolatedTransport());
+  Publisher<msg::RobotState> state_pub(test_side, "/alma/robot_state", QosProfile::kState);
+  Subscription<msg::MpcPlan> plan_sub(test_side, "/alma/mpc_plan", QosProfile::kPlan);
+  Participant host_side("host", testkit::IsolatedTransport());
+  ComponentHost host(host_side);
+  host.Add({"planner", "planner", YAML::Load("scenario: door_push_arm\nset: [objects.door.stiffness=5]"), "<test>", ""});
+  host.Start();
+
+  // The measured robot: standing at the scenario's nominal pose.
+  const Scenario s = LoadScenario("door_push_arm");
+  const auto model = model::Model::FromUrdfFile(s.planner.urdf_path, model::ModelOptions::AlmaC());
+  const PlannerConfig c = ResolveRobotDefaults(model, s.planner);
+  msg::RobotState rs{};
+  rs.base_position()[2] = c.base_position.z();
+  rs.base_orientation()[3] = 1.0;
+  for (int i = 0; i < 18; ++i) rs.q()[i] = c.nominal_joints[i];
+  rs.valid(true);
+  ASSERT_TRUE(testkit::WaitUntil([&] { return state_pub.MatchedSubscriptions() > 0; }));
+  ASSERT_TRUE(testkit::WaitUntil([&] {
+    state_pub.Publish(rs);
+    return plan_sub.Count() >= 3;
+  }, std::chrono::seconds(60)));
+  msg::MpcPlan plan;
+  ASSERT_TRUE(plan_sub.Latest(plan));
+  EXPECT_EQ(plan.nx(), 32u);
+  EXPECT_EQ(plan.nu(), 35u);
+  EXPECT_EQ(plan.nodes(), 61u);  // N + 1 states for T = 1 s at dt = 1/60
+  ASSERT_EQ(plan.x().size(), static_cast<size_t>(plan.nodes() * plan.nx()));
+  EXPECT_NEAR(plan.x()[8], c.base_position.z(), 1e-9);  // x_0 = measurement: base height
+  EXPECT_NEAR(plan.x()[12 + 1], c.nominal_joints[1], 1e-9);
+  EXPECT_EQ(plan.foot_contact()[0], 0x0f);  // stance: all four feet
+  EXPECT_GE(plan.solver_status(), 0);
+  EXPECT_TRUE(plan.has_gains());
+  host.RequestStop();
+  host.Join();
+  EXPECT_FALSE(host.AnyFailed());
+}
+
+TEST(PlannerComponent, BadScenarioFailsConfigure) {
+  Participant p("host", testkit::IsolatedTransport());
+  ComponentHost host(p);
+  Component& planner = host.Add({"planner", "planner", YAML::Load("scenario: no_such_scenario"), "<test>", ""});
+  EXPECT_FALSE(planner.Configure(YAML::Load("scenario: no_such_scenario"), "<test>"));
+}
+
+}  // namespace
+}  // namespace alma::planner
