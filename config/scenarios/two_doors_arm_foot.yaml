@@ -8,7 +8,7 @@ robot:
 objects:
   - id: door1
     kind: door
-    hinge_position: [0.82, -0.6, 0.0]
+    hinge_position: [0.82, -0.45, 0.0]
     yaw: 1.5707963
     width: 0.6
     height: 2.0
@@ -17,10 +17,10 @@ objects:
     damping: 2.0
     target: [0.4]
     position_weight: 1000
-    velocity_weight: 50
+    velocity_weight: 500
   - id: door2
     kind: door
-    hinge_position: [0.52, 0.05, 0.0]
+    hinge_position: [0.70, 0.05, 0.0]
     yaw: 1.5707963
     width: 0.5
     height: 0.6
@@ -29,14 +29,14 @@ objects:
     damping: 1.0
     target: [0.3]
     position_weight: 1000
-    velocity_weight: 50
+    velocity_weight: 500
 planner:
   horizon: 1.0
   dt: 0.0166666667
   mpc_rate: 60
   gait: paw_up_lf
   contacts: [ARM_EE, LF_FOOT]
-  weights: {alpha: [0, 1, 1], arm_joint: 0.1}
+  weights: {alpha: [0, 1, 1], arm_joint: 0.1, slack: 3000}
 run:
   duration: 4.0
 criteria:

@@ -319,7 +319,9 @@ bool WritePlanOutputs(const PlanRunResult& r, const std::string& dir) {
   }
   std::string objects;
   for (const auto& id : r.object_ids) objects += (objects.empty() ? "" : ",") + id;
-  const std::string cmd = "python3 '" + script + "' '" + dir + "' '" + objects + "'";
+  // Debian's interpreter has python3-matplotlib; a python3 earlier on PATH (pyenv, venv) may not.
+  const std::string python = fs::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
+  const std::string cmd = python + " '" + script + "' '" + dir + "' '" + objects + "'";
   if (std::system(cmd.c_str()) != 0) {
     std::cerr << "alma plan: plotting failed (is python3-matplotlib installed?); CSV and metrics.json written\n";
     return false;
