@@ -162,6 +162,26 @@ TEST_P(LqKkt, FeedbackGainsAreTheKktSensitivity) {
 
 INSTANTIATE_TEST_SUITE_P(Equalities, LqKkt, ::testing::Values(0, 1, 2, 3));
 
+TEST(LqKktLarger, EqualityCountVariesPerStage) {
+  // m_k = 0, 1, 2, 3, 0, 1, ... rows (as with gait-dependent constraints), against the dense KKT.
+  LqProblem base = LqProblem::Random(6, 4, 16, 3, 21);
+  auto stages = base.Stages();
+  for (size_t k = 0; k < stages.size(); ++k) {
+    const int m = static_cast<int>(k % 4);
+    stages[k].C = MatrixXd(stages[k].C.topRows(m));
+    stages[k].D = MatrixXd(stages[k].D.topRows(m));
+    stages[k].e = VectorXd(stages[k].e.head(m));
+  }
+  LqProblem problem(stages, base.Qf(), base.qf());
+  const VectorXd x0 = VectorXd::LinSpaced(6, 1.0, -1.0);
+  const KktSolution kkt = SolveKkt(problem, x0);
+  SlqSolver solver(problem, OneIteration());
+  const SolveResult& r = solver.Solve(0.0, x0);
+  EXPECT_EQ(r.status, SolveStatus::kRealTimeIterationDone) << ToString(r.status);
+  EXPECT_LT(MaxDiff(solver.Solution().x, kkt.x), 1e-8);
+  EXPECT_LT(MaxDiff(solver.Solution().u, kkt.u), 1e-8);
+}
+
 TEST(LqKktLarger, ManyEqualitiesAndThreads) {
   // Larger stages (nx 12, nu 10, 6 equalities) so that several reflectors act on every block, 2 threads.
   LqProblem problem = LqProblem::Random(12, 10, 12, 6, 77);
