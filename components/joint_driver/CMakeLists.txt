@@ -14,4 +14,8 @@ if(TARGET alma_runtime)
     SOURCES src/joint_driver_component.cpp src/sim_backend.cpp
     PUBLIC_LIBS alma_joint_driver alma_runtime)
   alma_add_cli_sources(SOURCES src/register_joint_driver.cpp LIBS alma_joint_driver_component)
+  alma_add_gtest(test_joint_driver_component
+    SOURCES test/test_joint_driver_component.cpp
+    LIBS alma_joint_driver_component alma_runtime_testing
+    TIMEOUT 600)
 endif()
