@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 #include <signal.h>
 
+#include <cstring>
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -221,4 +222,28 @@ TEST_F(LaunchTest, BenchDdsPrintsTheJson) {
   for (const char* key : {"\"runtime_us\"", "\"raw_us\"", "\"median\"", "\"p99\"", "\"ratio_median\""}) {
     EXPECT_TRUE(Contains(out, key)) << out;
   }
+}
+
+TEST_F(LaunchTest, CrashedChildIsReportedAndItsSharedMemoryRemoved) {
+  const std::string log = std::string(::testing::TempDir()) + "crash_test.log";
+  t::ChildProcess launch({kAlma, "launch", kLaunchDir + "demo_talker_listener.yaml"}, log);
+  // The launcher prints "[launch] process talker_process pid N: ...".
+  pid_t talker = -1;
+  ASSERT_TRUE(t::WaitUntil([&] {
+    const std::string out = ReadFile(log);
+    const auto pos = out.find("process talker_process pid ");
+    if (pos == std::string::npos) return false;
+    talker = static_cast<pid_t>(std::atol(out.c_str() + pos + std::strlen("process talker_process pid ")));
+    return talker > 0;
+  })) << ReadFile(log);
+  // Let it create its DDS entities (its status appears), then kill it without any chance to clean up.
+  ASSERT_TRUE(t::WaitUntil([&] { return Contains(RunAlma({"component", "list"}), "talker"); },
+                           std::chrono::seconds(60), std::chrono::milliseconds(200)));
+  ASSERT_GT(talker, 0);
+  kill(talker, SIGKILL);
+  EXPECT_EQ(launch.Wait(std::chrono::seconds(60)), 1) << ReadFile(log);
+  const std::string out = ReadFile(log);
+  EXPECT_TRUE(Contains(out, "process talker_process (pid " + std::to_string(talker) + ") exited with code 137")) << out;
+  EXPECT_TRUE(Contains(out, "stopping every process")) << out;
+  EXPECT_TRUE(shm_.NewZombies().empty()) << "the launcher left the crashed process's segments";
 }
