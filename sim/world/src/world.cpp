@@ -17,6 +17,7 @@
 #include <LinearMath/btDefaultMotionState.h>
 
 #include <algorithm>
+#include <cassert>
 #include <cmath>
 #include <stdexcept>
 
@@ -287,7 +288,10 @@ World::~World() {
   if (w.ground) dyn_->removeCollisionObject(w.ground.get());
 }
 
-void World::SetJointTorques(const Eigen::Ref<const Eigen::VectorXd>& tau) { tau_cmd_ = tau; }
+void World::SetJointTorques(const Eigen::Ref<const Eigen::VectorXd>& tau) {
+  assert(tau.size() == tau_cmd_.size());
+  tau_cmd_ = tau;  // same size: no allocation
+}
 
 int World::ObjectIndex(const std::string& name) const {
   for (size_t i = 0; i < objects_.size(); ++i) {
