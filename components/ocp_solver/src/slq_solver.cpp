@@ -92,6 +92,7 @@ enum NodeStatus { kNodeOk = 0, kNodeNumerical = 1, kNodeInvalid = 2 };
 
 constexpr double kAlInnerTolerance = 1e-3;  // relative merit change that ends an inner AL loop
 constexpr double kMaxAlPenalty = 1e8;
+constexpr double kAlPenaltyRange = 100.0;  // rho grows to at most 100 al_penalty within one Solve()
 
 }  // namespace
 
@@ -887,7 +888,7 @@ const SolveResult& SlqSolver::Impl::Solve(double t0, const VectorXd& x0_in) {
       if (al && (rti || relative_change <= std::max(settings.cost_tolerance, kAlInnerTolerance))) {
         UpdateMultipliers(t.values, t.terminal);
         if (!rti && nominal_parts.ineq_max > 0.25 * previous_ineq) {
-          rho = std::min(rho * settings.al_penalty_growth, kMaxAlPenalty);
+          rho = std::min(rho * settings.al_penalty_growth, std::min(kMaxAlPenalty, kAlPenaltyRange * settings.al_penalty));
         }
         previous_ineq = nominal_parts.ineq_max;
       }
@@ -903,7 +904,7 @@ const SolveResult& SlqSolver::Impl::Solve(double t0, const VectorXd& x0_in) {
       if (al && stalled) {  // inner loop done but inequalities violated: outer AL update at the nominal
         UpdateMultipliers(approx, terminal);
         if (!rti && nominal_parts.ineq_max > 0.25 * previous_ineq) {
-          rho = std::min(rho * settings.al_penalty_growth, kMaxAlPenalty);
+          rho = std::min(rho * settings.al_penalty_growth, std::min(kMaxAlPenalty, kAlPenaltyRange * settings.al_penalty));
         }
         previous_ineq = nominal_parts.ineq_max;
         need_lq = true;
