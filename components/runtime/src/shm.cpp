@@ -43,6 +43,7 @@ bool IsLocked(const std::string& name) {
 // segments ("fast_datasharing_<guid>_el").
 const std::regex kSegmentLock("^(fastrtps_[0-9a-z]{16}|fast_datasharing_[0-9a-f._]+?)_el$");
 const std::regex kPortLock("^(fastrtps_port[0-9]{1,5})_(el|sl)$");
+const std::regex kPortSegment("^fastrtps_port[0-9]{1,5}$");
 
 // /dev/shm files mapped by any process we can inspect (data-sharing segments have no lock file: a segment
 // nobody maps is a zombie). Returns false when a process's maps could not be read, except pid 1 (the
@@ -77,6 +78,22 @@ std::vector<std::string> Zombies(const std::vector<std::string>& names) {
   std::set<std::string> mapped;
   bool mapped_known = false, mapped_complete = false;
   for (const auto& name : names) {
+    // A port segment whose lock files are gone (its owner died and a lock was cleaned, or a sender created it):
+    // a zombie when nobody maps it.
+    if (std::regex_match(name, m, kPortSegment)) {
+      if (access((kShmDir + name + "_el").c_str(), F_OK) == 0 || access((kShmDir + name + "_sl").c_str(), F_OK) == 0) {
+        continue;  // handled through its lock file
+      }
+      if (!mapped_known) {
+        mapped_complete = MappedShmFiles(mapped);
+        mapped_known = true;
+      }
+      if (mapped_complete && mapped.count(name) == 0) {
+        out.push_back(name);
+        out.push_back("sem." + name + "_mutex");
+      }
+      continue;
+    }
     if (name.rfind("fast_datasharing_", 0) == 0 && name.size() > 3 && name.compare(name.size() - 3, 3, "_el") != 0) {
       if (!mapped_known) {
         mapped_complete = MappedShmFiles(mapped);
