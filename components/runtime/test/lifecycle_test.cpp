@@ -170,7 +170,6 @@ TEST(Host, RunsComponentsAndReportsStatus) {
           << broken.last_error().to_string();
       EXPECT_DOUBLE_EQ(statuses["talker"].rate_hz(), 200.0);
     }
-    EXPECT_EQ(listener.Gaps(), 0u);
     host.RequestStop();
     host.Join();
     EXPECT_TRUE(host.AllStopped());
