@@ -77,8 +77,9 @@ Stat Stats(std::vector<double> v) {
 }
 
 /// Times MPC iterations (RTI mode, one iteration per update) along the scenario's own closed loop.
-nlohmann::json BenchCase(const std::string& name, const std::string& scenario_name, int threads, int updates) {
-  Scenario s = LoadScenario(scenario_name);
+nlohmann::json BenchCase(const std::string& name, const std::string& scenario_name, int threads, int updates,
+                         const std::vector<std::string>& sets) {
+  Scenario s = LoadScenario(scenario_name, sets);
   auto model = std::make_shared<const model::Model>(model::Model::FromUrdfFile(s.planner.urdf_path, model::ModelOptions::AlmaC()));
   const PlannerConfig c = ResolveRobotDefaults(*model, s.planner);
   auto problem = std::make_shared<ContactImplicitProblem>(model, c, threads);
@@ -113,6 +114,8 @@ void AddBenchMpc(CLI::App& bench) {
   auto* cmd = bench.add_subcommand("mpc", "Time MPC iterations for the door cases (a), (b), (c) of the planner issue");
   auto json = std::make_shared<bool>(false);
   auto updates = std::make_shared<int>(40);
+  auto sets = std::make_shared<std::vector<std::string>>();
+  cmd->add_option("--set", *sets, "Override a value in every case's scenario (key=value)")->take_all();
   cmd->add_flag("--json", *json, "Print one JSON object");
   cmd->add_option("--updates", *updates, "MPC updates to time per case")->check(CLI::Range(1, 10000));
   cmd->callback([=] {
@@ -125,7 +128,7 @@ void AddBenchMpc(CLI::App& bench) {
     out["cases"] = nlohmann::json::array();
     for (const auto& [name, scenario] : cases)
       for (int threads : {1, hw}) {
-        out["cases"].push_back(BenchCase(name, scenario, threads, *updates));
+        out["cases"].push_back(BenchCase(name, scenario, threads, *updates, *sets));
         if (hw == 1) break;
       }
     std::cout << (*json ? out.dump() : out.dump(2)) << "\n";

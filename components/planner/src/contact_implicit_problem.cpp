@@ -5,6 +5,7 @@
 #include "alma/model/algorithms.hpp"
 #include "alma/model/centroidal_kinematics.hpp"
 #include "alma/model/model.hpp"
+#include "alma/ocp_solver/penalty.hpp"
 #include "alma/planner/euler.hpp"
 
 #include <Eigen/LU>
@@ -161,7 +162,7 @@ ContactImplicitProblem::ContactImplicitProblem(std::shared_ptr<const model::Mode
 
   const int npairs = layout_.NumPairs();
   max_equalities_ = 4 * kNumFeet + 7 * npairs;
-  max_inequalities_ = kNumFeet + 4 * npairs + 2 * static_cast<int>(arm_joints_.size()) + 2 * na;
+  max_inequalities_ = kNumFeet + 4 * npairs;
 
   gait_ = Gait::FromName(config_.gait);
   targets_.alpha = config_.weights.alpha;
@@ -598,31 +599,6 @@ bool ContactImplicitProblem::Evaluate(double t, const VectorXd& x, const VectorX
       }
     }
   }
-  if (cs.arm_velocity_limits) {  // (2.10) first row
-    for (int a : arm_joints_) {
-      const int iu = layout_.JointVelocity() + a;
-      out.h[ni] = joint_velocity_limit_[a] - u[iu];
-      out.h[ni + 1] = joint_velocity_limit_[a] + u[iu];
-      if (deriv) {
-        ap->Hu(ni, iu) = -1.0;
-        ap->Hu(ni + 1, iu) = 1.0;
-      }
-      ni += 2;
-    }
-  }
-  if (cs.joint_position_limits) {
-    for (int a = 0; a < na; ++a) {
-      if (!std::isfinite(joint_lower_[a]) || !std::isfinite(joint_upper_[a])) continue;
-      const int ix = Layout::kJoints + a;
-      out.h[ni] = x[ix] - joint_lower_[a];
-      out.h[ni + 1] = joint_upper_[a] - x[ix];
-      if (deriv) {
-        ap->Hx(ni, ix) = 1.0;
-        ap->Hx(ni + 1, ix) = -1.0;
-      }
-      ni += 2;
-    }
-  }
   out.num_inequalities = ni;
 
   // ---- cost (2.4) ------------------------------------------------------------------------------------------------
@@ -722,6 +698,34 @@ void ContactImplicitProblem::AddCost(double t, const VectorXd& x, const VectorXd
       }
     }
   }
+  // Simple bounds as separable relaxed-barrier terms (the solver's penalty, applied here in O(n) with a diagonal
+  // Hessian instead of as dense inequality rows): joint position limits and the arm joint velocity limits (2.10).
+  const auto& cs = config_.constraints;
+  auto bound = [&](double h, double sign, int index, bool input) {  // h = sign * (value - limit) >= 0
+    const ocp::PenaltyValue b = ocp::RelaxedBarrier(h, cs.bound_barrier_mu, cs.bound_barrier_delta);
+    cost += b.value;
+    if (!deriv) return;
+    if (input) {
+      (*gr)[index] += sign * b.d1;
+      (*Hr)(index, index) += b.d2;
+    } else {
+      (*gq)[index] += sign * b.d1;
+      (*Hq)(index, index) += b.d2;
+    }
+  };
+  if (!state_only && cs.joint_position_limits)
+    for (int a = 0; a < na; ++a) {
+      if (!std::isfinite(joint_lower_[a]) || !std::isfinite(joint_upper_[a])) continue;
+      const int ix = Layout::kJoints + a;
+      bound(x[ix] - joint_lower_[a], 1.0, ix, false);
+      bound(joint_upper_[a] - x[ix], -1.0, ix, false);
+    }
+  if (!state_only && cs.arm_velocity_limits)
+    for (int a : arm_joints_) {
+      const int iu = layout_.JointVelocity() + a;
+      bound(joint_velocity_limit_[a] - u[iu], -1.0, iu, true);
+      bound(joint_velocity_limit_[a] + u[iu], 1.0, iu, true);
+    }
   if (state_only) return;
   // Inputs: gait forces about the static weight share, manipulation forces, joint velocities and slacks about 0.
   const StanceFlags stance = gait_.Stance(t);

@@ -249,11 +249,9 @@ void ApplyOverride(YAML::Node root, const std::string& assignment, const std::st
       }
       if (!found) throw ScenarioError("--set " + key + ": " + file + " has no entry '" + part + "' in " + walked);
     } else if (node.IsMap()) {
-      if (!node[part]) {
-        // Optional keys not written in the file may still be set if the parser knows them: allow them at the last
-        // level; the parser's unknown-key check rejects names it does not know.
-        if (!last) throw ScenarioError("--set " + key + ": unknown key '" + part + "' in " + (walked.empty() ? "<root>" : walked));
-      }
+      // Keys the file does not write (optional sections included) may still be set: the parser's unknown-key
+      // check afterwards rejects every name it does not know, with the full key path.
+      if (!node[part] && !last) node[part] = YAML::Node(YAML::NodeType::Map);
       next = node[part];
     } else {
       throw ScenarioError("--set " + key + ": '" + walked + "' is a value, not a map or list");
@@ -383,6 +381,8 @@ Scenario LoadScenario(const std::string& name_or_file, const std::vector<std::st
     cs.joint_position_limits = c.Bool("joint_position_limits", cs.joint_position_limits);
     cs.door_frame = c.Bool("door_frame", cs.door_frame);
     cs.joint_limit_margin = c.Number("joint_limit_margin", cs.joint_limit_margin, 0, 0.5);
+    cs.bound_barrier_mu = c.Number("bound_barrier_mu", cs.bound_barrier_mu, 1e-8, 10);
+    cs.bound_barrier_delta = c.Number("bound_barrier_delta", cs.bound_barrier_delta, 1e-8, 1);
     c.Finish();
   }
   RunSettings& run = s.run;

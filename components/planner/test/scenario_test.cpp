@@ -37,7 +37,9 @@ void ExpectError(const std::string& file, const std::vector<std::string>& overri
 
 TEST(Scenario, LoadsAndAppliesOverrides) {
   const std::string file = Write("ok", kDoor);
-  Scenario s = LoadScenario(file, {"objects.door.stiffness=5", "planner.horizon=0.8", "objects.0.target=[1.5]"});
+  Scenario s = LoadScenario(file, {"objects.door.stiffness=5", "planner.horizon=0.8", "objects.0.target=[1.5]",
+                                   "planner.constraints.door_frame=false"});
+  EXPECT_FALSE(s.planner.constraints.door_frame);
   ASSERT_EQ(s.planner.objects.size(), 1u);
   EXPECT_DOUBLE_EQ(s.planner.objects[0].door.stiffness, 5.0);
   EXPECT_DOUBLE_EQ(s.planner.horizon, 0.8);
@@ -54,6 +56,8 @@ TEST(Scenario, BadValuesNameFileKeyAndExpectation) {
   ExpectError(file, {"planner.dt=5"}, "planner.dt: value 5 out of range");
   ExpectError(file, {"objects.door.kind=window"}, "unknown object kind 'window'");
   ExpectError(file, {"stiffness"}, "expected key=value");
+  ExpectError(file, {"planner.constraint.door_frame=false"}, "planner.constraint: unknown key");
+  ExpectError(file, {"planer.horizon=1"}, "planer: unknown key");
   ExpectError(file, {"robot.urdf=missing.urdf"}, "robot.urdf: file 'missing.urdf' does not exist");
   ExpectError(file, {"planner.gait=gallop"}, "unknown gait 'gallop'");
   ExpectError("no_such_scenario", {}, "no built-in scenario of that name");

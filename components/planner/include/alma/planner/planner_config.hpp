@@ -64,6 +64,8 @@ struct ConstraintSettings {
   bool joint_position_limits = true;  ///< keep q_j inside the URDF limits
   bool door_frame = true;             ///< (2.10) third row: contact only inside the door frame
   double joint_limit_margin = 0.05;   ///< [rad] inside the URDF range
+  double bound_barrier_mu = 1e-2;     ///< relaxed barrier of the simple bounds (joint limits, arm velocities)
+  double bound_barrier_delta = 1e-3;
 };
 
 /// The complete planner configuration.
