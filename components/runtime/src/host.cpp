@@ -84,7 +84,9 @@ ComponentHost::~ComponentHost() {
 Component& ComponentHost::Add(const ComponentSpec& spec) {
   ComponentContext context{spec.name, spec.type, &participant_};
   auto component = registry_.Create(spec.type, context);
-  return Add(std::move(component), spec.params, spec.source.empty() ? "<inline>" : spec.source);
+  Component& added = Add(std::move(component), spec.params, spec.source.empty() ? "<inline>" : spec.source);
+  entries_.back()->key_prefix = spec.key_prefix;  // parameter errors name the key path inside the launch file
+  return added;
 }
 
 Component& ComponentHost::Add(std::unique_ptr<Component> component, YAML::Node params, std::string source) {
