@@ -15,6 +15,7 @@
 #include <iostream>
 #include <random>
 #include <string>
+#include <thread>
 #include <vector>
 
 namespace alma::wbc {
@@ -47,6 +48,8 @@ nlohmann::json Case(const std::string& name, int n, int m_eq, int m_in, bool war
 
 template <class F>
 double TimeUs(F&& f) {
+  // Pause between solves (like a control loop): keeps SCHED_FIFO below the kernel's RT throttling budget.
+  std::this_thread::sleep_for(std::chrono::microseconds(300));
   const auto t0 = std::chrono::steady_clock::now();
   f();
   const auto t1 = std::chrono::steady_clock::now();

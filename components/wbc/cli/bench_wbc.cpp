@@ -12,6 +12,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <ctime>
 #include <cstdio>
 #include <iostream>
 #include <map>
@@ -82,7 +83,16 @@ void AddBenchWbc(CLI::App& parent) {
       }
       Eigen::VectorXd q = q0, v = Eigen::VectorXd::Zero(m.nv());
       model::ForwardKinematics(m, d, q0);
+      // A 1 kHz loop (absolute wake-ups): also keeps SCHED_FIFO below the kernel's RT throttling budget.
+      timespec next{};
+      clock_gettime(CLOCK_MONOTONIC, &next);
       for (int k = 0; k < cycles; ++k) {
+        next.tv_nsec += 1000000;
+        if (next.tv_nsec >= 1000000000) {
+          next.tv_nsec -= 1000000000;
+          ++next.tv_sec;
+        }
+        clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &next, nullptr);
         const double t = 1e-3 * k;
         // Plan at time t: base sways, the arm pushes (shoulder/elbow move), the EE force follows the door.
         r.base_position = q0.head<3>() + Eigen::Vector3d(0.02 * std::sin(2.0 * t), 0.01 * std::sin(3.0 * t), 0.0);

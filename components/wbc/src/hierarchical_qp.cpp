@@ -76,6 +76,8 @@ HierarchicalQp::HierarchicalQp(int n, const std::vector<HqpTaskSpec>& tasks, con
   const int nin = std::max(1, std::max(max_level_in, total_in));
   const int neq = std::max(1, std::max(max_level_eq, level0_eq));
   Z_.setZero(n, n);
+  Zt_.setZero(n, n);
+  W_.setZero(n, n);
   Abar_.setZero(neq, n);
   M_.setZero(neq, n);
   Mt_.setZero(n, neq);
@@ -202,14 +204,26 @@ int HierarchicalQp::FactorRows(int m, int r) {
 }
 
 void HierarchicalQp::ShrinkNullSpace(int k, int r) {
-  // Z <- Z H_0 H_1 ... H_{k-1}; keep the last r - k columns.
-  for (int j = 0; j < k; ++j) {
+  // Z <- Z Q(:, k:r) with Q = H_0 H_1 ... H_{k-1}: form W = Q(:, k:r) by backward accumulation (r x (r - k)),
+  // then one product (skipped while Z is still the identity).
+  if (k == 0) return;
+  const int nr = r - k;
+  auto W = W_.topLeftCorner(r, nr);
+  W.setZero();
+  for (int c = 0; c < nr; ++c) W(k + c, c) = 1.0;
+  for (int j = k - 1; j >= 0; --j) {
     const auto v = V_.col(j).segment(0, r - j);
-    auto Zj = Z_.block(0, j, n_, r - j);
-    wtmp_.head(n_).noalias() = Zj * v;
-    Zj.noalias() -= (tau_(j) * wtmp_.head(n_)) * v.transpose();
+    auto B = W.middleRows(j, r - j);
+    wtmp_.head(nr).noalias() = B.transpose() * v;
+    B.noalias() -= (tau_(j) * v) * wtmp_.head(nr).transpose();
   }
-  for (int c = 0; c < r - k; ++c) Z_.col(c) = Z_.col(c + k);
+  if (z_identity_) {
+    Z_.leftCols(nr) = W;
+    z_identity_ = false;
+    return;
+  }
+  Zt_.topLeftCorner(n_, nr).noalias() = Z_.leftCols(r) * W;
+  Z_.leftCols(nr) = Zt_.topLeftCorner(n_, nr);
 }
 
 bool HierarchicalQp::EliminateHardEqualities(int p, int& r) {
@@ -228,7 +242,11 @@ bool HierarchicalQp::EliminateHardEqualities(int p, int& r) {
   res_.head(m).noalias() -= Abar_.topRows(m) * x;
   const double scale = 1.0 + res_.head(m).lpNorm<Eigen::Infinity>();
   if (r == 0) return res_.head(m).lpNorm<Eigen::Infinity>() <= 1e-9 * scale;
-  M_.topLeftCorner(m, r).noalias() = Abar_.topRows(m) * Z_.leftCols(r);
+  if (z_identity_) {
+    M_.topLeftCorner(m, r) = Abar_.topRows(m);
+  } else {
+    M_.topLeftCorner(m, r).noalias() = Abar_.topRows(m) * Z_.leftCols(r);
+  }
   const int k = FactorRows(m, r);
   // M = P R' Q'  ->  R(0:k,0:k)' w = (P' rhs)(0:k), minimum-norm z_p = Q [w; 0].
   for (int j = 0; j < k; ++j) {
@@ -247,7 +265,11 @@ bool HierarchicalQp::EliminateHardEqualities(int p, int& r) {
     auto seg = zp_.segment(j, r - j);
     seg -= (tau_(j) * v.dot(seg)) * v;
   }
-  x.noalias() += Z_.leftCols(r) * zp_.head(r);
+  if (z_identity_) {
+    x += zp_.head(r);
+  } else {
+    x.noalias() += Z_.leftCols(r) * zp_.head(r);
+  }
   ShrinkNullSpace(k, r);
   r -= k;
   return true;
@@ -258,6 +280,7 @@ QpStatus HierarchicalQp::SolveHierarchical() {
   auto x = result_.x.head(n);
   x.setZero();
   Z_.setIdentity();
+  z_identity_ = true;
   int r = n;
   int nh = 0;  // inherited inequality rows in Chi_, dhi_
   const double tol = settings_.inherited_slack_tol;
@@ -280,7 +303,11 @@ QpStatus HierarchicalQp::SolveHierarchical() {
     }
     const int nv = r + s;
     const int nin = s + h + nh;
-    if (r > 0) M_.topLeftCorner(m, r).noalias() = Abar_.topRows(m) * Z_.leftCols(r);
+    if (r > 0 && z_identity_) {
+      M_.topLeftCorner(m, r) = Abar_.topRows(m);
+    } else if (r > 0) {
+      M_.topLeftCorner(m, r).noalias() = Abar_.topRows(m) * Z_.leftCols(r);
+    }
     if (r > 0) {
       // QP in y = (z, w): H = [M'M + eps I, 0; 0, W], g = [M'(Abar x - bbar); 0].
       Hq_.topLeftCorner(nv, nv).setZero();
@@ -298,7 +325,11 @@ QpStatus HierarchicalQp::SolveHierarchical() {
         if (t.m_in() == 0) continue;
         const bool soft = !t.spec().hard_inequalities;
         if (soft) Hq_.diagonal().segment(r + slack, t.m_in()).setConstant(t.weight);
-        Cq_.block(row, 0, t.m_in(), r).noalias() = t.C() * Z_.leftCols(r);
+        if (z_identity_) {
+          Cq_.block(row, 0, t.m_in(), r) = t.C();
+        } else {
+          Cq_.block(row, 0, t.m_in(), r).noalias() = t.C() * Z_.leftCols(r);
+        }
         ubq_.segment(row, t.m_in()) = t.d();
         ubq_.segment(row, t.m_in()).noalias() -= t.C() * x;
         if (soft) {
@@ -308,7 +339,11 @@ QpStatus HierarchicalQp::SolveHierarchical() {
         row += t.m_in();
       }
       if (nh > 0) {
-        Cq_.block(row, 0, nh, r).noalias() = Chi_.topRows(nh) * Z_.leftCols(r);
+        if (z_identity_) {
+          Cq_.block(row, 0, nh, r) = Chi_.topRows(nh);
+        } else {
+          Cq_.block(row, 0, nh, r).noalias() = Chi_.topRows(nh) * Z_.leftCols(r);
+        }
         ubq_.segment(row, nh) = dhi_.head(nh);
         ubq_.segment(row, nh).noalias() -= Chi_.topRows(nh) * x;
         // x_{p-1} satisfies the inherited rows up to the previous QPs' tolerance: never start infeasible
@@ -325,7 +360,11 @@ QpStatus HierarchicalQp::SolveHierarchical() {
         result_.failed_level = p;
         return st;
       }
-      x.noalias() += Z_.leftCols(r) * qp.result().x.head(r);
+      if (z_identity_) {
+        x += qp.result().x.head(r);
+      } else {
+        x.noalias() += Z_.leftCols(r) * qp.result().x.head(r);
+      }
     }
     // Inherit this level's inequalities with the slacks it reached: C x <= max(d, C x_p) + margin, so x_p itself
     // stays feasible for the next levels (no round-off infeasibility).

@@ -134,7 +134,8 @@ class HierarchicalQp {
   HqpResult result_;
 
   // Workspace.
-  Eigen::MatrixXd Z_, Abar_, M_, Mt_, V_, Hq_, Aq_, Cq_, Chi_;
+  Eigen::MatrixXd Z_, Zt_, W_, Abar_, M_, Mt_, V_, Hq_, Aq_, Cq_, Chi_;
+  bool z_identity_ = true;  ///< Z is still I (first levels): products with Z are copies
   Eigen::VectorXd bbar_, tau_, wtmp_, zp_, gq_, bq_, lbq_, ubq_, dhi_, res_;
   Eigen::VectorXi perm_;
   int rank_ = 0;
