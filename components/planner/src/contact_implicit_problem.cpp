@@ -112,6 +112,8 @@ ContactImplicitProblem::ContactImplicitProblem(std::shared_ptr<const model::Mode
     manipulation_frame_.push_back(frame_slot(name, "manipulation contact"));
   ee_frame_ = frame_slot(config_.end_effector_frame, "end-effector");
 
+  if (!config_.manipulation_radii.empty() && config_.manipulation_radii.size() != config_.manipulation_frames.size())
+    throw std::invalid_argument("planner: manipulation_radii must have one entry per manipulation frame");
   std::vector<int> dofs;
   for (const auto& object : config_.objects) {
     const std::string where = "planner: object '" + object.id + "': ";
@@ -372,6 +374,7 @@ bool ContactImplicitProblem::Evaluate(double t, const VectorXd& x, const VectorX
     ContactKinematics contact{kd.frame_position[f], ws.frame_velocity[f], u.segment<3>(layout_.ManipulationForce(k))};
     objects_[j]->EvaluatePair(x.data() + layout_.ObjectPosition(j), x.data() + layout_.ObjectVelocity(j), contact,
                               ws.pairs[k]);
+    if (objects_[j]->IsGeometric()) ws.pairs[k].gap -= ManipulationRadius(layout_.PairPoint(k));
   }
 
   // ---- flow map f(x, u) ----------------------------------------------------------------------------------------
@@ -745,7 +748,20 @@ void ContactImplicitProblem::AddCost(double t, const VectorXd& x, const VectorXd
                    u[layout_.JointVelocity() + i]);
   }
   for (int k = 0; k < layout_.NumPairs(); ++k)
-    for (int i = 0; i < 2; ++i) diagonal_input(layout_.Slack(k) + i, w.slack, u[layout_.Slack(k) + i]);
+    for (int i = 0; i < 2; ++i) {
+      const int is = layout_.Slack(k) + i;
+      diagonal_input(is, w.slack, u[is]);
+      // Smoothed l1 penalty on the slack: an exact penalty, so a small force at a distance (small p) is not cheap
+      // the way it is under the quadratic term alone. w1 (sqrt(p^2 + e^2) - e).
+      if (w.slack_l1 > 0.0) {
+        const double e = w.slack_l1_smoothing, p = u[is], r = std::sqrt(p * p + e * e);
+        cost += scale * w.slack_l1 * (r - e);
+        if (deriv) {
+          (*gr)[is] += scale * w.slack_l1 * p / r;
+          (*Hr)(is, is) += scale * w.slack_l1 * e * e / (r * r * r);
+        }
+      }
+    }
 }
 
 void ContactImplicitProblem::AddBallLandingCost(int j, const VectorXd& x, double w, bool deriv, double& cost,
@@ -797,6 +813,7 @@ void ContactImplicitProblem::Diagnose(const VectorXd& x, const VectorXd& u, std:
     ContactKinematics contact{ws.kd.frame_position[f], ws.frame_velocity[f], u.segment<3>(layout_.ManipulationForce(k))};
     objects_[j]->EvaluatePair(x.data() + layout_.ObjectPosition(j), x.data() + layout_.ObjectVelocity(j), contact,
                               ws.pairs[k]);
+    if (objects_[j]->IsGeometric()) ws.pairs[k].gap -= ManipulationRadius(layout_.PairPoint(k));
     const PairQuantities& pq = ws.pairs[k];
     PairDiagnostics& d = out[k];
     d.gap = pq.gap;

@@ -117,7 +117,7 @@ double Metric(const Criterion& c, const Scenario& s, const ContactImplicitProble
   }
   double worst = 0.0;
   if (c.metric == "max_penetration" || c.metric == "max_pulling_force" || c.metric == "peak_normal_force" ||
-      c.metric == "max_complementarity") {
+      c.metric == "max_complementarity" || c.metric == "max_force_at_distance") {
     for (const auto& sample : r.samples)
       for (int k = 0; k < l.NumPairs(); ++k) {
         if (!pair_selected(k)) continue;
@@ -127,6 +127,8 @@ double Metric(const Criterion& c, const Scenario& s, const ContactImplicitProble
         if (c.metric == "max_pulling_force" && geometric) worst = std::max(worst, -d.normal_force);
         if (c.metric == "peak_normal_force") worst = std::max(worst, d.normal_force);
         if (c.metric == "max_complementarity") worst = std::max(worst, std::abs(d.gap * d.normal_force));
+        // The relaxed complementarity (2.11) lets a force act at a small distance; this is how much, beyond 1 cm.
+        if (c.metric == "max_force_at_distance" && d.gap > 0.01) worst = std::max(worst, d.force.norm());
       }
     return worst;
   }
@@ -160,7 +162,7 @@ double Metric(const Criterion& c, const Scenario& s, const ContactImplicitProble
   }
   throw ScenarioError(s.file + ": criterion '" + c.name + "': unknown metric '" + c.metric +
                       "' (known: object_final_error, max_penetration, max_pulling_force, peak_normal_force, "
-                      "max_complementarity, landing_error, release_time, final_base_error)");
+                      "max_complementarity, max_force_at_distance, landing_error, release_time, final_base_error)");
 }
 
 }  // namespace

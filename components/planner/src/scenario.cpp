@@ -219,6 +219,8 @@ void ReadWeights(MapReader r, CostWeights& w) {
   w.leg_joint_velocity = r.Number("leg_joint_velocity", w.leg_joint_velocity, 0, 1e8);
   w.arm_joint_velocity = r.Number("arm_joint_velocity", w.arm_joint_velocity, 0, 1e8);
   w.slack = r.Number("slack", w.slack, 0, 1e12);
+  w.slack_l1 = r.Number("slack_l1", w.slack_l1, 0, 1e12);
+  w.slack_l1_smoothing = r.Number("slack_l1_smoothing", w.slack_l1_smoothing, 1e-9, 10);
   w.terminal_scale = r.Number("terminal_scale", w.terminal_scale, 0, 1e6);
   r.Finish();
 }
@@ -363,6 +365,14 @@ Scenario LoadScenario(const std::string& name_or_file, const std::vector<std::st
     planner.Fail("gait", e.what());
   }
   p.manipulation_frames = planner.Strings("contacts", p.manipulation_frames);
+  {
+    const Eigen::VectorXd radii = planner.Vector("contact_radii", Eigen::VectorXd(), -1);
+    if (radii.size() != 0 && radii.size() != static_cast<int>(p.manipulation_frames.size()))
+      planner.Fail("contact_radii", "expected one radius per entry of planner.contacts (" +
+                                        std::to_string(p.manipulation_frames.size()) + ")");
+    if ((radii.array() < 0).any() || (radii.array() > 0.5).any()) planner.Fail("contact_radii", "radii must be in [0, 0.5] m");
+    p.manipulation_radii.assign(radii.data(), radii.data() + radii.size());
+  }
   p.end_effector_frame = planner.String("end_effector", p.end_effector_frame);
   const std::string model = planner.String("contact_model", "complementarity");
   if (model == "complementarity") p.contact_model = ContactModel::kComplementarity;

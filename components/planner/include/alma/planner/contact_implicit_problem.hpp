@@ -114,6 +114,9 @@ class ContactImplicitProblem final : public ocp::Problem {
                double scale, bool state_terms_only, double& cost, Eigen::VectorXd* q, Eigen::VectorXd* r,
                Eigen::MatrixXd* Q, Eigen::MatrixXd* R) const;
 
+  double ManipulationRadius(int point) const {
+    return config_.manipulation_radii.empty() ? 0.0 : config_.manipulation_radii[point];
+  }
   void AddBallLandingCost(int object, const Eigen::VectorXd& x, double weight, bool derivatives, double& cost,
                           Eigen::VectorXd* gq, Eigen::MatrixXd* Hq) const;
 

@@ -53,6 +53,8 @@ struct CostWeights {
   double leg_joint_velocity = 0.1;  ///< R on v_j (legs)
   double arm_joint_velocity = 0.05; ///< R on v_j (arm)
   double slack = 1e3;               ///< R on the complementarity slacks p (2.11)
+  double slack_l1 = 0.0;            ///< weight of a smoothed l1 (exact) penalty on the slacks
+  double slack_l1_smoothing = 1e-3; ///< its smoothing [N m]
   double terminal_scale = 10.0;     ///< Phi_f = terminal_scale * (state terms of Phi)
 };
 
@@ -73,6 +75,9 @@ struct PlannerConfig {
   std::string urdf_path;
   std::vector<std::string> foot_frames{"LF_FOOT", "RF_FOOT", "LH_FOOT", "RH_FOOT"};  ///< gait contacts, n_g = 4
   std::vector<std::string> manipulation_frames{"ARM_EE"};  ///< manipulation contact points, n_mp
+  /// Radius of the limb's surface around each manipulation point (e.g. the end-effector sphere): the gap to a
+  /// planar object (2.13) is measured from that surface. Empty: all zero (points, as in the thesis).
+  std::vector<double> manipulation_radii;
   std::string end_effector_frame = "ARM_EE";              ///< r_IE of the alpha1 term
   std::vector<ObjectConfig> objects;
   ContactModel contact_model = ContactModel::kComplementarity;
