@@ -22,13 +22,13 @@ if(ALMA_BUILD_TESTS)
   pkg_check_modules(ALMA_IPOPT REQUIRED IMPORTED_TARGET ipopt)
   add_library(alma_wbc_test_support STATIC test/ipopt_qp.cpp)
   target_include_directories(alma_wbc_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/test)
-  target_link_libraries(alma_wbc_test_support PUBLIC Eigen3::Eigen PRIVATE PkgConfig::ALMA_IPOPT)
+  target_link_libraries(alma_wbc_test_support PUBLIC alma_qp Eigen3::Eigen PRIVATE PkgConfig::ALMA_IPOPT)
   alma_add_gtest(test_qp_solver SOURCES test/test_qp_solver.cpp test/alloc_counter.cpp
                  LIBS alma_qp alma_wbc_test_support LABELS wbc)
   alma_add_gtest(test_hierarchical_qp SOURCES test/test_hierarchical_qp.cpp test/alloc_counter.cpp
                  LIBS alma_qp alma_wbc_test_support LABELS wbc)
   if(TARGET alma_wbc)
     alma_add_gtest(test_whole_body_controller SOURCES test/test_whole_body_controller.cpp test/alloc_counter.cpp
-                   LIBS alma_wbc LABELS wbc)
+                   LIBS alma_wbc alma_wbc_test_support LABELS wbc)
   endif()
 endif()

@@ -5,10 +5,12 @@
 #include <IpTNLP.hpp>
 
 #include <cmath>
+#include <vector>
 #include <limits>
 
 namespace alma::wbc::test {
 namespace {
+constexpr double kInf = std::numeric_limits<double>::infinity();
 
 using Ipopt::Index;
 using Ipopt::Number;
@@ -137,6 +139,73 @@ IpoptQpResult SolveWithIpopt(const Eigen::MatrixXd& H, const Eigen::VectorXd& g,
   out.status = static_cast<int>(st);
   out.ok = out.ok && (st == Ipopt::Solve_Succeeded || st == Ipopt::Solved_To_Acceptable_Level);
   return out;
+}
+
+// Reference: the same hierarchy as a sequence of Ipopt problems in x (and the level's slacks), with the
+// higher levels' equality results and inequality slacks as explicit constraints.
+Eigen::VectorXd SolveHierarchyWithIpopt(const HierarchicalQp& hqp, bool* ok) {
+  if (ok != nullptr) *ok = true;
+  const int n = hqp.n();
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(n);
+  Eigen::MatrixXd Aeq_hi(0, n), C_hi(0, n);
+  Eigen::VectorXd d_hi(0);
+  int max_priority = 0;
+  for (int i = 0; i < hqp.num_tasks(); ++i) max_priority = std::max(max_priority, hqp.task(i).spec().priority);
+  for (int p = 0; p <= max_priority; ++p) {
+    std::vector<int> ids;
+    int s = 0, h = 0, m = 0;
+    for (int i = 0; i < hqp.num_tasks(); ++i) {
+      if (hqp.task(i).spec().priority != p) continue;
+      ids.push_back(i);
+      (hqp.task(i).spec().hard_inequalities ? h : s) += hqp.task(i).m_in();
+      m += hqp.task(i).m_eq();
+    }
+    if (ids.empty()) continue;
+    const int nv = n + s;
+    Eigen::MatrixXd H = Eigen::MatrixXd::Zero(nv, nv);
+    Eigen::VectorXd g = Eigen::VectorXd::Zero(nv);
+    const int meq = static_cast<int>(Aeq_hi.rows());
+    Eigen::MatrixXd A = Eigen::MatrixXd::Zero(meq, nv);
+    A.leftCols(n) = Aeq_hi;
+    const Eigen::VectorXd b = Aeq_hi * x;  // keep the higher equality results
+    const int nin = s + h + static_cast<int>(C_hi.rows());
+    Eigen::MatrixXd C = Eigen::MatrixXd::Zero(nin, nv);
+    Eigen::VectorXd lb = Eigen::VectorXd::Constant(nin, -kInf), ub(nin);
+    int row = 0, slack = 0;
+    for (int id : ids) {
+      const HqpTask& t = hqp.task(id);
+      H.topLeftCorner(n, n) += t.weight * t.A().transpose() * t.A();
+      g.head(n) -= t.weight * t.A().transpose() * t.b();
+      C.block(row, 0, t.m_in(), n) = t.C();
+      ub.segment(row, t.m_in()) = t.d();
+      if (!t.spec().hard_inequalities) {
+        for (int i = 0; i < t.m_in(); ++i) {
+          C(row + i, n + slack + i) = -1.0;
+          H(n + slack + i, n + slack + i) = t.weight;
+        }
+        slack += t.m_in();
+      }
+      row += t.m_in();
+    }
+    C.block(row, 0, C_hi.rows(), n) = C_hi;
+    ub.segment(row, C_hi.rows()) = d_hi;
+    const IpoptQpResult ref = SolveWithIpopt(H, g, A, b, C, lb, ub, 1e-12);
+    if (!ref.ok && ok != nullptr) *ok = false;
+    x = ref.x.head(n);
+    for (int id : ids) {  // inherit equalities and inequalities with their slacks
+      const HqpTask& t = hqp.task(id);
+      Aeq_hi.conservativeResize(Aeq_hi.rows() + t.m_eq(), n);
+      Aeq_hi.bottomRows(t.m_eq()) = t.A();
+      const Eigen::VectorXd cx = t.C() * x;
+      Eigen::VectorXd bound = t.d();
+      if (!t.spec().hard_inequalities) bound = bound.cwiseMax(cx);
+      C_hi.conservativeResize(C_hi.rows() + t.m_in(), n);
+      C_hi.bottomRows(t.m_in()) = t.C();
+      d_hi.conservativeResize(d_hi.size() + t.m_in());
+      d_hi.tail(t.m_in()) = bound + Eigen::VectorXd::Constant(t.m_in(), 1e-9);
+    }
+  }
+  return x;
 }
 
 }  // namespace alma::wbc::test

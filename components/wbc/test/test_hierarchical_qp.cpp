@@ -139,79 +139,15 @@ TEST(HierarchicalQp, StrictPriorityLowerLevelsCannotDegradeHigherOnes) {
   }
 }
 
-// Reference: the same hierarchy as a sequence of Ipopt problems in x (and the level's slacks), with the
-// higher levels' equality results and inequality slacks as explicit constraints.
-Eigen::VectorXd SolveHierarchyWithIpopt(const HierarchicalQp& hqp) {
-  const int n = hqp.n();
-  Eigen::VectorXd x = Eigen::VectorXd::Zero(n);
-  Eigen::MatrixXd Aeq_hi(0, n), C_hi(0, n);
-  Eigen::VectorXd d_hi(0);
-  int max_priority = 0;
-  for (int i = 0; i < hqp.num_tasks(); ++i) max_priority = std::max(max_priority, hqp.task(i).spec().priority);
-  for (int p = 0; p <= max_priority; ++p) {
-    std::vector<int> ids;
-    int s = 0, h = 0, m = 0;
-    for (int i = 0; i < hqp.num_tasks(); ++i) {
-      if (hqp.task(i).spec().priority != p) continue;
-      ids.push_back(i);
-      (hqp.task(i).spec().hard_inequalities ? h : s) += hqp.task(i).m_in();
-      m += hqp.task(i).m_eq();
-    }
-    if (ids.empty()) continue;
-    const int nv = n + s;
-    Eigen::MatrixXd H = Eigen::MatrixXd::Zero(nv, nv);
-    Eigen::VectorXd g = Eigen::VectorXd::Zero(nv);
-    const int meq = static_cast<int>(Aeq_hi.rows());
-    Eigen::MatrixXd A = Eigen::MatrixXd::Zero(meq, nv);
-    A.leftCols(n) = Aeq_hi;
-    const Eigen::VectorXd b = Aeq_hi * x;  // keep the higher equality results
-    const int nin = s + h + static_cast<int>(C_hi.rows());
-    Eigen::MatrixXd C = Eigen::MatrixXd::Zero(nin, nv);
-    Eigen::VectorXd lb = Eigen::VectorXd::Constant(nin, -kInf), ub(nin);
-    int row = 0, slack = 0;
-    for (int id : ids) {
-      const HqpTask& t = hqp.task(id);
-      H.topLeftCorner(n, n) += t.weight * t.A().transpose() * t.A();
-      g.head(n) -= t.weight * t.A().transpose() * t.b();
-      C.block(row, 0, t.m_in(), n) = t.C();
-      ub.segment(row, t.m_in()) = t.d();
-      if (!t.spec().hard_inequalities) {
-        for (int i = 0; i < t.m_in(); ++i) {
-          C(row + i, n + slack + i) = -1.0;
-          H(n + slack + i, n + slack + i) = t.weight;
-        }
-        slack += t.m_in();
-      }
-      row += t.m_in();
-    }
-    C.block(row, 0, C_hi.rows(), n) = C_hi;
-    ub.segment(row, C_hi.rows()) = d_hi;
-    const test::IpoptQpResult ref = test::SolveWithIpopt(H, g, A, b, C, lb, ub, 1e-12);
-    EXPECT_TRUE(ref.ok) << "Ipopt level " << p << " status " << ref.status;
-    x = ref.x.head(n);
-    for (int id : ids) {  // inherit equalities and inequalities with their slacks
-      const HqpTask& t = hqp.task(id);
-      Aeq_hi.conservativeResize(Aeq_hi.rows() + t.m_eq(), n);
-      Aeq_hi.bottomRows(t.m_eq()) = t.A();
-      const Eigen::VectorXd cx = t.C() * x;
-      Eigen::VectorXd bound = t.d();
-      if (!t.spec().hard_inequalities) bound = bound.cwiseMax(cx);
-      C_hi.conservativeResize(C_hi.rows() + t.m_in(), n);
-      C_hi.bottomRows(t.m_in()) = t.C();
-      d_hi.conservativeResize(d_hi.size() + t.m_in());
-      d_hi.tail(t.m_in()) = bound + Eigen::VectorXd::Constant(t.m_in(), 1e-9);
-    }
-  }
-  return x;
-}
-
 TEST(HierarchicalQp, AgreesWithSequenceOfIpoptProblems) {
   const RandomStack stack;
   for (int trial = 0; trial < 8; ++trial) {
     HierarchicalQp hqp(stack.n, stack.specs);
     stack.Fill(hqp, 900 + trial);
     ASSERT_EQ(hqp.Solve(), QpStatus::Optimal) << trial;
-    const Eigen::VectorXd ref = SolveHierarchyWithIpopt(hqp);
+    bool ipopt_ok = false;
+    const Eigen::VectorXd ref = test::SolveHierarchyWithIpopt(hqp, &ipopt_ok);
+    ASSERT_TRUE(ipopt_ok) << trial;
     if (trial == 0) {
       std::printf("hqp vs ipopt sequence: |dx|_inf = %.2e\n", (hqp.result().x - ref).lpNorm<Eigen::Infinity>());
     }
@@ -221,7 +157,7 @@ TEST(HierarchicalQp, AgreesWithSequenceOfIpoptProblems) {
   // And on the analytic stack.
   HierarchicalQp analytic = MakeAnalyticStack();
   ASSERT_EQ(analytic.Solve(), QpStatus::Optimal);
-  EXPECT_LE((analytic.result().x - SolveHierarchyWithIpopt(analytic)).lpNorm<Eigen::Infinity>(), 1e-6);
+  EXPECT_LE((analytic.result().x - test::SolveHierarchyWithIpopt(analytic)).lpNorm<Eigen::Infinity>(), 1e-6);
 }
 
 TEST(HierarchicalQp, HardEqualitiesGiveTheSameAnswerWhenConsistent) {

@@ -5,6 +5,7 @@
 
 #include "alma/model/algorithms.hpp"
 #include "alloc_counter.hpp"
+#include "ipopt_qp.hpp"
 
 #include <gtest/gtest.h>
 
@@ -177,6 +178,40 @@ TEST(Wbc, TracksPlannedManipulationForceAndBaseAcceleration) {
   EXPECT_LE(res.cone_excess, 1e-5);  // N, with forces of about 140 N
   // Horizontal force balance: sum f_x = m a_com,x; the base accelerates forward.
   EXPECT_GT(res.force_sum.x(), 0.0);
+}
+
+// The real WBC problem (ALMA C, door-push-like: EE pushing, one foot in swing, moving base) against a sequence of
+// Ipopt problems built from the same task data (independent solver, explicit priority constraints).
+TEST(Wbc, HierarchyAgreesWithIpoptOnTheRealProblem) {
+  const model::Model& m = AlmaC();
+  for (const bool hard : {true, false}) {
+    WbcConfig config;
+    config.hard_priority0_equalities = hard;
+    WholeBodyController wbc(m, config);
+    const Eigen::VectorXd q = StandingQ(m);
+    Eigen::VectorXd v = Eigen::VectorXd::Zero(m.nv());
+    v(0) = 0.05, v(7) = 0.2, v(20) = -0.3;
+    WbcReference r = StandingReference(wbc, q);
+    r.base_linear_acceleration = Eigen::Vector3d(0.4, 0.1, -0.2);
+    r.base_position.x() += 0.01;
+    r.contact_mode[3] = ContactMode::Free;  // RH swing
+    r.contact_position.col(3) = Eigen::Vector3d(-0.3, -0.2, 0.08);
+    for (int c = 0; c < wbc.num_contacts(); ++c) {
+      if (wbc.contact_frames()[c] == "ARM_EE") {
+        r.contact_mode[c] = ContactMode::Manipulation;
+        r.contact_force.col(c) = Eigen::Vector3d(-25.0, 4.0, 2.0);
+      }
+    }
+    r.q_j(m.JointIndex("ARM_SH_FLE")) += 0.1;
+    WbcCommand cmd = wbc.MakeCommand();
+    ASSERT_EQ(wbc.Update(q, v, r, cmd), WbcStatus::Ok);
+    bool ok = false;
+    const Eigen::VectorXd ref = test::SolveHierarchyWithIpopt(wbc.hqp(), &ok);
+    ASSERT_TRUE(ok);
+    const Eigen::VectorXd x = wbc.hqp().result().x;  // scaled variables (forces / f_s)
+    EXPECT_LE((x - ref).lpNorm<Eigen::Infinity>(), 1e-5 * (1.0 + ref.lpNorm<Eigen::Infinity>()))
+        << "hard " << hard << "\nhqp   " << x.transpose() << "\nipopt " << ref.transpose();
+  }
 }
 
 TEST(Wbc, RejectsNonFiniteAndOutOfRangeInputWithDamping) {
