@@ -17,6 +17,8 @@ void PlannerComponent::DeclareParams(runtime::ParamSchema& s) {
   s.String("task_reference_topic").Default(std::string("/alma/task_reference"));
   s.String("gait_command_topic").Default(std::string("/alma/gait_command"));
   s.String("plan_topic").Default(std::string("/alma/mpc_plan"));
+  s.Bool("use_sim_time").Default(false).Doc("take time from the simulator's SimClock");
+  s.String("clock_topic").Default(std::string("/alma/sim/clock"));
 }
 
 void PlannerComponent::OnConfigure(const runtime::Params& p) {
@@ -50,11 +52,15 @@ void PlannerComponent::OnConfigure(const runtime::Params& p) {
       part, p.Get<std::string>("gait_command_topic"), runtime::QosProfile::kPlan);
   plan_pub_ = std::make_unique<runtime::Publisher<msg::MpcPlan>>(part, p.Get<std::string>("plan_topic"),
                                                                   runtime::QosProfile::kPlan);
+  if (p.Get<bool>("use_sim_time"))
+    sim_clock_ = std::make_unique<runtime::Subscription<msg::SimClock>>(part, p.Get<std::string>("clock_topic"),
+                                                                        runtime::QosProfile::kStatus);
   SetRate(scenario_.run.mpc_rate);
 }
 
 void PlannerComponent::OnCleanup() {
   plan_pub_.reset();
+  sim_clock_.reset();
   gait_command_.reset();
   task_reference_.reset();
   object_state_.reset();
@@ -65,7 +71,12 @@ void PlannerComponent::OnCleanup() {
   object_v_.clear();
 }
 
-runtime::StepStatus PlannerComponent::Step(const runtime::StepContext& step) {
+runtime::StepStatus PlannerComponent::Step(const runtime::StepContext& step_in) {
+  runtime::StepContext step = step_in;
+  if (sim_clock_) {  // simulation time: wait for the first tick
+    if (!sim_clock_->Latest(clock_)) return runtime::StepStatus::Ok();
+    step.now_ns = clock_.sim_time_ns() + 1;  // + 1: 0 marks "not started" below
+  }
   if (!robot_state_->Latest(robot_) || !robot_.valid()) return runtime::StepStatus::Ok();  // waiting for the estimator
   if (start_ns_ == 0) start_ns_ = step.now_ns;
   const Layout& l = problem_->layout();

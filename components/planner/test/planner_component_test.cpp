@@ -9,6 +9,9 @@
 
 #include <gtest/gtest.h>
 
+#include <chrono>
+#include <thread>
+
 ALMA_REGISTER_COMPONENT(alma::planner::PlannerComponent, "planner", "contact-implicit MPC (test registration)");
 
 namespace alma::planner {
@@ -51,6 +54,46 @@ TEST(PlannerComponent, PublishesPlansFromRobotState) {
   EXPECT_EQ(plan.foot_contact()[0], 0x0f);  // stance: all four feet
   EXPECT_GE(plan.solver_status(), 0);
   EXPECT_TRUE(plan.has_gains());
+  host.RequestStop();
+  host.Join();
+  EXPECT_FALSE(host.AnyFailed());
+}
+
+TEST(PlannerComponent, FollowsSimulationTime) {
+  testkit::ShmGuard shm;
+  Participant test_side("test", testkit::IsolatedTransport());
+  Publisher<msg::RobotState> state_pub(test_side, "/alma/robot_state", QosProfile::kState);
+  Publisher<msg::SimClock> clock_pub(test_side, "/alma/sim/clock", QosProfile::kStatus);
+  Subscription<msg::MpcPlan> plan_sub(test_side, "/alma/mpc_plan", QosProfile::kPlan);
+  Participant host_side("host", testkit::IsolatedTransport());
+  ComponentHost host(host_side);
+  host.Add({"planner", "planner", YAML::Load("scenario: door_push_arm\nuse_sim_time: true"), "<test>", ""});
+  host.Start();
+  const Scenario s = LoadScenario("door_push_arm");
+  const auto model = model::Model::FromUrdfFile(s.planner.urdf_path, model::ModelOptions::AlmaC());
+  const PlannerConfig c = ResolveRobotDefaults(model, s.planner);
+  msg::RobotState rs{};
+  rs.base_position()[2] = c.base_position.z();
+  rs.base_orientation()[3] = 1.0;
+  for (int i = 0; i < 18; ++i) rs.q()[i] = c.nominal_joints[i];
+  rs.valid(true);
+  ASSERT_TRUE(testkit::WaitUntil([&] { return state_pub.MatchedSubscriptions() > 0 && clock_pub.MatchedSubscriptions() > 0; }));
+  // No clock yet: no plan, even with a valid robot state.
+  for (int i = 0; i < 20; ++i) {
+    state_pub.Publish(rs);
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  EXPECT_EQ(plan_sub.Count(), 0u);
+  msg::SimClock clock{};
+  clock.sim_time_ns(7'000'000'000ull);  // the simulator is at 7 s
+  ASSERT_TRUE(testkit::WaitUntil([&] {
+    clock_pub.Publish(clock);
+    state_pub.Publish(rs);
+    return plan_sub.Count() >= 1;
+  }, std::chrono::seconds(60)));
+  msg::MpcPlan plan;
+  ASSERT_TRUE(plan_sub.Latest(plan));
+  EXPECT_NEAR(static_cast<double>(plan.t0_ns()), 7e9, 1.0);  // stamped in simulation time
   host.RequestStop();
   host.Join();
   EXPECT_FALSE(host.AnyFailed());

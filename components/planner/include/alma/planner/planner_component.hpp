@@ -4,7 +4,8 @@
 /// Topics (defaults): in  /alma/robot_state (RobotState, state), /alma/object_state (ObjectState, state),
 ///                        /alma/task_reference (TaskReference, plan), /alma/gait_command (GaitCommand, plan);
 ///                    out /alma/mpc_plan (MpcPlan, plan) at the scenario's mpc_rate (>= 60 Hz by default).
-/// Parameters: scenario (name or file, required), set (list of key=value overrides), threads, topic names.
+/// Parameters: scenario (name or file, required), set (list of key=value overrides), threads, topic names,
+/// use_sim_time (plan times follow /alma/sim/clock instead of the steady clock; no plan before the first tick).
 /// A failed or non-finite solve republishes the last good plan with its solver_status set to the failure.
 #include "alma/planner/mpc.hpp"
 #include "alma/planner/scenario.hpp"
@@ -37,12 +38,14 @@ class PlannerComponent : public runtime::Component {
   std::unique_ptr<runtime::Subscription<msg::ObjectState>> object_state_;
   std::unique_ptr<runtime::Subscription<msg::TaskReference>> task_reference_;
   std::unique_ptr<runtime::Subscription<msg::GaitCommand>> gait_command_;
+  std::unique_ptr<runtime::Subscription<msg::SimClock>> sim_clock_;  ///< only with use_sim_time
   std::unique_ptr<runtime::Publisher<msg::MpcPlan>> plan_pub_;
   msg::RobotState robot_{};
   msg::ObjectState objects_msg_{};
   msg::TaskReference task_{};
   msg::GaitCommand gait_{};
   msg::MpcPlan plan_{};
+  msg::SimClock clock_{};
   std::vector<Eigen::VectorXd> object_q_, object_v_;
   uint64_t start_ns_ = 0;
   uint64_t last_task_seq_ = ~0ull, last_gait_seq_ = ~0ull;
