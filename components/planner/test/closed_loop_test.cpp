@@ -30,6 +30,14 @@ void ExpectScenarioSucceeds(const std::string& name, std::vector<std::string> ov
 }
 
 TEST(PlannerClosedLoop, DoorPushArmStiffness0) { ExpectScenarioSucceeds("door_push_arm", {"objects.door.stiffness=0"}); }
+// Values the scenario file does not name: the planner must solve the task, not a tuned instance of it.
+TEST(PlannerClosedLoop, DoorPushHeavierStifferDoorOtherTarget) {
+  ExpectScenarioSucceeds("door_push_arm", {"objects.door.stiffness=8", "objects.door.mass=12", "objects.door.target=[0.4]"});
+}
+TEST(PlannerClosedLoop, DoorPushYawedBaseOtherTarget) {
+  ExpectScenarioSucceeds("door_push_arm",
+                         {"objects.door.stiffness=3", "objects.door.target=[0.6]", "robot.base_euler_zyx=[0.15,0,0]"});
+}
 TEST(PlannerClosedLoop, DoorPushArmStiffness5) { ExpectScenarioSucceeds("door_push_arm", {"objects.door.stiffness=5"}); }
 
 // The ball throw (config/scenarios/ball_throw.yaml) is not in the suite yet: the planner releases the ball at once
