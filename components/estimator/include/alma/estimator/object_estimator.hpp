@@ -1,0 +1,54 @@
+#pragma once
+/// Open-loop estimate of a manipulated object: the planner's object model (alma/planner/object_models.hpp, free
+/// dynamics (2.8) and the generalized force Q = -J_o^T f of each contact (2.18)) integrated with the contact
+/// forces the robot applies. The contacts (positions, velocities, forces on the robot, in I) are held constant
+/// over one step. DDS-free, no allocation in Step().
+#include "alma/estimator/kalman_filter.hpp"
+#include "alma/planner/object_models.hpp"
+
+#include <Eigen/Core>
+
+#include <memory>
+
+namespace alma::estimator {
+
+enum class ObjectIntegrator {
+  kRk4,              ///< classical 4-stage Runge-Kutta on (q, v)
+  kSemiImplicitEuler ///< v+ = v + dt vdot(q, v); q+ = q + dt v+
+};
+
+class ObjectEstimator {
+ public:
+  static constexpr int kMaxDof = planner::PairQuantities::kMaxDof;
+  using Vector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxDof, 1>;
+
+  /// Throws std::invalid_argument for a null model or a non-positive/non-finite dt.
+  ObjectEstimator(std::unique_ptr<planner::ObjectModel> model, double dt,
+                  ObjectIntegrator integrator = ObjectIntegrator::kRk4);
+
+  /// Sets (q, v) (Dofs() entries each).
+  void Reset(const Vector& q, const Vector& v);
+  /// Advances by dt under `count` contacts (count 0: free motion). kBadInput on non-finite input (unchanged).
+  EstimatorStatus Step(const planner::ContactKinematics* contacts, int count);
+
+  const Vector& q() const { return q_; }
+  const Vector& v() const { return v_; }
+  int Dofs() const { return n_; }
+  double dt() const { return dt_; }
+  const planner::ObjectModel& model() const { return *model_; }
+
+ private:
+  /// vdot(q, v) under the held contacts (2.8): M_o^-1 (sum Q_c - b_o).
+  void Acceleration(const Vector& q, const Vector& v, const planner::ContactKinematics* contacts, int count,
+                    Vector& out);
+
+  std::unique_ptr<planner::ObjectModel> model_;
+  int n_;
+  double dt_;
+  ObjectIntegrator integrator_;
+  Vector q_, v_, k1q_, k1v_, k2q_, k2v_, k3q_, k3v_, k4q_, k4v_, qs_, vs_, Q_;
+  planner::FreeDynamics free_;
+  planner::PairQuantities pair_;
+};
+
+}  // namespace alma::estimator

@@ -1,0 +1,88 @@
+#pragma once
+/// Base state estimator of ALMA C: IMU orientation + leg kinematics (model FK) + LinearKalmanFilter, with contact
+/// flags from a schedule or from the estimated foot forces. DDS-free; EstimatorComponent adapts the messages.
+#include "alma/estimator/kalman_filter.hpp"
+#include "alma/model/data.hpp"
+#include "alma/model/model.hpp"
+
+#include <Eigen/Geometry>
+
+#include <array>
+#include <memory>
+#include <string>
+
+namespace alma::estimator {
+
+constexpr int kNumJoints = 18;  ///< n_a, docs/notation.md joint order
+constexpr int kNumFeet = 4;     ///< LF RF LH RH
+using JointVector = Eigen::Matrix<double, kNumJoints, 1>;
+
+enum class ContactSource {
+  kSchedule,  ///< contact flags are given by the caller (gait schedule / parameter)
+  kForce      ///< foot i in contact when the estimated normal force f_z exceeds contact_force_threshold
+};
+
+struct EstimatorParameters {
+  KalmanParameters kalman;
+  std::array<std::string, kNumFeet> foot_frames{{"LF_FOOT", "RF_FOOT", "LH_FOOT", "RH_FOOT"}};
+  ContactSource contact_source = ContactSource::kSchedule;
+  double contact_force_threshold = 20.0;  ///< [N], kForce
+  /// valid (converged) after this many updates and when the base velocity std is below the bound.
+  int convergence_updates = 100;
+  double convergence_velocity_std = 0.05;  ///< [m/s]
+  double initial_base_x = 0.0, initial_base_y = 0.0;  ///< [m], base x/y at initialization (not observable)
+};
+
+/// One IMU sample (alma::msg::Imu): R_IB, omega in B, specific force in B.
+struct ImuSample {
+  Eigen::Quaterniond orientation = Eigen::Quaterniond::Identity();
+  Eigen::Vector3d angular_velocity = Eigen::Vector3d::Zero();
+  Eigen::Vector3d linear_acceleration = Eigen::Vector3d(0, 0, 9.81);
+  bool orientation_valid = true;
+};
+
+/// One JointState sample, notation order.
+struct JointSample {
+  JointVector q = JointVector::Zero(), qd = JointVector::Zero(), tau = JointVector::Zero();
+};
+
+struct EstimatedState {
+  Eigen::Vector3d base_position = Eigen::Vector3d::Zero();          ///< r_IB
+  Eigen::Quaterniond base_orientation = Eigen::Quaterniond::Identity();  ///< R_IB (from the IMU)
+  Eigen::Vector3d base_linear_velocity = Eigen::Vector3d::Zero();   ///< v_B in I
+  Eigen::Vector3d base_angular_velocity = Eigen::Vector3d::Zero();  ///< omega_B in I
+  std::array<Eigen::Vector3d, kNumFeet> foot_position;              ///< filter feet r_IF_i
+  std::array<Eigen::Vector3d, kNumFeet> contact_force;              ///< f_i on the robot in I, J^-T (g - tau)
+  std::array<bool, kNumFeet> contact{{false, false, false, false}};
+  bool converged = false;
+};
+
+class StateEstimator {
+ public:
+  /// The model must be ALMA C's (18 joints in notation order, floating base, the four foot frames); throws
+  /// std::invalid_argument naming the problem otherwise (or a bad parameter).
+  StateEstimator(std::shared_ptr<const model::Model> model, const EstimatorParameters& parameters);
+
+  /// One cycle: kinematics with the measured joints and the IMU orientation, contact flags (schedule: `contact`;
+  /// kForce: estimated forces), filter update. No allocation, no exception; on error the state is unchanged.
+  EstimatorStatus Update(const ImuSample& imu, const JointSample& joints, const std::array<bool, kNumFeet>& contact);
+  /// Starts over: the next Update() re-initializes the filter from kinematics.
+  void Reset();
+
+  const EstimatedState& state() const { return state_; }
+  const LinearKalmanFilter& filter() const { return filter_; }
+  const EstimatorParameters& parameters() const { return params_; }
+
+ private:
+  std::shared_ptr<const model::Model> model_;
+  EstimatorParameters params_;
+  LinearKalmanFilter filter_;
+  model::Data<double> data_;
+  Eigen::VectorXd q_, v_;
+  Eigen::Matrix<double, 6, Eigen::Dynamic> J_;
+  std::array<int, kNumFeet> frame_;
+  KalmanInput input_;
+  EstimatedState state_;
+};
+
+}  // namespace alma::estimator

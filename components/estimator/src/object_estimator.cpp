@@ -1,0 +1,80 @@
+// Open-loop object estimator: integrates the planner's object model (2.8) under the applied contact forces (2.18).
+#include "alma/estimator/object_estimator.hpp"
+
+#include <cmath>
+#include <stdexcept>
+
+namespace alma::estimator {
+
+ObjectEstimator::ObjectEstimator(std::unique_ptr<planner::ObjectModel> model, double dt, ObjectIntegrator integrator)
+    : model_(model ? std::move(model) : throw std::invalid_argument("ObjectEstimator: null object model")),
+      n_(model_->Dofs()),
+      dt_(dt),
+      integrator_(integrator) {
+  if (!std::isfinite(dt) || dt <= 0.0) {
+    throw std::invalid_argument("ObjectEstimator: dt must be a finite number > 0, got " + std::to_string(dt));
+  }
+  if (n_ < 1 || n_ > kMaxDof) throw std::invalid_argument("ObjectEstimator: object DoFs out of [1, 3]");
+  for (Vector* x : {&q_, &v_, &k1q_, &k1v_, &k2q_, &k2v_, &k3q_, &k3v_, &k4q_, &k4v_, &qs_, &vs_, &Q_}) {
+    x->setZero(n_);
+  }
+  planner::ResizeFor(n_, free_);
+  planner::ResizeFor(n_, pair_);
+}
+
+void ObjectEstimator::Reset(const Vector& q, const Vector& v) {
+  if (q.size() != n_ || v.size() != n_) throw std::invalid_argument("ObjectEstimator::Reset: wrong size of q or v");
+  q_ = q;
+  v_ = v;
+}
+
+void ObjectEstimator::Acceleration(const Vector& q, const Vector& v, const planner::ContactKinematics* contacts,
+                                   int count, Vector& out) {
+  model_->EvaluateFree(q.data(), v.data(), free_);
+  Q_.setZero();
+  for (int c = 0; c < count; ++c) {
+    model_->EvaluatePair(q.data(), v.data(), contacts[c], pair_);
+    Q_ += pair_.generalized_force;  // Q = -J_o^T f (2.18)
+  }
+  Q_ -= free_.bias;
+  out.noalias() = free_.inverse_mass * Q_;  // (2.8)
+}
+
+EstimatorStatus ObjectEstimator::Step(const planner::ContactKinematics* contacts, int count) {
+  if (count < 0 || (count > 0 && contacts == nullptr)) return EstimatorStatus::kBadInput;
+  for (int c = 0; c < count; ++c) {
+    if (!contacts[c].position.allFinite() || !contacts[c].velocity.allFinite() || !contacts[c].force.allFinite()) {
+      return EstimatorStatus::kBadInput;
+    }
+  }
+  const double h = dt_;
+  if (integrator_ == ObjectIntegrator::kSemiImplicitEuler) {
+    Acceleration(q_, v_, contacts, count, k1v_);
+    vs_ = v_ + h * k1v_;
+    qs_ = q_ + h * vs_;
+  } else {
+    // RK4 on (q, v) with qdot = v, vdot = a(q, v).
+    k1q_ = v_;
+    Acceleration(q_, v_, contacts, count, k1v_);
+    qs_ = q_ + 0.5 * h * k1q_;
+    vs_ = v_ + 0.5 * h * k1v_;
+    k2q_ = vs_;
+    Acceleration(qs_, vs_, contacts, count, k2v_);
+    qs_ = q_ + 0.5 * h * k2q_;
+    vs_ = v_ + 0.5 * h * k2v_;
+    k3q_ = vs_;
+    Acceleration(qs_, vs_, contacts, count, k3v_);
+    qs_ = q_ + h * k3q_;
+    vs_ = v_ + h * k3v_;
+    k4q_ = vs_;
+    Acceleration(qs_, vs_, contacts, count, k4v_);
+    qs_ = q_ + (h / 6.0) * (k1q_ + 2.0 * k2q_ + 2.0 * k3q_ + k4q_);
+    vs_ = v_ + (h / 6.0) * (k1v_ + 2.0 * k2v_ + 2.0 * k3v_ + k4v_);
+  }
+  if (!qs_.allFinite() || !vs_.allFinite()) return EstimatorStatus::kNumericalFailure;
+  q_ = qs_;
+  v_ = vs_;
+  return EstimatorStatus::kOk;
+}
+
+}  // namespace alma::estimator

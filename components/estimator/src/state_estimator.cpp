@@ -1,0 +1,129 @@
+// StateEstimator: leg kinematics from the model (FK at the IMU orientation, base at the origin), contact
+// detection, and the linear Kalman filter.
+#include "alma/estimator/state_estimator.hpp"
+
+#include "alma/model/algorithms.hpp"
+
+#include <Eigen/LU>
+
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace alma::estimator {
+
+StateEstimator::StateEstimator(std::shared_ptr<const model::Model> model, const EstimatorParameters& parameters)
+    : model_(model ? std::move(model) : throw std::invalid_argument("StateEstimator: null model")),
+      params_(parameters),
+      filter_(parameters.kalman),
+      data_(*model_) {
+  const model::Model& m = *model_;
+  if (!m.floating_base()) throw std::invalid_argument("StateEstimator: model '" + m.name() + "' has a fixed base");
+  if (m.nj() != kNumJoints) {
+    throw std::invalid_argument("StateEstimator: model '" + m.name() + "' has " + std::to_string(m.nj()) +
+                                " joints, expected 18 (docs/notation.md)");
+  }
+  const auto& order = model::NotationJointOrder();
+  for (int i = 0; i < kNumJoints; ++i) {
+    if (m.joint_names()[i] != order[i]) {
+      throw std::invalid_argument("StateEstimator: model joint " + std::to_string(i) + " is '" + m.joint_names()[i] +
+                                  "', expected '" + order[i] + "' (docs/notation.md order)");
+    }
+  }
+  for (int i = 0; i < kNumFeet; ++i) {
+    if (!m.HasFrame(params_.foot_frames[i])) {
+      throw std::invalid_argument("StateEstimator: parameter foot_frames[" + std::to_string(i) + "]: no frame '" +
+                                  params_.foot_frames[i] + "' in model '" + m.name() + "'");
+    }
+    frame_[i] = m.FrameIndex(params_.foot_frames[i]);
+  }
+  if (!(params_.contact_force_threshold >= 0.0) || !std::isfinite(params_.contact_force_threshold)) {
+    throw std::invalid_argument("estimator parameter 'contact_force_threshold': expected a finite number >= 0");
+  }
+  if (params_.convergence_updates < 0) {
+    throw std::invalid_argument("estimator parameter 'convergence_updates': expected >= 0");
+  }
+  if (!(params_.convergence_velocity_std > 0.0)) {
+    throw std::invalid_argument("estimator parameter 'convergence_velocity_std': expected > 0");
+  }
+  q_ = m.Neutral();
+  v_ = Eigen::VectorXd::Zero(m.nv());
+  J_ = Eigen::Matrix<double, 6, Eigen::Dynamic>::Zero(6, m.nv());
+  for (int i = 0; i < kNumFeet; ++i) {
+    state_.foot_position[i].setZero();
+    state_.contact_force[i].setZero();
+    input_.foot_relative_position[i].setZero();
+    input_.foot_relative_velocity[i].setZero();
+  }
+}
+
+void StateEstimator::Reset() {
+  filter_ = LinearKalmanFilter(params_.kalman);
+  state_.converged = false;
+}
+
+EstimatorStatus StateEstimator::Update(const ImuSample& imu, const JointSample& joints,
+                                       const std::array<bool, kNumFeet>& contact) {
+  if (!imu.orientation.coeffs().allFinite() || !imu.angular_velocity.allFinite() ||
+      !imu.linear_acceleration.allFinite() || !joints.q.allFinite() || !joints.qd.allFinite() ||
+      !joints.tau.allFinite()) {
+    return EstimatorStatus::kBadInput;
+  }
+  const double norm = imu.orientation.norm();
+  if (!imu.orientation_valid || !(norm > 0.5 && norm < 1.5)) return EstimatorStatus::kBadInput;
+  const Eigen::Quaterniond quat = imu.orientation.normalized();
+  const Eigen::Matrix3d R = quat.toRotationMatrix();
+  const Eigen::Vector3d omega_world = R * imu.angular_velocity;
+
+  // Kinematics with the base at the origin: frame positions are R_IB r_BF_i; with v_B = 0 the frame velocities are
+  // the relative velocities omega x R r_BF + R J qd.
+  q_.segment<3>(0).setZero();
+  q_.segment<4>(3) = quat.coeffs();
+  q_.segment<kNumJoints>(7) = joints.q;
+  v_.segment<3>(0).setZero();
+  v_.segment<3>(3) = omega_world;
+  v_.segment<kNumJoints>(6) = joints.qd;
+  const Eigen::VectorXd& g = model::Gravity(*model_, data_, q_);
+  model::ForwardKinematics(*model_, data_, q_, v_);
+
+  input_.rotation = R;
+  input_.specific_force = imu.linear_acceleration;
+  std::array<Eigen::Vector3d, kNumFeet> force;
+  std::array<bool, kNumFeet> flags = contact;
+  for (int i = 0; i < kNumFeet; ++i) {
+    input_.foot_relative_position[i] = data_.frame_position[frame_[i]];
+    input_.foot_relative_velocity[i] = model::FrameVelocity(*model_, data_, frame_[i]).head<3>();
+    // Static foot force on the robot: tau_leg = g_leg - J_leg^T f  =>  f = J_leg^-T (g_leg - tau_leg) (2.3).
+    model::FrameJacobian(*model_, data_, frame_[i], J_);
+    const Eigen::Matrix3d Jleg = J_.block<3, 3>(0, 6 + 3 * i);
+    const Eigen::Vector3d rhs = g.segment<3>(6 + 3 * i) - joints.tau.segment<3>(3 * i);
+    const Eigen::FullPivLU<Eigen::Matrix3d> lu(Jleg.transpose());
+    force[i] = lu.isInvertible() ? Eigen::Vector3d(lu.solve(rhs)) : Eigen::Vector3d::Zero();
+    if (params_.contact_source == ContactSource::kForce) flags[i] = force[i].z() > params_.contact_force_threshold;
+  }
+  input_.contact = flags;
+
+  EstimatorStatus status;
+  if (!filter_.initialized()) {
+    status = filter_.InitializeFromKinematics(input_, params_.initial_base_x, params_.initial_base_y);
+  } else {
+    status = filter_.Update(input_);
+  }
+  if (status != EstimatorStatus::kOk) return status;
+
+  state_.base_position = filter_.base_position();
+  state_.base_linear_velocity = filter_.base_velocity();
+  state_.base_orientation = quat;
+  state_.base_angular_velocity = omega_world;
+  for (int i = 0; i < kNumFeet; ++i) {
+    state_.foot_position[i] = filter_.foot_position(i);
+    state_.contact_force[i] = force[i];
+  }
+  state_.contact = flags;
+  const double vel_std = std::sqrt(filter_.covariance().diagonal().segment<3>(3).maxCoeff());
+  state_.converged = filter_.updates() >= static_cast<std::uint64_t>(params_.convergence_updates) &&
+                     vel_std < params_.convergence_velocity_std;
+  return EstimatorStatus::kOk;
+}
+
+}  // namespace alma::estimator

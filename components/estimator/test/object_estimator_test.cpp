@@ -1,0 +1,148 @@
+// Open-loop object estimator: the planner's door and ball models integrated under scripted contact forces,
+// against closed-form solutions and an independently integrated door ODE (thesis 3.1).
+#include "alloc_counter.hpp"
+#include "alma/estimator/object_estimator.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+namespace alma::estimator {
+namespace {
+
+using Eigen::Vector3d;
+using Vec = ObjectEstimator::Vector;
+
+Vec Scalar(double x) {
+  Vec v(1);
+  v[0] = x;
+  return v;
+}
+
+planner::DoorParameters TestDoor() {
+  planner::DoorParameters p;
+  p.hinge_position = Vector3d(1.2, 0.5, 0.0);
+  p.yaw = 0.7;
+  p.mass = 10.0;
+  p.width = 0.9;
+  p.thickness = 0.04;
+  p.stiffness = 20.0;
+  p.damping = 2.0;
+  p.rest_angle = 0.05;
+  return p;
+}
+
+TEST(ObjectEstimator, FreeDoorMatchesTheClosedFormDampedOscillation) {
+  const planner::DoorParameters p = TestDoor();
+  const double I = p.HingeInertia();
+  const double w0 = std::sqrt(p.stiffness / I), zeta = p.damping / (2.0 * std::sqrt(p.stiffness * I));
+  const double wd = w0 * std::sqrt(1.0 - zeta * zeta);
+  const double e0 = 0.3 - p.rest_angle;  // initial deflection from rest, at rest
+  auto theta = [&](double t) {
+    return p.rest_angle + std::exp(-zeta * w0 * t) * (e0 * std::cos(wd * t) + zeta * w0 * e0 / wd * std::sin(wd * t));
+  };
+  for (const auto integrator : {ObjectIntegrator::kRk4, ObjectIntegrator::kSemiImplicitEuler}) {
+    ObjectEstimator est(planner::MakeDoor(p), 1.0 / 400.0, integrator);
+    est.Reset(Scalar(0.3), Scalar(0.0));
+    double max_err = 0.0;
+    for (int k = 1; k <= 800; ++k) {
+      ASSERT_EQ(est.Step(nullptr, 0), EstimatorStatus::kOk);
+      max_err = std::max(max_err, std::abs(est.q()[0] - theta(k * est.dt())));
+    }
+    if (integrator == ObjectIntegrator::kRk4) {
+      EXPECT_LT(max_err, 1e-8);
+    } else {
+      EXPECT_LT(max_err, 5e-3);  // first order
+      EXPECT_GT(max_err, 1e-6);
+    }
+  }
+}
+
+/// Independent door ODE (3.1): I theta_dd = -k (theta - theta_rest) - d theta_d + s lambda, lambda the normal
+/// force of a push at distance s from the hinge, integrated by a fine RK4 of its own.
+struct DoorOde {
+  double I, k, d, rest;
+  double Acc(double th, double thd, double torque) const { return (-k * (th - rest) - d * thd + torque) / I; }
+  void Step(double h, double torque, double& th, double& thd) const {
+    const double a1 = Acc(th, thd, torque), v1 = thd;
+    const double a2 = Acc(th + 0.5 * h * v1, thd + 0.5 * h * a1, torque), v2 = thd + 0.5 * h * a1;
+    const double a3 = Acc(th + 0.5 * h * v2, thd + 0.5 * h * a2, torque), v3 = thd + 0.5 * h * a2;
+    const double a4 = Acc(th + h * v3, thd + h * a3, torque), v4 = thd + h * a3;
+    th += h / 6.0 * (v1 + 2 * v2 + 2 * v3 + v4);
+    thd += h / 6.0 * (a1 + 2 * a2 + 2 * a3 + a4);
+  }
+};
+
+TEST(ObjectEstimator, PushedDoorMatchesAnIndependentlyIntegratedOde) {
+  const planner::DoorParameters p = TestDoor();
+  const double dt = 1.0 / 400.0;
+  ObjectEstimator est(planner::MakeDoor(p), dt);
+  est.Reset(Scalar(0.0), Scalar(0.0));
+  const DoorOde ode{p.HingeInertia(), p.stiffness, p.damping, p.rest_angle};
+  double th = 0.0, thd = 0.0;
+  const double s = 0.7;                              // contact 0.7 m from the hinge
+  const double lambda[] = {0.0, 15.0, 30.0, 5.0, 20.0, 0.0, 10.0, 25.0};  // N, 0.25 s each
+  double max_err = 0.0;
+  for (int k = 0; k < 800; ++k) {
+    const double l = lambda[k / 100];
+    // The robot's hand on the door surface (from the current estimate), pushing along -y_O: the force on the
+    // robot is +lambda y_O.
+    const double angle = p.yaw - est.q()[0];
+    const Vector3d x_o(std::cos(angle), std::sin(angle), 0.0), y_o(-std::sin(angle), std::cos(angle), 0.0);
+    planner::ContactKinematics c;
+    c.position = p.hinge_position + s * x_o + 0.5 * p.thickness * y_o + Vector3d(0, 0, 1.0);
+    c.velocity = -s * est.v()[0] * y_o;
+    c.force = l * y_o;
+    ASSERT_EQ(est.Step(&c, 1), EstimatorStatus::kOk);
+    for (int j = 0; j < 20; ++j) ode.Step(dt / 20.0, s * l, th, thd);
+    max_err = std::max(max_err, std::abs(est.q()[0] - th));
+    max_err = std::max(max_err, 0.1 * std::abs(est.v()[0] - thd));
+  }
+  EXPECT_GT(th, 0.1);  // the push opened the door (theta > 0 away from the robot)
+  EXPECT_LT(max_err, 1e-8);
+  EXPECT_NEAR(est.q()[0], th, 1e-8);
+}
+
+TEST(ObjectEstimator, BallUnderGravityAndAPull) {
+  planner::BallParameters bp;
+  bp.mass = 0.5;
+  ObjectEstimator est(planner::MakeBall(bp), 0.01);
+  Vec q(3), v(3);
+  q << 0.0, 0.0, 1.0;
+  v << 0.2, 0.0, 0.0;
+  est.Reset(q, v);
+  // The robot holds the ball with an upward force on the ball of 0.5 * 9.81 * 0.5 (the force on the robot is the
+  // opposite): the ball falls at g / 2.
+  planner::ContactKinematics c;
+  c.position = Vector3d(0, 0, 1.0);
+  c.velocity.setZero();
+  c.force = Vector3d(0, 0, -0.5 * bp.mass * 9.81);
+  // 0.3 s: the ball stays above the model's ground contact (z > radius).
+  for (int k = 0; k < 30; ++k) ASSERT_EQ(est.Step(&c, 1), EstimatorStatus::kOk);
+  EXPECT_NEAR(est.q()[0], 0.2 * 0.3, 1e-9);
+  EXPECT_NEAR(est.q()[2], 1.0 - 0.5 * (0.5 * 9.81) * 0.09, 1e-9);
+  EXPECT_NEAR(est.v()[2], -0.5 * 9.81 * 0.3, 1e-9);
+}
+
+TEST(ObjectEstimator, NonFiniteContactIsRejectedAndStepDoesNotAllocate) {
+  ObjectEstimator est(planner::MakeDoor(TestDoor()), 0.0025);
+  est.Reset(Scalar(0.2), Scalar(0.1));
+  planner::ContactKinematics c;
+  c.position = Vector3d(1.5, 0.9, 1.0);
+  c.velocity.setZero();
+  c.force = Vector3d(std::numeric_limits<double>::quiet_NaN(), 0, 0);
+  EXPECT_EQ(est.Step(&c, 1), EstimatorStatus::kBadInput);
+  EXPECT_EQ(est.q()[0], 0.2);
+  EXPECT_EQ(est.v()[0], 0.1);
+  EXPECT_EQ(est.Step(nullptr, 1), EstimatorStatus::kBadInput);
+  c.force = Vector3d(0, 10, 0);
+  testing::StartCountingAllocations();
+  for (int k = 0; k < 100; ++k) est.Step(&c, 1);
+  EXPECT_EQ(testing::StopCountingAllocations(), 0u);
+  EXPECT_THROW(ObjectEstimator(planner::MakeDoor(TestDoor()), 0.0), std::invalid_argument);
+  EXPECT_THROW(ObjectEstimator(nullptr, 0.01), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace alma::estimator
