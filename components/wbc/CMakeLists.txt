@@ -32,3 +32,24 @@ if(ALMA_BUILD_TESTS)
                    LIBS alma_wbc alma_wbc_test_support LABELS wbc)
   endif()
 endif()
+
+# MpcPlan -> WbcReference adapter (DDS-free; uses the planner's header-only layout and Euler helpers) and the
+# WBC DDS component (type `wbc`, registered in the alma CLI).
+if(TARGET alma_wbc)
+  alma_add_library(alma_wbc_plan_adapter SOURCES src/plan_adapter.cpp PUBLIC_LIBS alma_wbc)
+  target_include_directories(alma_wbc_plan_adapter PRIVATE ${PROJECT_SOURCE_DIR}/components/planner/include)
+  if(TARGET alma_runtime)
+    alma_add_library(alma_wbc_component SOURCES src/wbc_component.cpp PUBLIC_LIBS alma_wbc_plan_adapter alma_runtime)
+    target_compile_definitions(alma_wbc_component PRIVATE
+      ALMA_WBC_COMPONENT_DEFAULT_URDF="${PROJECT_SOURCE_DIR}/config/robot/alma_c.urdf")
+    alma_add_cli_sources(SOURCES cli/register_wbc.cpp LIBS alma_wbc_component)
+  endif()
+  if(ALMA_BUILD_TESTS AND TARGET alma_wbc_component)
+    alma_add_gtest(test_plan_adapter SOURCES test/test_plan_adapter.cpp
+                   LIBS alma_wbc_component LABELS wbc)
+    target_include_directories(test_plan_adapter PRIVATE ${PROJECT_SOURCE_DIR}/components/planner/include)
+    alma_add_gtest(test_wbc_component SOURCES test/test_wbc_component.cpp
+                   LIBS alma_wbc_component alma_runtime_testing LABELS wbc TIMEOUT 600)
+    target_include_directories(test_wbc_component PRIVATE ${PROJECT_SOURCE_DIR}/components/planner/include)
+  endif()
+endif()

@@ -1,0 +1,92 @@
+#pragma once
+/// The WBC component (type `wbc`, thesis sec. 2.4): MpcPlan + RobotState -> WholeBodyController -> JointCommand.
+///
+/// Topics (defaults): in  /alma/mpc_plan (MpcPlan, plan), /alma/robot_state (RobotState, state);
+///                    out /alma/joint_command (JointCommand, command) at rate_hz (default 400 Hz).
+/// Every cycle: the newest plan is validated once when it arrives (PlanAdapter::Validate), evaluated at the
+/// cycle's time (PlanAdapter::Evaluate, feedback u = u_k + K_k (x - x*) when the plan has gains), the WBC runs on
+/// the measured q, v (docs/notation.md) and its WbcCommand becomes the joint command of (2.19) (mode active).
+/// Damping command (mode damping, tau_ff 0, kp 0, kd = damping_kd, q_des = q, qd_des 0) and a reported fault when
+/// there is no RobotState yet, the RobotState is invalid/non-finite/older than state_timeout_s, there is no plan,
+/// the plan is invalid or stale, or the WBC rejects its input or has latched its fault (WbcStatus::Fault, after
+/// max_consecutive_failures failed solves; HoldingLast keeps the last good command active). A latched WBC fault
+/// lasts until the component is deactivated and activated again (WholeBodyController::Reset()).
+/// Faults never stop the loop (a Step error would stop the damping commands): they are reported through
+/// fault() / counters here and one stderr line per change of the fault.
+/// Step() allocates nothing and never throws.
+#include "alma/model/model.hpp"
+#include "alma/runtime/component.hpp"
+#include "alma/runtime/messages.hpp"
+#include "alma/runtime/publisher.hpp"
+#include "alma/runtime/subscription.hpp"
+#include "alma/wbc/plan_adapter.hpp"
+#include "alma/wbc/whole_body_controller.hpp"
+
+#include <atomic>
+#include <memory>
+
+namespace alma::wbc {
+
+/// PlanView of a received message (pointers into `plan`).
+PlanView ViewOf(const msg::MpcPlan& plan);
+
+enum class WbcFault : int {
+  kNone = 0,
+  kNoState,        ///< no RobotState received yet
+  kInvalidState,   ///< RobotState.valid false or non-finite
+  kStaleState,     ///< no new RobotState for state_timeout_s
+  kNoPlan,         ///< no MpcPlan received yet
+  kInvalidPlan,    ///< dimensions or non-finite values (PlanAdapter::Validate)
+  kStalePlan,      ///< beyond the horizon, older than plan_timeout_s, or stamped in the future
+  kWbcRejected,    ///< WbcStatus::RejectedInput
+  kWbcHolding,     ///< WbcStatus::HoldingLast (command still active)
+  kWbcFault,       ///< WbcStatus::Fault (latched)
+};
+const char* ToString(WbcFault fault);
+
+class WbcComponent : public runtime::Component {
+ public:
+  using Component::Component;
+
+  /// Fault of the last cycle and a static text with its detail (thread-safe).
+  WbcFault fault() const { return static_cast<WbcFault>(fault_.load(std::memory_order_acquire)); }
+  const char* fault_detail() const { return fault_detail_.load(std::memory_order_acquire); }
+  uint64_t active_cycles() const { return active_cycles_.load(); }   ///< cycles with an active command
+  uint64_t damping_cycles() const { return damping_cycles_.load(); } ///< cycles with the damping command
+  uint64_t plans_received() const { return plans_received_.load(); }
+
+ protected:
+  void DeclareParams(runtime::ParamSchema& schema) override;
+  void OnConfigure(const runtime::Params& params) override;
+  void OnActivate() override;
+  void OnCleanup() override;
+  runtime::StepStatus Step(const runtime::StepContext& step) override;
+
+ private:
+  void SetFault(WbcFault fault, const char* detail);
+  void FillDamping(bool have_q);
+  void FillActive();
+
+  std::unique_ptr<model::Model> model_;
+  std::unique_ptr<WholeBodyController> wbc_;
+  std::unique_ptr<PlanAdapter> adapter_;
+  WbcReference ref_;
+  WbcCommand cmd_;
+  Eigen::VectorXd q_, v_;
+  double damping_kd_ = 5.0;
+  uint64_t state_timeout_ns_ = 0;
+  msg::RobotState robot_{};
+  msg::MpcPlan plan_{};
+  msg::JointCommand out_{};
+  uint64_t last_state_count_ = 0, last_state_ns_ = 0, last_plan_count_ = 0, published_ = 0;
+  PlanStatus plan_status_ = PlanStatus::NoPlan;
+  std::atomic<int> fault_{static_cast<int>(WbcFault::kNoState)};
+  std::atomic<const char*> fault_detail_{"no RobotState yet"};
+  int reported_fault_ = -1;
+  std::atomic<uint64_t> active_cycles_{0}, damping_cycles_{0}, plans_received_{0};
+  std::unique_ptr<runtime::Subscription<msg::MpcPlan>> plan_sub_;
+  std::unique_ptr<runtime::Subscription<msg::RobotState>> state_sub_;
+  std::unique_ptr<runtime::Publisher<msg::JointCommand>> cmd_pub_;
+};
+
+}  // namespace alma::wbc

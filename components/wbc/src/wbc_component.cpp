@@ -1,0 +1,307 @@
+#include "alma/wbc/wbc_component.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <stdexcept>
+
+namespace alma::wbc {
+
+namespace {
+
+constexpr int kNumJoints = static_cast<int>(msg::NUM_JOINTS);
+
+std::string ResolvePath(const std::string& path, const std::string& source) {
+  if (path.empty() || !std::filesystem::path(path).is_relative() || std::filesystem::exists(path)) return path;
+  const auto alt = std::filesystem::path(source).parent_path() / path;  // relative to the params file
+  return std::filesystem::exists(alt) ? alt.string() : path;
+}
+
+template <size_t N>
+bool Finite(const std::array<double, N>& a) {
+  for (double x : a)
+    if (!std::isfinite(x)) return false;
+  return true;
+}
+
+}  // namespace
+
+const char* ToString(WbcFault fault) {
+  switch (fault) {
+    case WbcFault::kNone: return "none";
+    case WbcFault::kNoState: return "no robot state";
+    case WbcFault::kInvalidState: return "invalid robot state";
+    case WbcFault::kStaleState: return "stale robot state";
+    case WbcFault::kNoPlan: return "no plan";
+    case WbcFault::kInvalidPlan: return "invalid plan";
+    case WbcFault::kStalePlan: return "stale plan";
+    case WbcFault::kWbcRejected: return "wbc rejected input";
+    case WbcFault::kWbcHolding: return "wbc holding last command";
+    case WbcFault::kWbcFault: return "wbc fault (latched)";
+  }
+  return "unknown";
+}
+
+PlanView ViewOf(const msg::MpcPlan& p) {
+  PlanView v;
+  v.t0_ns = p.t0_ns();
+  v.dt = p.dt();
+  v.nodes = static_cast<int>(p.nodes());
+  v.nx = static_cast<int>(p.nx());
+  v.nu = static_cast<int>(p.nu());
+  v.x = p.x().data();
+  v.x_size = p.x().size();
+  v.u = p.u().data();
+  v.u_size = p.u().size();
+  v.foot_contact = p.foot_contact().data();
+  v.foot_contact_size = p.foot_contact().size();
+  v.manip_contact = p.manip_contact().data();
+  v.manip_contact_size = p.manip_contact().size();
+  v.has_gains = p.has_gains();
+  v.gain_nodes = static_cast<int>(p.gain_nodes());
+  v.gains = p.gains().data();
+  v.gains_size = p.gains().size();
+  v.solver_status = p.solver_status();
+  return v;
+}
+
+void WbcComponent::DeclareParams(runtime::ParamSchema& s) {
+  s.String("urdf").Default(ALMA_WBC_COMPONENT_DEFAULT_URDF).Doc("robot URDF (relative: to the params file)");
+  s.StringList("contact_frames").Default(std::vector<std::string>{})
+      .Doc("WBC contact frames (empty: feet, ARM_EE, ARM_ELBOW of the model)");
+  s.StringList("foot_frames").Default(std::vector<std::string>{"LF_FOOT", "RF_FOOT", "LH_FOOT", "RH_FOOT"})
+      .Doc("planner feet in the bit order of MpcPlan.foot_contact");
+  s.StringList("manipulation_frames").Default(std::vector<std::string>{"ARM_EE"})
+      .Doc("the planner's manipulation contact points n_mp (pair k = j n_mp + i acts on frame i)");
+  s.IntList("object_dofs").Default(std::vector<int64_t>{}).Range(1, 16)
+      .Doc("degrees of freedom of each planner object (fixes nx, nu of the expected MpcPlan)");
+  s.Double("rate_hz").Default(400.0).Range(1.0, 5000.0);
+  s.Double("plan_timeout_s").Default(0.5).Range(1e-3, 60.0).Doc("plan older than this (t - t0) -> damping");
+  s.Double("plan_max_lead_s").Default(0.05).Range(0.0, 10.0).Doc("plan t0 may be ahead of the clock by this");
+  s.Double("state_timeout_s").Default(0.1).Range(1e-3, 60.0).Doc("no new RobotState for this long -> damping");
+  s.Bool("use_feedback").Default(true).Doc("u = u_k + K_k (x - x*) when the plan carries gains");
+  s.String("mode").Default("hierarchical").OneOf({"hierarchical", "weighted"});
+  s.Double("friction_coefficient").Default(0.6).Range(0.05, 2.0);
+  s.Double("base_kp_lin").Default(400.0).Range(0.0, 1e5);
+  s.Double("base_kd_lin").Default(40.0).Range(0.0, 1e4);
+  s.Double("base_kp_ang").Default(400.0).Range(0.0, 1e5);
+  s.Double("base_kd_ang").Default(40.0).Range(0.0, 1e4);
+  s.Double("swing_kp").Default(400.0).Range(0.0, 1e5);
+  s.Double("swing_kd").Default(40.0).Range(0.0, 1e4);
+  s.Double("arm_kp").Default(400.0).Range(0.0, 1e5);
+  s.Double("arm_kd").Default(40.0).Range(0.0, 1e4);
+  s.DoubleList("joint_kp").Size(msg::NUM_JOINTS).Range(0.0, 1e4).Doc("output kp of (2.19), N m / rad (default 0)");
+  s.DoubleList("joint_kd").Size(msg::NUM_JOINTS).Range(0.0, 1e3).Doc("output kd of (2.19), N m s / rad (default 2)");
+  s.Double("damping_kd").Default(5.0).Range(0.01, 1e3).Doc("kd of the damping command, N m s / rad");
+  s.Int("max_consecutive_failures").Default(3).Range(1, 1000);
+  s.String("plan_topic").Default("/alma/mpc_plan");
+  s.String("robot_state_topic").Default("/alma/robot_state");
+  s.String("command_topic").Default("/alma/joint_command");
+}
+
+void WbcComponent::OnConfigure(const runtime::Params& p) {
+  const std::string urdf = ResolvePath(p.Get<std::string>("urdf"), p.Source());
+  model_ = std::make_unique<model::Model>(model::Model::FromUrdfFile(urdf, model::ModelOptions::AlmaC()));
+  if (model_->nj() != kNumJoints)
+    throw std::runtime_error(p.Source() + ": key 'urdf': " + urdf + " has " + std::to_string(model_->nj()) +
+                             " joints, JointCommand carries " + std::to_string(kNumJoints));
+  WbcConfig c;
+  c.contact_frames = p.Get<std::vector<std::string>>("contact_frames");
+  c.friction_coefficient = p.Get<double>("friction_coefficient");
+  c.base_kp_lin = p.Get<double>("base_kp_lin");
+  c.base_kd_lin = p.Get<double>("base_kd_lin");
+  c.base_kp_ang = p.Get<double>("base_kp_ang");
+  c.base_kd_ang = p.Get<double>("base_kd_ang");
+  c.swing_kp = p.Get<double>("swing_kp");
+  c.swing_kd = p.Get<double>("swing_kd");
+  c.arm_kp = p.Get<double>("arm_kp");
+  c.arm_kd = p.Get<double>("arm_kd");
+  if (p.Has("joint_kp"))
+    c.joint_kp = Eigen::Map<const Eigen::VectorXd>(p.Get<std::vector<double>>("joint_kp").data(), kNumJoints);
+  if (p.Has("joint_kd"))
+    c.joint_kd = Eigen::Map<const Eigen::VectorXd>(p.Get<std::vector<double>>("joint_kd").data(), kNumJoints);
+  damping_kd_ = p.Get<double>("damping_kd");
+  c.damping_kd = damping_kd_;
+  c.max_consecutive_failures = p.Get<int>("max_consecutive_failures");
+  c.mode = p.Get<std::string>("mode") == "weighted" ? HqpMode::Weighted : HqpMode::Hierarchical;
+  try {
+    wbc_ = std::make_unique<WholeBodyController>(*model_, c);
+    PlanAdapterConfig a;
+    a.num_joints = kNumJoints;
+    a.foot_frames = p.Get<std::vector<std::string>>("foot_frames");
+    a.manipulation_frames = p.Get<std::vector<std::string>>("manipulation_frames");
+    for (int64_t d : p.Get<std::vector<int64_t>>("object_dofs")) a.object_dofs.push_back(static_cast<int>(d));
+    a.use_feedback = p.Get<bool>("use_feedback");
+    a.max_age_s = p.Get<double>("plan_timeout_s");
+    a.max_lead_s = p.Get<double>("plan_max_lead_s");
+    adapter_ = std::make_unique<PlanAdapter>(*model_, a, wbc_->contact_frames());
+  } catch (const std::invalid_argument& e) {
+    throw std::runtime_error(p.Source() + ": " + e.what());
+  }
+  if (adapter_->expected_nx() > static_cast<int>(msg::MAX_PLAN_NX) ||
+      adapter_->expected_nu() > static_cast<int>(msg::MAX_PLAN_NU))
+    throw std::runtime_error(p.Source() + ": the configured planner layout is larger than MpcPlan can carry");
+  ref_ = wbc_->MakeReference();
+  cmd_ = wbc_->MakeCommand();
+  q_ = model_->Neutral();
+  v_ = Eigen::VectorXd::Zero(model_->nv());
+  state_timeout_ns_ = static_cast<uint64_t>(p.Get<double>("state_timeout_s") * 1e9);
+  // Capacity for the largest plan, so that copying a received plan never allocates in Step().
+  plan_.x().reserve(static_cast<size_t>(msg::MAX_PLAN_NODES) * msg::MAX_PLAN_NX);
+  plan_.u().reserve(static_cast<size_t>(msg::MAX_PLAN_NODES) * msg::MAX_PLAN_NU);
+  plan_.foot_contact().reserve(msg::MAX_PLAN_NODES);
+  plan_.manip_contact().reserve(msg::MAX_PLAN_NODES);
+  plan_.gains().reserve(static_cast<size_t>(msg::MAX_GAIN_NODES) * msg::MAX_PLAN_NU * msg::MAX_PLAN_NX);
+  plan_sub_ = std::make_unique<runtime::Subscription<msg::MpcPlan>>(
+      participant(), TopicName(p.Get<std::string>("plan_topic")), runtime::QosProfile::kPlan);
+  state_sub_ = std::make_unique<runtime::Subscription<msg::RobotState>>(
+      participant(), TopicName(p.Get<std::string>("robot_state_topic")), runtime::QosProfile::kState);
+  cmd_pub_ = std::make_unique<runtime::Publisher<msg::JointCommand>>(
+      participant(), TopicName(p.Get<std::string>("command_topic")), runtime::QosProfile::kCommand);
+  SetRate(p.Get<double>("rate_hz"));
+}
+
+void WbcComponent::OnActivate() {
+  wbc_->Reset();  // clears a latched WBC fault
+  last_state_count_ = 0;
+  last_state_ns_ = 0;
+  last_plan_count_ = 0;
+  plan_status_ = PlanStatus::NoPlan;
+  reported_fault_ = -1;
+}
+
+void WbcComponent::OnCleanup() {
+  cmd_pub_.reset();
+  state_sub_.reset();
+  plan_sub_.reset();
+  adapter_.reset();
+  wbc_.reset();
+  model_.reset();
+}
+
+void WbcComponent::SetFault(WbcFault fault, const char* detail) {
+  fault_detail_.store(detail, std::memory_order_release);
+  fault_.store(static_cast<int>(fault), std::memory_order_release);
+  if (static_cast<int>(fault) != reported_fault_) {  // one line per change (no allocation: unbuffered stderr)
+    reported_fault_ = static_cast<int>(fault);
+    if (fault == WbcFault::kNone)
+      std::fprintf(stderr, "[%s] wbc: fault cleared, command active\n", Name().c_str());
+    else
+      std::fprintf(stderr, "[%s] wbc fault: %s: %s\n", Name().c_str(), ToString(fault), detail);
+  }
+}
+
+void WbcComponent::FillDamping(bool have_q) {
+  for (int j = 0; j < kNumJoints; ++j) {
+    out_.mode()[j] = msg::JOINT_MODE_DAMPING;
+    out_.q_des()[j] = have_q ? q_(7 + j) : 0.0;
+    out_.qd_des()[j] = 0.0;
+    out_.tau_ff()[j] = 0.0;
+    out_.kp()[j] = 0.0;
+    out_.kd()[j] = damping_kd_;
+  }
+  damping_cycles_.fetch_add(1, std::memory_order_relaxed);
+}
+
+void WbcComponent::FillActive() {
+  for (int j = 0; j < kNumJoints; ++j) {
+    out_.mode()[j] = msg::JOINT_MODE_ACTIVE;
+    out_.q_des()[j] = cmd_.q_des(j);
+    out_.qd_des()[j] = cmd_.qd_des(j);
+    out_.tau_ff()[j] = cmd_.tau_ff(j);
+    out_.kp()[j] = cmd_.kp(j);
+    out_.kd()[j] = cmd_.kd(j);
+  }
+  active_cycles_.fetch_add(1, std::memory_order_relaxed);
+}
+
+runtime::StepStatus WbcComponent::Step(const runtime::StepContext& step) {
+  runtime::FillHeader(out_.header(), step.now_ns, published_, "base");
+  auto publish = [&]() {
+    ++published_;
+    return cmd_pub_->Publish(out_) ? runtime::StepStatus::Ok()
+                                   : runtime::StepStatus::Error(1, "JointCommand publish refused");
+  };
+  // Robot state: present, fresh (steady clock of arrival), valid and finite.
+  const uint64_t state_count = state_sub_->Count();
+  if (state_count == 0 || !state_sub_->Latest(robot_)) {
+    SetFault(WbcFault::kNoState, "no RobotState received yet");
+    FillDamping(false);
+    return publish();
+  }
+  if (state_count != last_state_count_) {
+    last_state_count_ = state_count;
+    last_state_ns_ = step.now_ns;
+  }
+  const auto& r = robot_;
+  const bool finite = Finite(r.base_position()) && Finite(r.base_orientation()) &&
+                      Finite(r.base_linear_velocity()) && Finite(r.base_angular_velocity()) && Finite(r.q()) &&
+                      Finite(r.qd());
+  if (finite) {
+    for (int i = 0; i < 3; ++i) {
+      q_(i) = r.base_position()[i];
+      v_(i) = r.base_linear_velocity()[i];
+      v_(3 + i) = r.base_angular_velocity()[i];
+    }
+    for (int i = 0; i < 4; ++i) q_(3 + i) = r.base_orientation()[i];  // (x, y, z, w) as in q
+    for (int j = 0; j < kNumJoints; ++j) {
+      q_(7 + j) = r.q()[j];
+      v_(6 + j) = r.qd()[j];
+    }
+  }
+  if (!r.valid() || !finite) {
+    SetFault(WbcFault::kInvalidState, !r.valid() ? "RobotState.valid is false" : "RobotState has a non-finite value");
+    FillDamping(finite);
+    return publish();
+  }
+  if (step.now_ns > last_state_ns_ + state_timeout_ns_) {
+    SetFault(WbcFault::kStaleState, "no new RobotState within state_timeout_s");
+    FillDamping(true);
+    return publish();
+  }
+  // Plan: validated once per new sample.
+  const uint64_t plan_count = plan_sub_->Count();
+  if (plan_count != last_plan_count_ && plan_sub_->Latest(plan_)) {
+    last_plan_count_ = plan_count;
+    plans_received_.fetch_add(1, std::memory_order_relaxed);
+    plan_status_ = adapter_->Validate(ViewOf(plan_));
+  }
+  if (plan_status_ == PlanStatus::NoPlan) {
+    SetFault(WbcFault::kNoPlan, "no MpcPlan received yet");
+    FillDamping(true);
+    return publish();
+  }
+  if (plan_status_ != PlanStatus::Ok) {
+    SetFault(WbcFault::kInvalidPlan, adapter_->reason());
+    FillDamping(true);
+    return publish();
+  }
+  const PlanStatus eval = adapter_->Evaluate(ViewOf(plan_), step.now_ns, &q_, &v_, ref_);
+  if (eval != PlanStatus::Ok) {
+    SetFault(eval == PlanStatus::NonFinite ? WbcFault::kInvalidPlan : WbcFault::kStalePlan, adapter_->reason());
+    FillDamping(true);
+    return publish();
+  }
+  const WbcStatus status = wbc_->Update(q_, v_, ref_, cmd_);
+  switch (status) {
+    case WbcStatus::Ok:
+      SetFault(WbcFault::kNone, "");
+      FillActive();
+      break;
+    case WbcStatus::HoldingLast:
+      SetFault(WbcFault::kWbcHolding, "WBC solve failed, last good command held");
+      FillActive();
+      break;
+    case WbcStatus::RejectedInput:
+      SetFault(WbcFault::kWbcRejected, wbc_->rejection_reason());
+      FillDamping(true);
+      break;
+    case WbcStatus::Fault:
+      SetFault(WbcFault::kWbcFault, "WBC failed max_consecutive_failures solves in a row");
+      FillDamping(true);
+      break;
+  }
+  return publish();
+}
+
+}  // namespace alma::wbc

@@ -1,0 +1,241 @@
+// The WBC component over DDS: a standing RobotState and a standing MpcPlan (four feet in stance, weight on the
+// feet) give an active JointCommand with finite, gravity-compensating knee torques; no plan, a NaN plan, a stale
+// plan and an invalid RobotState give the damping command with a reported fault.
+#include "alma/model/algorithms.hpp"
+#include "alma/planner/layout.hpp"
+#include "alma/runtime/host.hpp"
+#include "alma/runtime/registry.hpp"
+#include "alma/runtime/testing.hpp"
+#include "alma/wbc/wbc_component.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+ALMA_REGISTER_COMPONENT(alma::wbc::WbcComponent, "wbc", "whole-body controller (test registration)");
+
+namespace alma::wbc {
+namespace {
+
+using namespace alma::runtime;
+using planner::Layout;
+
+const model::Model& AlmaC() {
+  static const model::Model m =
+      model::Model::FromUrdfFile(std::string(ALMA_SOURCE_DIR) + "/config/robot/alma_c.urdf", model::ModelOptions::AlmaC());
+  return m;
+}
+
+const char* const kFeet[4] = {"LF_FOOT", "RF_FOOT", "LH_FOOT", "RH_FOOT"};
+
+// Bent legs, arm folded, base raised so that the lowest foot touches z = 0 (as in test_whole_body_controller).
+Eigen::VectorXd StandingQ() {
+  const model::Model& m = AlmaC();
+  Eigen::VectorXd q = m.Neutral();
+  const auto set = [&](const char* name, double value) { q(7 + m.JointIndex(name)) = value; };
+  set("LF_HFE", 0.6), set("LF_KFE", -1.2), set("RF_HFE", 0.6), set("RF_KFE", -1.2);
+  set("LH_HFE", -0.6), set("LH_KFE", 1.2), set("RH_HFE", -0.6), set("RH_KFE", 1.2);
+  set("ARM_SH_FLE", 0.5), set("ARM_EL_FLE", -1.0);
+  model::Data<double> d(m);
+  model::ForwardKinematics(m, d, q);
+  double zmin = 1e9;
+  for (const char* foot : kFeet) zmin = std::min(zmin, d.frame_position[m.FrameIndex(foot)].z());
+  q(2) -= zmin;
+  return q;
+}
+
+msg::RobotState StandingState(const Eigen::VectorXd& q) {
+  msg::RobotState rs{};
+  for (int i = 0; i < 3; ++i) rs.base_position()[i] = q(i);
+  for (int i = 0; i < 4; ++i) rs.base_orientation()[i] = q(3 + i);
+  for (int j = 0; j < 18; ++j) rs.q()[j] = q(7 + j);
+  rs.valid(true);
+  return rs;
+}
+
+// Standing plan of the door_push_arm layout (one ARM_EE point, a 1-DoF door): 61 nodes at 1/60 s, every node the
+// standing pose, f_g = m g / 4 on each foot, zero joint velocities, all feet in stance, no manipulation.
+msg::MpcPlan StandingPlan(const Eigen::VectorXd& q, uint64_t t0_ns) {
+  const Layout l(18, 4, 1, {1});
+  const int nodes = 61, nx = l.nx(), nu = l.nu();
+  msg::MpcPlan p{};
+  p.t0_ns(t0_ns);
+  p.dt(1.0 / 60.0);
+  p.nodes(nodes);
+  p.nx(nx);
+  p.nu(nu);
+  p.x().assign(static_cast<size_t>(nodes) * nx, 0.0);
+  p.u().assign(static_cast<size_t>(nodes) * nu, 0.0);
+  p.foot_contact().assign(nodes, 0x0f);
+  p.manip_contact().assign(nodes, 0);
+  for (int k = 0; k < nodes; ++k) {
+    double* x = p.x().data() + static_cast<size_t>(k) * nx;
+    double* u = p.u().data() + static_cast<size_t>(k) * nu;
+    for (int i = 0; i < 3; ++i) x[Layout::kBasePosition + i] = q(i);  // identity orientation: Euler angles 0
+    for (int j = 0; j < 18; ++j) x[Layout::kJoints + j] = q(7 + j);
+    for (int f = 0; f < 4; ++f) u[l.GaitForce(f) + 2] = AlmaC().total_mass() * 9.81 / 4.0;
+  }
+  p.has_gains(false);
+  return p;
+}
+
+// Joint torques of a static stance with the weight spread evenly on the feet: tau = g_j(q) - sum J_c,j' f_c.
+Eigen::VectorXd StaticTorques(const Eigen::VectorXd& q) {
+  const model::Model& m = AlmaC();
+  model::Data<double> d(m);
+  Eigen::VectorXd tau = model::Gravity(m, d, q);
+  model::ForwardKinematics(m, d, q);
+  Eigen::Matrix<double, 6, Eigen::Dynamic> J(6, m.nv());
+  for (const char* foot : kFeet) {
+    model::FrameJacobian(m, d, m.FrameIndex(foot), J);
+    tau -= J.topRows<3>().transpose() * Eigen::Vector3d(0, 0, m.total_mass() * 9.81 / 4.0);
+  }
+  return tau.tail(m.nj());
+}
+
+YAML::Node Params() {
+  return YAML::Load("rate_hz: 400\nmanipulation_frames: [ARM_EE]\nobject_dofs: [1]\nplan_timeout_s: 0.5\n"
+                    "state_timeout_s: 1.0\ndamping_kd: 4.0");
+}
+
+bool AllMode(const msg::JointCommand& c, uint8_t mode) {
+  for (int j = 0; j < 18; ++j)
+    if (c.mode()[j] != mode) return false;
+  return true;
+}
+
+struct Rig {
+  testkit::ShmGuard shm;
+  Participant test_side{"test", testkit::IsolatedTransport()};
+  Publisher<msg::RobotState> state_pub{test_side, "/alma/robot_state", QosProfile::kState};
+  Publisher<msg::MpcPlan> plan_pub{test_side, "/alma/mpc_plan", QosProfile::kPlan};
+  Subscription<msg::JointCommand> cmd_sub{test_side, "/alma/joint_command", QosProfile::kCommand};
+  Participant host_side{"host", testkit::IsolatedTransport()};
+  ComponentHost host{host_side};
+  WbcComponent* wbc = nullptr;
+  msg::JointCommand cmd{};
+
+  Rig() {
+    wbc = dynamic_cast<WbcComponent*>(&host.Add({"wbc", "wbc", Params(), "<test>", ""}));
+    host.Start();
+  }
+  ~Rig() {
+    host.RequestStop();
+    host.Join();
+  }
+  /// Publishes (state, plan) until a command arrives for which `done(cmd)` holds.
+  template <class F>
+  bool PublishUntil(const msg::RobotState* state, msg::MpcPlan* plan, bool restamp, F done) {
+    return testkit::WaitUntil([&] {
+      if (state) state_pub.Publish(*state);
+      if (plan) {
+        if (restamp) plan->t0_ns(SteadyNowNs());
+        plan_pub.Publish(*plan);
+      }
+      return cmd_sub.Latest(cmd) && done(cmd);
+    }, std::chrono::seconds(60), std::chrono::milliseconds(20));
+  }
+};
+
+TEST(WbcComponent, StandingPlanGivesGravityCompensatingActiveCommand) {
+  Rig rig;
+  ASSERT_NE(rig.wbc, nullptr);
+  const Eigen::VectorXd q = StandingQ();
+  const msg::RobotState rs = StandingState(q);
+  ASSERT_TRUE(testkit::WaitUntil([&] { return rig.state_pub.MatchedSubscriptions() > 0; }));
+
+  // State but no plan yet: damping (kp 0, kd > 0) and the fault "no plan".
+  ASSERT_TRUE(rig.PublishUntil(&rs, nullptr, false, [](const msg::JointCommand& c) {
+    return AllMode(c, msg::JOINT_MODE_DAMPING);
+  }));
+  ASSERT_TRUE(testkit::WaitUntil([&] { return rig.wbc->fault() == WbcFault::kNoPlan; }));
+  for (int j = 0; j < 18; ++j) {
+    EXPECT_EQ(rig.cmd.kp()[j], 0.0);
+    EXPECT_DOUBLE_EQ(rig.cmd.kd()[j], 4.0);
+    EXPECT_EQ(rig.cmd.tau_ff()[j], 0.0);
+  }
+
+  // Standing plan (restamped on the controller's steady clock): active command.
+  msg::MpcPlan plan = StandingPlan(q, SteadyNowNs());
+  ASSERT_TRUE(rig.PublishUntil(&rs, &plan, true, [](const msg::JointCommand& c) {
+    return AllMode(c, msg::JOINT_MODE_ACTIVE);
+  })) << "fault: " << ToString(rig.wbc->fault()) << ": " << rig.wbc->fault_detail();
+  EXPECT_EQ(rig.wbc->fault(), WbcFault::kNone) << rig.wbc->fault_detail();
+  const Eigen::VectorXd tau_static = StaticTorques(q);
+  for (int j = 0; j < 18; ++j) {
+    EXPECT_TRUE(std::isfinite(rig.cmd.tau_ff()[j])) << j;
+    EXPECT_NEAR(rig.cmd.q_des()[j], q(7 + j), 1e-9) << j;
+    EXPECT_NEAR(rig.cmd.qd_des()[j], 0.0, 1e-9) << j;
+  }
+  // Knees hold the weight: same sign as the static estimate, same order of magnitude (the WBC distributes the
+  // weight by its own force optimisation, not exactly m g / 4 per foot).
+  for (const char* knee : {"LF_KFE", "RF_KFE", "LH_KFE", "RH_KFE"}) {
+    const int j = AlmaC().JointIndex(knee);
+    const double tau = rig.cmd.tau_ff()[j], ref = tau_static(j);
+    EXPECT_GT(std::abs(ref), 5.0) << knee << ": the static estimate itself should be substantial";
+    EXPECT_GT(tau * ref, 0.0) << knee << ": tau " << tau << " vs static " << ref;
+    EXPECT_GT(std::abs(tau), 0.5 * std::abs(ref)) << knee;
+    EXPECT_LT(std::abs(tau), 2.0 * std::abs(ref)) << knee;
+  }
+  EXPECT_GT(rig.wbc->active_cycles(), 0u);
+  EXPECT_FALSE(rig.host.AnyFailed());
+}
+
+TEST(WbcComponent, NaNPlanStalePlanAndInvalidStateGiveDamping) {
+  Rig rig;
+  const Eigen::VectorXd q = StandingQ();
+  msg::RobotState rs = StandingState(q);
+  ASSERT_TRUE(testkit::WaitUntil([&] { return rig.state_pub.MatchedSubscriptions() > 0; }));
+  msg::MpcPlan good = StandingPlan(q, SteadyNowNs());
+  ASSERT_TRUE(rig.PublishUntil(&rs, &good, true, [](const msg::JointCommand& c) {
+    return AllMode(c, msg::JOINT_MODE_ACTIVE);
+  })) << ToString(rig.wbc->fault()) << ": " << rig.wbc->fault_detail();
+
+  // A NaN in the planned state: damping, fault "invalid plan".
+  msg::MpcPlan bad = good;
+  bad.x()[5 * bad.nx() + Layout::kJoints + 2] = std::numeric_limits<double>::quiet_NaN();
+  ASSERT_TRUE(rig.PublishUntil(&rs, &bad, true, [](const msg::JointCommand& c) {
+    return AllMode(c, msg::JOINT_MODE_DAMPING);
+  }));
+  ASSERT_TRUE(testkit::WaitUntil([&] { return rig.wbc->fault() == WbcFault::kInvalidPlan; }))
+      << ToString(rig.wbc->fault());
+  for (int j = 0; j < 18; ++j) {
+    EXPECT_EQ(rig.cmd.kp()[j], 0.0);
+    EXPECT_GT(rig.cmd.kd()[j], 0.0);
+    EXPECT_EQ(rig.cmd.tau_ff()[j], 0.0);
+  }
+
+  // Back to a good plan: active again.
+  ASSERT_TRUE(rig.PublishUntil(&rs, &good, true, [](const msg::JointCommand& c) {
+    return AllMode(c, msg::JOINT_MODE_ACTIVE);
+  }));
+  // A plan stamped 2 s ago (older than plan_timeout_s and beyond its 1 s horizon): damping, "stale plan".
+  msg::MpcPlan old = good;
+  old.t0_ns(SteadyNowNs() - 2'000'000'000ull);
+  ASSERT_TRUE(rig.PublishUntil(&rs, &old, false, [](const msg::JointCommand& c) {
+    return AllMode(c, msg::JOINT_MODE_DAMPING);
+  }));
+  ASSERT_TRUE(testkit::WaitUntil([&] { return rig.wbc->fault() == WbcFault::kStalePlan; }));
+
+  // An invalid RobotState (estimator not converged) with a good plan: damping, "invalid robot state".
+  msg::RobotState invalid = rs;
+  invalid.valid(false);
+  ASSERT_TRUE(rig.PublishUntil(&invalid, &good, true, [&](const msg::JointCommand& c) {
+    return AllMode(c, msg::JOINT_MODE_DAMPING) && rig.wbc->fault() == WbcFault::kInvalidState;
+  }));
+  EXPECT_FALSE(rig.host.AnyFailed());
+}
+
+TEST(WbcComponent, BadParametersFailConfigure) {
+  Participant p("host", testkit::IsolatedTransport());
+  ComponentHost host(p);
+  Component& wbc = host.Add({"wbc", "wbc", YAML::Node(), "<test>", ""});
+  EXPECT_FALSE(wbc.Configure(YAML::Load("manipulation_frames: [NO_SUCH_FRAME]"), "<test>"));
+  EXPECT_NE(wbc.LastError().find("NO_SUCH_FRAME"), std::string::npos) << wbc.LastError();
+  EXPECT_FALSE(wbc.Configure(YAML::Load("urdf: /no/such/file.urdf"), "<test>"));
+  EXPECT_FALSE(wbc.Configure(YAML::Load("rate_hz: 0"), "<test>"));
+}
+
+}  // namespace
+}  // namespace alma::wbc
