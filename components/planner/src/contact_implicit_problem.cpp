@@ -39,6 +39,8 @@ struct ContactImplicitProblem::Workspace {
     dvf_du.assign(nf, MatrixXd::Zero(3, nu));
     dcom_dx.setZero(3, nx);
     tmp3x.setZero(3, nx);
+    tmp3x2.setZero(3, nx);
+    tmpnx.setZero(PairQuantities::kMaxDof, nx);
     row_x.setZero(nx);
     row_u.setZero(nu);
     fx.setZero(nx, nx);
@@ -61,7 +63,7 @@ struct ContactImplicitProblem::Workspace {
   MatrixXd dvb_dx, dvb_du, tmp6;
   std::vector<Vector3d> frame_velocity;
   std::vector<MatrixXd> dr_dx, dvf_dx, dvf_du;
-  MatrixXd dcom_dx, tmp3x;
+  MatrixXd dcom_dx, tmp3x, tmp3x2, tmpnx;
   Eigen::RowVectorXd row_x, row_u;
   MatrixXd fx, fu;
   VectorXd f;
@@ -366,7 +368,9 @@ bool ContactImplicitProblem::Evaluate(double t, const VectorXd& x, const VectorX
   const auto& kd = ws.kd;
   const Vector3d com = kd.com;
   const Vector3d e = x.segment<3>(Layout::kBaseEuler);
-  const NodeModes modes = ModesAt(t);
+  // Mode schedule at t without allocation: stance feet from the gait, the baseline's prescribed contact phase.
+  const StanceFlags stance = gait_.Stance(t);
+  const bool prescribed_closed = config_.contact_model == ContactModel::kMultiPhase && t < config_.multi_phase_switch_time;
 
   // ---- pair quantities (2.12)-(2.14) ----------------------------------------------------------------------------
   for (int k = 0; k < layout_.NumPairs(); ++k) {
@@ -431,7 +435,8 @@ bool ContactImplicitProblem::Evaluate(double t, const VectorXd& x, const VectorX
       const int k = layout_.Pair(i, j), f = manipulation_frame_[i];
       const PairQuantities& pq = ws.pairs[k];
       dQ_dq += pq.dQ_dq;
-      ws.fx.middleRows(iv, n).noalias() += fd.inverse_mass * (pq.dQ_dr * ws.dr_dx[f]);
+      ws.tmpnx.topRows(n).noalias() = pq.dQ_dr * ws.dr_dx[f];
+      ws.fx.middleRows(iv, n).noalias() += fd.inverse_mass * ws.tmpnx.topRows(n);
       ws.fu.block(iv, layout_.ManipulationForce(k), n, 3).noalias() += fd.inverse_mass * pq.dQ_df;
     }
     ws.fx.block(iv, iq, n, n).noalias() += fd.inverse_mass * dQ_dq;
@@ -451,7 +456,7 @@ bool ContactImplicitProblem::Evaluate(double t, const VectorXd& x, const VectorX
   for (int i = 0; i < kNumFeet; ++i) {
     const int f = foot_frame_[i];
     const int fi = layout_.GaitForce(i);
-    if (modes.stance[i]) {  // no slip: v_i = 0
+    if (stance[i]) {  // no slip: v_i = 0
       out.g.segment<3>(ne) = ws.frame_velocity[f];
       if (deriv) {
         ap->C.middleRows<3>(ne) = ws.dvf_dx[f];
@@ -477,7 +482,7 @@ bool ContactImplicitProblem::Evaluate(double t, const VectorXd& x, const VectorX
     const PairQuantities& pq = ws.pairs[k];
     if (config_.contact_model == ContactModel::kMultiPhase) {
       // Baseline of 3.4.2: prescribed closed contact (no relative motion) then open contact (no force).
-      if (modes.pair_closed[k]) {
+      if (prescribed_closed) {
         if (objects_[j]->Kind() == ObjectKind::kBall) {
           out.g.segment<3>(ne) = ws.frame_velocity[f] - x.segment<3>(iv);
           if (deriv) {
@@ -492,7 +497,8 @@ bool ContactImplicitProblem::Evaluate(double t, const VectorXd& x, const VectorX
             ws.row_x.setZero();
             ws.row_x.segment(iq, n) = pq.dgaprate_dq;
             ws.row_x.segment(iv, n) = pq.dgaprate_dv;
-            ws.row_x.noalias() += pq.dgaprate_dr * ws.dr_dx[f] + pq.dgaprate_drdot * ws.dvf_dx[f];
+            ws.row_x.noalias() += pq.dgaprate_dr * ws.dr_dx[f];
+            ws.row_x.noalias() += pq.dgaprate_drdot * ws.dvf_dx[f];
             ap->C.row(ne) = ws.row_x;
             ap->D.row(ne).noalias() = pq.dgaprate_drdot * ws.dvf_du[f];
           }
@@ -534,9 +540,10 @@ bool ContactImplicitProblem::Evaluate(double t, const VectorXd& x, const VectorX
       ws.row_x.setZero();
       ws.row_x.segment(iq, n) = lambda * pq.dgaprate_dq + phidot * pq.dlambda_dq;
       ws.row_x.segment(iv, n) = lambda * pq.dgaprate_dv;
-      ws.row_x.noalias() += lambda * (pq.dgaprate_dr * ws.dr_dx[f] + pq.dgaprate_drdot * ws.dvf_dx[f]);
+      ws.row_x.noalias() += (lambda * pq.dgaprate_dr) * ws.dr_dx[f];
+      ws.row_x.noalias() += (lambda * pq.dgaprate_drdot) * ws.dvf_dx[f];
       ap->C.row(ne + 1) = ws.row_x;
-      ws.row_u.noalias() = lambda * pq.dgaprate_drdot * ws.dvf_du[f];
+      ws.row_u.noalias() = (lambda * pq.dgaprate_drdot) * ws.dvf_du[f];
       ws.row_u.segment<3>(fk) += phidot * pq.dlambda_df;
       ws.row_u[sk + 1] -= 1.0;
       ap->D.row(ne + 1) = ws.row_u;
@@ -549,7 +556,7 @@ bool ContactImplicitProblem::Evaluate(double t, const VectorXd& x, const VectorX
   int ni = 0;
   const auto& cs = config_.constraints;
   for (int i = 0; i < kNumFeet; ++i) {  // smoothed friction cone (2.9)
-    if (!modes.stance[i]) continue;
+    if (!stance[i]) continue;
     const int fi = layout_.GaitForce(i);
     const double fxv = u[fi], fyv = u[fi + 1], fzv = u[fi + 2];
     const double s = std::sqrt(fxv * fxv + fyv * fyv + cs.friction_epsilon * cs.friction_epsilon);
@@ -644,9 +651,14 @@ void ContactImplicitProblem::AddCost(double t, const VectorXd& x, const VectorXd
       ws.tmp3x.setZero();
       TangentToState(ws.kd.frame_angular_jacobian[f], ws.T, na, ws.tmp3x);
       const Eigen::Matrix3d Jl_inv = LeftJacobianInverseSo3(zeta);
-      ws.tmp3x = Jl_inv * ws.tmp3x;  // d zeta / dx
-      gq->noalias() += ws.dr_dx[f].transpose() * (Wp * ep) + ws.tmp3x.transpose() * (Wo * zeta);
-      Hq->noalias() += ws.dr_dx[f].transpose() * Wp * ws.dr_dx[f] + ws.tmp3x.transpose() * Wo * ws.tmp3x;
+      ws.tmp3x2.noalias() = Jl_inv * ws.tmp3x;  // d zeta / dx
+      const Eigen::Vector3d wp = Wp * ep, wo = Wo * zeta;
+      gq->noalias() += ws.dr_dx[f].transpose() * wp;
+      gq->noalias() += ws.tmp3x2.transpose() * wo;
+      ws.tmp3x.noalias() = Wp * ws.dr_dx[f];
+      Hq->noalias() += ws.dr_dx[f].transpose() * ws.tmp3x;
+      ws.tmp3x.noalias() = Wo * ws.tmp3x2;
+      Hq->noalias() += ws.tmp3x2.transpose() * ws.tmp3x;
     }
   }
   // alpha2: robot state x_r = (h_com, q_b, q_j).
