@@ -33,6 +33,7 @@ void ObjectEstimator::Acceleration(const Vector& q, const Vector& v, const plann
   model_->EvaluateFree(q.data(), v.data(), free_);
   Q_.setZero();
   for (int c = 0; c < count; ++c) {
+    if (!active_[c]) continue;
     model_->EvaluatePair(q.data(), v.data(), contacts[c], pair_);
     Q_ += pair_.generalized_force;  // Q = -J_o^T f (2.18)
   }
@@ -41,11 +42,24 @@ void ObjectEstimator::Acceleration(const Vector& q, const Vector& v, const plann
 }
 
 EstimatorStatus ObjectEstimator::Step(const planner::ContactKinematics* contacts, int count) {
-  if (count < 0 || (count > 0 && contacts == nullptr)) return EstimatorStatus::kBadInput;
+  if (count < 0 || count > static_cast<int>(active_.size()) || (count > 0 && contacts == nullptr)) {
+    return EstimatorStatus::kBadInput;
+  }
   for (int c = 0; c < count; ++c) {
     if (!contacts[c].position.allFinite() || !contacts[c].velocity.allFinite() || !contacts[c].force.allFinite()) {
       return EstimatorStatus::kBadInput;
     }
+  }
+  // Contact gate, evaluated once at the start of the step.
+  for (int c = 0; c < count; ++c) {
+    model_->EvaluatePair(q_.data(), v_.data(), contacts[c], pair_);
+    bool on = pair_.gap <= max_gap_;
+    if (on && model_->HasContactFrame()) {
+      const Eigen::Vector2d size = model_->ContactFrameSize();
+      const Eigen::Vector3d& r = pair_.frame_coordinates;  // x along the panel, z up
+      on = r.x() >= 0.0 && r.x() <= size.x() && r.z() >= 0.0 && r.z() <= size.y();
+    }
+    active_[c] = on;
   }
   const double h = dt_;
   if (integrator_ == ObjectIntegrator::kSemiImplicitEuler) {

@@ -4,6 +4,7 @@
 
 #include "alma/model/algorithms.hpp"
 
+#include <Eigen/Cholesky>
 #include <Eigen/LU>
 
 #include <cmath>
@@ -36,6 +37,16 @@ StateEstimator::StateEstimator(std::shared_ptr<const model::Model> model, const 
                                   params_.foot_frames[i] + "' in model '" + m.name() + "'");
     }
     frame_[i] = m.FrameIndex(params_.foot_frames[i]);
+  }
+  if (!params_.manipulation_frame.empty()) {
+    if (!m.HasFrame(params_.manipulation_frame)) {
+      throw std::invalid_argument("StateEstimator: parameter manipulation_frame: no frame '" +
+                                  params_.manipulation_frame + "' in model '" + m.name() + "'");
+    }
+    manipulation_frame_ = m.FrameIndex(params_.manipulation_frame);
+  }
+  if (!(params_.manipulation_force_threshold >= 0.0) || !std::isfinite(params_.manipulation_force_threshold)) {
+    throw std::invalid_argument("estimator parameter 'manipulation_force_threshold': expected a finite number >= 0");
   }
   if (!(params_.contact_force_threshold >= 0.0) || !std::isfinite(params_.contact_force_threshold)) {
     throw std::invalid_argument("estimator parameter 'contact_force_threshold': expected a finite number >= 0");
@@ -103,6 +114,20 @@ EstimatorStatus StateEstimator::Update(const ImuSample& imu, const JointSample& 
   }
   input_.contact = flags;
 
+  // Manipulation contact: relative kinematics now, world position/velocity after the filter update.
+  Eigen::Vector3d manip_rel = Eigen::Vector3d::Zero(), manip_rel_vel = Eigen::Vector3d::Zero();
+  Eigen::Vector3d manip_force = Eigen::Vector3d::Zero();
+  if (manipulation_frame_ >= 0) {
+    manip_rel = data_.frame_position[manipulation_frame_];
+    manip_rel_vel = model::FrameVelocity(*model_, data_, manipulation_frame_).head<3>();
+    model::FrameJacobian(*model_, data_, manipulation_frame_, J_);
+    const Eigen::Matrix<double, 3, 6> Ja = J_.block<3, 6>(0, 6 + 12);  // arm joints 12..17
+    const Eigen::Matrix<double, 6, 1> rhs = g.segment<6>(6 + 12) - joints.tau.segment<6>(12);
+    // f = (J J^T + eps I)^-1 J (g - tau): least squares of J^T f = g - tau (2.3), lightly damped.
+    const Eigen::Matrix3d JJt = Ja * Ja.transpose() + 1e-9 * Eigen::Matrix3d::Identity();
+    manip_force = JJt.ldlt().solve(Ja * rhs);
+  }
+
   EstimatorStatus status;
   if (!filter_.initialized()) {
     status = filter_.InitializeFromKinematics(input_, params_.initial_base_x, params_.initial_base_y);
@@ -120,6 +145,11 @@ EstimatorStatus StateEstimator::Update(const ImuSample& imu, const JointSample& 
     state_.contact_force[i] = force[i];
   }
   state_.contact = flags;
+  state_.manipulation_position = state_.base_position + manip_rel;
+  state_.manipulation_velocity = state_.base_linear_velocity + manip_rel_vel;
+  state_.manipulation_force = manip_force;
+  state_.manipulation_contact =
+      manipulation_frame_ >= 0 && manip_force.norm() > params_.manipulation_force_threshold;
   const double vel_std = std::sqrt(filter_.covariance().diagonal().segment<3>(3).maxCoeff());
   state_.converged = filter_.updates() >= static_cast<std::uint64_t>(params_.convergence_updates) &&
                      vel_std < params_.convergence_velocity_std;

@@ -372,6 +372,35 @@ TEST(StateEstimator, ForceContactDetectionAndConvergenceFlag) {
   EXPECT_NEAR(est.state().contact_force[2].z(), 5.0, 1e-6);
 }
 
+TEST(StateEstimator, ManipulationForceFromArmTorques) {
+  const auto m = AlmaC();
+  EstimatorParameters ep;
+  ep.initial_base_x = 0.2;  // the truth's base x/y (Standing())
+  ep.initial_base_y = -0.1;
+  StateEstimator est(m, ep);
+  StandingTruth t = Standing(Eigen::Quaterniond::Identity(), 0.0, Vector3d(0, 0, 100));
+  // Arm torques of a static push: tau_arm = g_arm - J_arm^T f (force f on the robot at ARM_EE).
+  model::Data<double> d(*m);
+  Eigen::VectorXd q = m->Neutral();
+  q.segment<3>(0) = t.base;
+  q.segment<18>(7) = t.joints.q;
+  const Eigen::VectorXd g = model::Gravity(*m, d, q);
+  model::ForwardKinematics(*m, d, q);
+  Eigen::Matrix<double, 6, Eigen::Dynamic> J = Eigen::Matrix<double, 6, Eigen::Dynamic>::Zero(6, m->nv());
+  const int ee = m->FrameIndex("ARM_EE");
+  model::FrameJacobian(*m, d, ee, J);
+  const Vector3d f(-30.0, 5.0, 8.0);
+  t.joints.tau.segment<6>(12) = g.segment<6>(18) - J.block<3, 6>(0, 18).transpose() * f;
+  for (int k = 0; k < 5; ++k) ASSERT_EQ(est.Update(t.imu, t.joints, kAllStance), EstimatorStatus::kOk);
+  EXPECT_LT((est.state().manipulation_force - f).norm(), 1e-6);
+  EXPECT_TRUE(est.state().manipulation_contact);
+  EXPECT_LT((est.state().manipulation_position - d.frame_position[ee]).norm(), 1e-6);
+  t.joints.tau.segment<6>(12) = g.segment<6>(18);  // no push
+  ASSERT_EQ(est.Update(t.imu, t.joints, kAllStance), EstimatorStatus::kOk);
+  EXPECT_LT(est.state().manipulation_force.norm(), 1e-6);
+  EXPECT_FALSE(est.state().manipulation_contact);
+}
+
 TEST(StateEstimator, NanJointsReturnBadInputAndKeepTheState) {
   StateEstimator est(AlmaC(), EstimatorParameters{});
   StandingTruth t = Standing(Eigen::Quaterniond::Identity(), 0.0, Vector3d(0, 0, 100));

@@ -104,6 +104,33 @@ TEST(ObjectEstimator, PushedDoorMatchesAnIndependentlyIntegratedOde) {
   EXPECT_NEAR(est.q()[0], th, 1e-8);
 }
 
+TEST(ObjectEstimator, GatedContactsFarFromTheDoorDoNotAct) {
+  const planner::DoorParameters p = TestDoor();
+  ObjectEstimator gated(planner::MakeDoor(p), 0.0025), ungated(planner::MakeDoor(p), 0.0025);
+  gated.SetContactGate(0.02);
+  for (auto* e : {&gated, &ungated}) e->Reset(Scalar(p.rest_angle), Scalar(0.0));
+  const Vector3d x_o(std::cos(p.yaw - p.rest_angle), std::sin(p.yaw - p.rest_angle), 0.0);
+  const Vector3d y_o(-x_o.y(), x_o.x(), 0.0);
+  planner::ContactKinematics far;  // 0.5 m in front of the panel
+  far.position = p.hinge_position + 0.6 * x_o + 0.5 * y_o + Vector3d(0, 0, 1.0);
+  far.velocity.setZero();
+  far.force = 20.0 * y_o;
+  for (int k = 0; k < 100; ++k) {
+    ASSERT_EQ(gated.Step(&far, 1), EstimatorStatus::kOk);
+    ASSERT_EQ(ungated.Step(&far, 1), EstimatorStatus::kOk);
+  }
+  EXPECT_NEAR(gated.q()[0], p.rest_angle, 1e-12);
+  EXPECT_GT(ungated.q()[0], p.rest_angle + 0.01);
+  planner::ContactKinematics beside = far;  // on the panel's plane but beyond its free edge
+  beside.position = p.hinge_position + 1.2 * x_o + 0.5 * p.thickness * y_o + Vector3d(0, 0, 1.0);
+  for (int k = 0; k < 100; ++k) ASSERT_EQ(gated.Step(&beside, 1), EstimatorStatus::kOk);
+  EXPECT_NEAR(gated.q()[0], p.rest_angle, 1e-12);
+  planner::ContactKinematics touching = far;
+  touching.position = p.hinge_position + 0.6 * x_o + 0.5 * p.thickness * y_o + Vector3d(0, 0, 1.0);
+  for (int k = 0; k < 100; ++k) ASSERT_EQ(gated.Step(&touching, 1), EstimatorStatus::kOk);
+  EXPECT_GT(gated.q()[0], p.rest_angle + 0.01);
+}
+
 TEST(ObjectEstimator, BallUnderGravityAndAPull) {
   planner::BallParameters bp;
   bp.mass = 0.5;

@@ -8,6 +8,8 @@
 
 #include <Eigen/Core>
 
+#include <array>
+#include <limits>
 #include <memory>
 
 namespace alma::estimator {
@@ -26,9 +28,13 @@ class ObjectEstimator {
   ObjectEstimator(std::unique_ptr<planner::ObjectModel> model, double dt,
                   ObjectIntegrator integrator = ObjectIntegrator::kRk4);
 
+  /// Contacts farther than `max_gap` from the object (gap (2.13)/(2.14)) or, for a door, outside the panel (2.10)
+  /// are ignored (default: every contact acts).
+  void SetContactGate(double max_gap) { max_gap_ = max_gap; }
   /// Sets (q, v) (Dofs() entries each).
   void Reset(const Vector& q, const Vector& v);
-  /// Advances by dt under `count` contacts (count 0: free motion). kBadInput on non-finite input (unchanged).
+  /// Advances by dt under `count` (<= 8) contacts (count 0: free motion). kBadInput on non-finite input or
+  /// count > 8 (state unchanged).
   EstimatorStatus Step(const planner::ContactKinematics* contacts, int count);
 
   const Vector& q() const { return q_; }
@@ -46,6 +52,8 @@ class ObjectEstimator {
   int n_;
   double dt_;
   ObjectIntegrator integrator_;
+  double max_gap_ = std::numeric_limits<double>::infinity();
+  std::array<bool, 8> active_{};  ///< gate result per contact at the start of the step (first 8 contacts)
   Vector q_, v_, k1q_, k1v_, k2q_, k2v_, k3q_, k3v_, k4q_, k4v_, qs_, vs_, Q_;
   planner::FreeDynamics free_;
   planner::PairQuantities pair_;

@@ -31,6 +31,9 @@ struct EstimatorParameters {
   int convergence_updates = 100;
   double convergence_velocity_std = 0.05;  ///< [m/s]
   double initial_base_x = 0.0, initial_base_y = 0.0;  ///< [m], base x/y at initialization (not observable)
+  /// Manipulation contact frame whose force is estimated from the arm torques (empty: none).
+  std::string manipulation_frame = "ARM_EE";
+  double manipulation_force_threshold = 5.0;  ///< [N], contact flag of the manipulation frame
 };
 
 /// One IMU sample (alma::msg::Imu): R_IB, omega in B, specific force in B.
@@ -54,6 +57,12 @@ struct EstimatedState {
   std::array<Eigen::Vector3d, kNumFeet> foot_position;              ///< filter feet r_IF_i
   std::array<Eigen::Vector3d, kNumFeet> contact_force;              ///< f_i on the robot in I, J^-T (g - tau)
   std::array<bool, kNumFeet> contact{{false, false, false, false}};
+  /// Manipulation contact (EstimatorParameters::manipulation_frame) in I: position r_IE, velocity, and the force on
+  /// the robot from the arm torques, least squares of J_arm^T f = g_arm - tau_arm (static, 3 of 6 arm DoFs).
+  Eigen::Vector3d manipulation_position = Eigen::Vector3d::Zero();
+  Eigen::Vector3d manipulation_velocity = Eigen::Vector3d::Zero();
+  Eigen::Vector3d manipulation_force = Eigen::Vector3d::Zero();
+  bool manipulation_contact = false;
   bool converged = false;
 };
 
@@ -81,6 +90,7 @@ class StateEstimator {
   Eigen::VectorXd q_, v_;
   Eigen::Matrix<double, 6, Eigen::Dynamic> J_;
   std::array<int, kNumFeet> frame_;
+  int manipulation_frame_ = -1;
   KalmanInput input_;
   EstimatedState state_;
 };
