@@ -28,28 +28,11 @@ void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
 namespace alma::planner {
 namespace {
 
-void Allocate(const ocp::ProblemDimensions& d, ocp::StageApproximation& a) {
-  a.x_next.setZero(d.nx);
-  a.g.setZero(d.max_equalities);
-  a.h.setZero(d.max_inequalities);
-  a.A.setZero(d.nx, d.nx);
-  a.B.setZero(d.nx, d.nu);
-  a.q.setZero(d.nx);
-  a.r.setZero(d.nu);
-  a.Q.setZero(d.nx, d.nx);
-  a.R.setZero(d.nu, d.nu);
-  a.P.setZero(d.nu, d.nx);
-  a.C.setZero(d.max_equalities, d.nx);
-  a.D.setZero(d.max_equalities, d.nu);
-  a.Hx.setZero(d.max_inequalities, d.nx);
-  a.Hu.setZero(d.max_inequalities, d.nu);
-}
-
 void ExpectNoAllocations(PlannerConfig config) {
   ContactImplicitProblem p(test::AlmaC(), config);
   const auto d = p.Dimensions();
   ocp::StageApproximation a;
-  Allocate(d, a);
+  test::Allocate(d, a);
   ocp::TerminalApproximation t;
   t.q.setZero(d.nx);
   t.Q.setZero(d.nx, d.nx);

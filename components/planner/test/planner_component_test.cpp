@@ -19,6 +19,21 @@ namespace {
 
 using namespace alma::runtime;
 
+/// The door-push scenario's robot with its standing defaults, and a RobotState measuring it.
+PlannerConfig StandingConfig() {
+  const Scenario s = LoadScenario("door_push_arm");
+  const auto model = model::Model::FromUrdfFile(s.planner.urdf_path, model::ModelOptions::AlmaC());
+  return ResolveRobotDefaults(model, s.planner);
+}
+msg::RobotState StandingRobotState(const PlannerConfig& c) {
+  msg::RobotState rs{};
+  rs.base_position()[2] = c.base_position.z();
+  rs.base_orientation()[3] = 1.0;
+  for (int i = 0; i < 18; ++i) rs.q()[i] = c.nominal_joints[i];
+  rs.valid(true);
+  return rs;
+}
+
 TEST(PlannerComponent, PublishesPlansFromRobotState) {
   testkit::ShmGuard shm;
   Participant test_side("test", testkit::IsolatedTransport());
@@ -30,14 +45,8 @@ TEST(PlannerComponent, PublishesPlansFromRobotState) {
   host.Start();
 
   // The measured robot: standing at the scenario's nominal pose.
-  const Scenario s = LoadScenario("door_push_arm");
-  const auto model = model::Model::FromUrdfFile(s.planner.urdf_path, model::ModelOptions::AlmaC());
-  const PlannerConfig c = ResolveRobotDefaults(model, s.planner);
-  msg::RobotState rs{};
-  rs.base_position()[2] = c.base_position.z();
-  rs.base_orientation()[3] = 1.0;
-  for (int i = 0; i < 18; ++i) rs.q()[i] = c.nominal_joints[i];
-  rs.valid(true);
+  const PlannerConfig c = StandingConfig();
+  const msg::RobotState rs = StandingRobotState(c);
   ASSERT_TRUE(testkit::WaitUntil([&] { return state_pub.MatchedSubscriptions() > 0; }));
   ASSERT_TRUE(testkit::WaitUntil([&] {
     state_pub.Publish(rs);
@@ -69,14 +78,8 @@ TEST(PlannerComponent, FollowsSimulationTime) {
   ComponentHost host(host_side);
   host.Add({"planner", "planner", YAML::Load("scenario: door_push_arm\nuse_sim_time: true"), "<test>", ""});
   host.Start();
-  const Scenario s = LoadScenario("door_push_arm");
-  const auto model = model::Model::FromUrdfFile(s.planner.urdf_path, model::ModelOptions::AlmaC());
-  const PlannerConfig c = ResolveRobotDefaults(model, s.planner);
-  msg::RobotState rs{};
-  rs.base_position()[2] = c.base_position.z();
-  rs.base_orientation()[3] = 1.0;
-  for (int i = 0; i < 18; ++i) rs.q()[i] = c.nominal_joints[i];
-  rs.valid(true);
+  const PlannerConfig c = StandingConfig();
+  const msg::RobotState rs = StandingRobotState(c);
   ASSERT_TRUE(testkit::WaitUntil([&] { return state_pub.MatchedSubscriptions() > 0 && clock_pub.MatchedSubscriptions() > 0; }));
   // No clock yet: no plan, even with a valid robot state.
   for (int i = 0; i < 20; ++i) {

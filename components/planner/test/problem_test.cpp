@@ -15,33 +15,10 @@ namespace {
 using Eigen::MatrixXd;
 using Eigen::VectorXd;
 
-struct Sizes {
-  ocp::ProblemDimensions d;
-};
-
-void Allocate(const ocp::ProblemDimensions& d, ocp::StageApproximation& a) {
-  a.x_next.setZero(d.nx);
-  a.g.setZero(d.max_equalities);
-  a.h.setZero(d.max_inequalities);
-  a.A.setZero(d.nx, d.nx);
-  a.B.setZero(d.nx, d.nu);
-  a.q.setZero(d.nx);
-  a.r.setZero(d.nu);
-  a.Q.setZero(d.nx, d.nx);
-  a.R.setZero(d.nu, d.nu);
-  a.P.setZero(d.nu, d.nx);
-  a.C.setZero(d.max_equalities, d.nx);
-  a.D.setZero(d.max_equalities, d.nu);
-  a.Hx.setZero(d.max_inequalities, d.nx);
-  a.Hu.setZero(d.max_inequalities, d.nu);
-  a.num_equalities = a.num_inequalities = 0;
-  a.cost = 0;
-}
-
 /// Stacks [x_next; g; h; cost] for finite differences.
 VectorXd Values(ContactImplicitProblem& p, int k, const VectorXd& x, const VectorXd& u, int* ne, int* ni) {
   ocp::StageApproximation a;
-  Allocate(p.Dimensions(), a);
+  test::Allocate(p.Dimensions(), a);
   EXPECT_TRUE(p.EvaluateStage(k, x, u, 0, a));
   *ne = a.num_equalities;
   *ni = a.num_inequalities;
@@ -53,7 +30,7 @@ VectorXd Values(ContactImplicitProblem& p, int k, const VectorXd& x, const Vecto
 void CheckDerivatives(ContactImplicitProblem& p, const VectorXd& x, const VectorXd& u, int k, double tol) {
   const auto d = p.Dimensions();
   ocp::StageApproximation a;
-  Allocate(d, a);
+  test::Allocate(d, a);
   ASSERT_TRUE(p.LinearizeStage(k, x, u, 0, a));
   int ne = 0, ni = 0;
   const VectorXd v0 = Values(p, k, x, u, &ne, &ni);

@@ -54,4 +54,24 @@ inline PlannerConfig DoorConfig(std::vector<std::string> contacts = {"ARM_EE"}, 
   return c;
 }
 
+/// Sizes every block of a stage approximation to the problem's maxima (what the solver does).
+inline void Allocate(const ocp::ProblemDimensions& d, ocp::StageApproximation& a) {
+  a.x_next.setZero(d.nx);
+  a.g.setZero(d.max_equalities);
+  a.h.setZero(d.max_inequalities);
+  a.A.setZero(d.nx, d.nx);
+  a.B.setZero(d.nx, d.nu);
+  a.q.setZero(d.nx);
+  a.r.setZero(d.nu);
+  a.Q.setZero(d.nx, d.nx);
+  a.R.setZero(d.nu, d.nu);
+  a.P.setZero(d.nu, d.nx);
+  a.C.setZero(d.max_equalities, d.nx);
+  a.D.setZero(d.max_equalities, d.nu);
+  a.Hx.setZero(d.max_inequalities, d.nx);
+  a.Hu.setZero(d.max_inequalities, d.nu);
+  a.num_equalities = a.num_inequalities = 0;
+  a.cost = 0;
+}
+
 }  // namespace alma::planner::test
