@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # One-command set-up on a fresh Debian 12 machine: install the Debian packages, build in Release,
 # then run the main job (`demo`) or the whole test suite (`test`).
-#   sudo ./scripts/bootstrap.sh demo     # the closed-loop door-push demo
-#   sudo ./scripts/bootstrap.sh test     # ctest, every test
+#   ./scripts/bootstrap.sh demo     # the door-push demo (scripts/demo.sh)
+#   ./scripts/bootstrap.sh test     # ctest, every test
+# Run as root or as a user with sudo (scripts/install-deps.sh elevates only the apt-get calls).
 # BUILD_DIR (default: build) and JOBS (default: nproc) can be set in the environment.
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
