@@ -45,11 +45,13 @@ if(TARGET alma_wbc)
     alma_add_cli_sources(SOURCES cli/register_wbc.cpp LIBS alma_wbc_component)
   endif()
   if(ALMA_BUILD_TESTS AND TARGET alma_wbc_component)
-    alma_add_gtest(test_plan_adapter SOURCES test/test_plan_adapter.cpp
+    alma_add_gtest(test_plan_adapter SOURCES test/test_plan_adapter.cpp test/alloc_counter.cpp
                    LIBS alma_wbc_component LABELS wbc)
+    target_include_directories(test_plan_adapter PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/test)
     target_include_directories(test_plan_adapter PRIVATE ${PROJECT_SOURCE_DIR}/components/planner/include)
-    alma_add_gtest(test_wbc_component SOURCES test/test_wbc_component.cpp
+    alma_add_gtest(test_wbc_component SOURCES test/test_wbc_component.cpp test/alloc_counter.cpp
                    LIBS alma_wbc_component alma_runtime_testing LABELS wbc TIMEOUT 600)
-    target_include_directories(test_wbc_component PRIVATE ${PROJECT_SOURCE_DIR}/components/planner/include)
+    target_include_directories(test_wbc_component PRIVATE ${PROJECT_SOURCE_DIR}/components/planner/include
+                               ${CMAKE_CURRENT_SOURCE_DIR}/test)
   endif()
 endif()

@@ -6,6 +6,7 @@
 #include "alma/planner/layout.hpp"
 #include "alma/wbc/plan_adapter.hpp"
 #include "alma/wbc/wbc_component.hpp"
+#include "alloc_counter.hpp"
 
 #include <gtest/gtest.h>
 
@@ -320,6 +321,35 @@ TEST(PlanAdapter, RejectsInconsistentOrNonFinitePlans) {
   ASSERT_EQ(b.Validate(ViewOf(good)), PlanStatus::Ok);
   EXPECT_EQ(b.Evaluate(ViewOf(good), kT0 + 40'000'000ull, nullptr, nullptr, ref), PlanStatus::Ok);
   EXPECT_EQ(b.Evaluate(ViewOf(good), kT0 + 60'000'000ull, nullptr, nullptr, ref), PlanStatus::Stale);
+}
+
+TEST(PlanAdapter, ValidateEvaluateAndWbcUpdateAllocateNothing) {
+  std::mt19937 rng(11);
+  const Layout l = DoorLayout();
+  msg::MpcPlan plan = MakePlan(l, rng);
+  plan.has_gains(true);
+  plan.gain_nodes(2);
+  plan.gains().assign(static_cast<size_t>(2) * l.nu() * l.nx(), 1e-3);
+  PlanAdapter a(AlmaC(), DoorConfig(), kContacts);
+  WholeBodyController wbc(AlmaC(), WbcConfig{});
+  WbcReference ref = wbc.MakeReference();
+  WbcCommand cmd = wbc.MakeCommand();
+  const model::Model& m = AlmaC();
+  Eigen::VectorXd q = m.Neutral(), v = Eigen::VectorXd::Zero(m.nv());
+  q(2) = 0.5;
+  ASSERT_EQ(a.Validate(ViewOf(plan)), PlanStatus::Ok);
+  ASSERT_EQ(a.Evaluate(ViewOf(plan), kT0 + 50'000'000ull, &q, &v, ref), PlanStatus::Ok);
+  wbc.Update(q, v, ref, cmd);  // warm-up
+  test::StartCountingAllocations();
+  const PlanStatus valid = a.Validate(ViewOf(plan));
+  const PlanStatus s1 = a.Evaluate(ViewOf(plan), kT0 + 50'000'000ull, &q, &v, ref);
+  const PlanStatus s2 = a.Evaluate(ViewOf(plan), kT0 + 150'000'000ull, &q, &v, ref);
+  wbc.Update(q, v, ref, cmd);
+  const size_t allocations = test::StopCountingAllocations();
+  EXPECT_EQ(valid, PlanStatus::Ok);
+  EXPECT_EQ(s1, PlanStatus::Ok);
+  EXPECT_EQ(s2, PlanStatus::Ok);
+  EXPECT_EQ(allocations, 0u);
 }
 
 TEST(PlanAdapter, BadConfigurationNamesTheItem) {

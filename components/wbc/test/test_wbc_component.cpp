@@ -7,11 +7,14 @@
 #include "alma/runtime/registry.hpp"
 #include "alma/runtime/testing.hpp"
 #include "alma/wbc/wbc_component.hpp"
+#include "alloc_counter.hpp"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <limits>
+#include <thread>
 
 ALMA_REGISTER_COMPONENT(alma::wbc::WbcComponent, "wbc", "whole-body controller (test registration)");
 
@@ -173,6 +176,7 @@ TEST(WbcComponent, StandingPlanGivesGravityCompensatingActiveCommand) {
   for (const char* knee : {"LF_KFE", "RF_KFE", "LH_KFE", "RH_KFE"}) {
     const int j = AlmaC().JointIndex(knee);
     const double tau = rig.cmd.tau_ff()[j], ref = tau_static(j);
+    std::printf("%s: tau_ff %.2f N m, static estimate %.2f N m\n", knee, tau, ref);
     EXPECT_GT(std::abs(ref), 5.0) << knee << ": the static estimate itself should be substantial";
     EXPECT_GT(tau * ref, 0.0) << knee << ": tau " << tau << " vs static " << ref;
     EXPECT_GT(std::abs(tau), 0.5 * std::abs(ref)) << knee;
@@ -225,6 +229,59 @@ TEST(WbcComponent, NaNPlanStalePlanAndInvalidStateGiveDamping) {
     return AllMode(c, msg::JOINT_MODE_DAMPING) && rig.wbc->fault() == WbcFault::kInvalidState;
   }));
   EXPECT_FALSE(rig.host.AnyFailed());
+}
+
+// Step() with a new plan to copy and validate, evaluation with the WBC solve, and publication: no heap allocation.
+// Fast DDS threads of the process may allocate at any time (discovery, heartbeats), so the count is taken over
+// single steps and the smallest count of many trials must be zero; an allocation in Step() itself would show in
+// every trial.
+TEST(WbcComponent, StepAllocatesNothing) {
+  testkit::ShmGuard shm;
+  Participant test_side("test", testkit::IsolatedTransport());
+  Publisher<msg::RobotState> state_pub(test_side, "/alma/robot_state", QosProfile::kState);
+  Publisher<msg::MpcPlan> plan_pub(test_side, "/alma/mpc_plan", QosProfile::kPlan);
+  Subscription<msg::MpcPlan> plan_echo(test_side, "/alma/mpc_plan", QosProfile::kPlan);
+  Participant host_side("host", testkit::IsolatedTransport());
+  WbcComponent wbc(ComponentContext{"wbc", "wbc", &host_side});
+  ASSERT_TRUE(wbc.Configure(Params(), "<test>")) << wbc.LastError();
+  ASSERT_TRUE(wbc.Activate()) << wbc.LastError();
+  const Eigen::VectorXd q = StandingQ();
+  const msg::RobotState rs = StandingState(q);
+  msg::MpcPlan plan = StandingPlan(q, SteadyNowNs());
+  ASSERT_TRUE(testkit::WaitUntil([&] { return state_pub.MatchedSubscriptions() > 1 || plan_pub.MatchedSubscriptions() > 1; }));
+  StepContext step;
+  step.period_s = 1.0 / 400;
+  // Warm-up until active.
+  ASSERT_TRUE(testkit::WaitUntil([&] {
+    state_pub.Publish(rs);
+    plan.t0_ns(SteadyNowNs());
+    plan_pub.Publish(plan);
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    step.now_ns = SteadyNowNs();
+    wbc.StepOnce(step);
+    ++step.cycle;
+    return wbc.fault() == WbcFault::kNone && wbc.active_cycles() > 3;
+  }));
+  size_t fewest = ~size_t{0};
+  for (int trial = 0; trial < 30 && fewest > 0; ++trial) {
+    state_pub.Publish(rs);
+    plan.t0_ns(SteadyNowNs());
+    const uint64_t echoed = plan_echo.Count();
+    plan_pub.Publish(plan);
+    ASSERT_TRUE(testkit::WaitUntil([&] { return plan_echo.Count() > echoed; }));
+    std::this_thread::sleep_for(std::chrono::milliseconds(30));  // the component's reader has it too
+    const uint64_t received = wbc.plans_received();
+    step.now_ns = SteadyNowNs();
+    test::StartCountingAllocations();
+    const StepStatus status = wbc.StepOnce(step);
+    const size_t n = test::StopCountingAllocations();
+    ++step.cycle;
+    ASSERT_TRUE(status.ok()) << status.message;
+    ASSERT_EQ(wbc.fault(), WbcFault::kNone) << wbc.fault_detail();
+    if (wbc.plans_received() > received) fewest = std::min(fewest, n);  // a step that copied a new plan
+  }
+  EXPECT_EQ(fewest, 0u);
+  wbc.Shutdown();
 }
 
 TEST(WbcComponent, BadParametersFailConfigure) {
