@@ -1,6 +1,7 @@
 // The WBC component over DDS: a standing RobotState and a standing MpcPlan (four feet in stance, weight on the
 // feet) give an active JointCommand with finite, gravity-compensating knee torques; no plan, a NaN plan, a stale
-// plan and an invalid RobotState give the damping command with a reported fault.
+// plan, a RobotState the WBC rejects (joint beyond its limit) and an invalid RobotState give the damping command
+// with a reported fault; Step() allocates nothing; bad parameters fail configure.
 #include "alma/model/algorithms.hpp"
 #include "alma/planner/layout.hpp"
 #include "alma/runtime/host.hpp"
@@ -221,6 +222,13 @@ TEST(WbcComponent, NaNPlanStalePlanAndInvalidStateGiveDamping) {
     return AllMode(c, msg::JOINT_MODE_DAMPING);
   }));
   ASSERT_TRUE(testkit::WaitUntil([&] { return rig.wbc->fault() == WbcFault::kStalePlan; }));
+
+  // A measured joint far beyond its URDF limit: the WBC rejects its input (its own check), damping.
+  msg::RobotState beyond = rs;
+  beyond.q()[AlmaC().JointIndex("LF_HAA")] = 3.0;
+  ASSERT_TRUE(rig.PublishUntil(&beyond, &good, true, [&](const msg::JointCommand& c) {
+    return AllMode(c, msg::JOINT_MODE_DAMPING) && rig.wbc->fault() == WbcFault::kWbcRejected;
+  })) << ToString(rig.wbc->fault()) << ": " << rig.wbc->fault_detail();
 
   // An invalid RobotState (estimator not converged) with a good plan: damping, "invalid robot state".
   msg::RobotState invalid = rs;
