@@ -10,3 +10,17 @@ if(ALMA_BUILD_TESTS)
   alma_add_gtest(estimator_object_test SOURCES test/object_estimator_test.cpp test/alloc_counter.cpp
     LIBS alma_estimator LABELS estimator)
 endif()
+
+# The DDS component (only this part links the runtime; the library above stays DDS-free).
+if(TARGET alma_runtime)
+  alma_add_library(alma_estimator_component
+    SOURCES src/estimator_component.cpp
+    PUBLIC_LIBS alma_estimator alma_runtime)
+  target_compile_definitions(alma_estimator_component PRIVATE
+    ALMA_ESTIMATOR_DEFAULT_URDF="${PROJECT_SOURCE_DIR}/config/robot/alma_c.urdf")
+  alma_add_cli_sources(SOURCES cli/register_estimator.cpp LIBS alma_estimator_component)
+  if(ALMA_BUILD_TESTS AND TARGET alma_runtime_testing)
+    alma_add_gtest(estimator_component_test SOURCES test/estimator_component_test.cpp
+      LIBS alma_estimator_component alma_runtime_testing LABELS estimator TIMEOUT 300)
+  endif()
+endif()

@@ -1,0 +1,274 @@
+// EstimatorComponent: adapts Imu/JointState to the DDS-free StateEstimator and ObjectEstimator, publishes
+// RobotState/ObjectState (or republishes the simulator's truth with use_ground_truth).
+#include "alma/estimator/estimator_component.hpp"
+
+#include "alma/runtime/params.hpp"
+
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <stdexcept>
+
+namespace alma::estimator {
+
+namespace {
+
+constexpr const char* kDefaultUrdf = ALMA_ESTIMATOR_DEFAULT_URDF;
+constexpr int kManipulationContact = 4;  // ARM_EE in RobotState.contact (docs/notation.md)
+
+}  // namespace
+
+std::string EstimatorComponent::DefaultUrdf() { return kDefaultUrdf; }
+
+void EstimatorComponent::DeclareParams(runtime::ParamSchema& s) {
+  const KalmanParameters k;
+  const EstimatorParameters e;
+  s.String("urdf").Default("").Doc("robot URDF (empty: config/robot/alma_c.urdf)");
+  s.Double("rate_hz").Default(400.0).Range(10, 5000).Doc("filter rate; the filter updates once per new Imu sample");
+  s.Bool("use_ground_truth").Default(false).Doc("republish /alma/sim/truth/* instead of estimating (A/B tests)");
+  s.String("imu_topic").Default("/alma/imu");
+  s.String("joint_state_topic").Default("/alma/joint_state");
+  s.String("truth_robot_topic").Default("/alma/sim/truth/robot");
+  s.String("truth_objects_topic").Default("/alma/sim/truth/objects");
+  s.String("robot_state_topic").Default("/alma/robot_state");
+  s.String("object_state_topic").Default("/alma/object_state");
+  s.Double("process_position_noise").Default(k.process_position_noise).Range(0, 10).Doc("m/sqrt(s)");
+  s.Double("process_velocity_noise").Default(k.process_velocity_noise).Range(1e-9, 100).Doc("m/s/sqrt(s)");
+  s.Double("process_foot_noise").Default(k.process_foot_noise).Range(1e-9, 10).Doc("m/sqrt(s)");
+  s.Double("measurement_foot_position_noise").Default(k.measurement_foot_position_noise).Range(1e-9, 10).Doc("m");
+  s.Double("measurement_foot_velocity_noise").Default(k.measurement_foot_velocity_noise).Range(1e-9, 100).Doc("m/s");
+  s.Double("measurement_foot_height_noise").Default(k.measurement_foot_height_noise).Range(1e-9, 10).Doc("m");
+  s.Double("swing_noise_scale").Default(k.swing_noise_scale).Range(0, 1e12).Doc("variance factor 1 + scale in swing");
+  s.Double("contact_ramp_time").Default(k.contact_ramp_time).Range(0, 1).Doc("trust ramp after touch-down, s");
+  s.Double("ground_height").Default(0.03).Range(-10, 10).Doc("foot frame height on flat ground (foot radius), m");
+  s.String("contact_source").Default("schedule").OneOf({"schedule", "force"});
+  s.IntList("contact").Default(runtime::ParamValue(std::vector<int64_t>{1, 1, 1, 1})).Size(4).Range(0, 1)
+      .Doc("schedule: stance flags LF RF LH RH");
+  s.Double("contact_force_threshold").Default(e.contact_force_threshold).Range(0, 1e4).Doc("force: stance if f_z > N");
+  s.Int("convergence_updates").Default(e.convergence_updates).Range(0, 1000000);
+  s.Double("convergence_velocity_std").Default(e.convergence_velocity_std).Range(1e-9, 100).Doc("m/s");
+  s.Double("initial_base_x").Default(0.0).Range(-1e3, 1e3);
+  s.Double("initial_base_y").Default(0.0).Range(-1e3, 1e3);
+  s.String("manipulation_frame").Default("ARM_EE").Doc("frame whose force drives the object estimate (empty: none)");
+  s.Double("manipulation_force_threshold").Default(e.manipulation_force_threshold).Range(0, 1e4).Doc("N");
+  s.Int("max_rejected_samples").Default(100).Range(1, 1000000).Doc("consecutive bad samples before a step error");
+  // Open-loop door estimate (planner door model, thesis 3.1).
+  s.Bool("door.enabled").Default(false);
+  s.String("door.name").Default("door");
+  s.DoubleList("door.hinge_position").Default(runtime::ParamValue(std::vector<double>{0, 0, 0})).Size(3)
+      .Range(-1e3, 1e3);
+  const planner::DoorParameters d;
+  s.Double("door.yaw").Default(d.yaw).Range(-10, 10);
+  s.Double("door.width").Default(d.width).Range(0.05, 10);
+  s.Double("door.height").Default(d.height).Range(0.05, 10);
+  s.Double("door.thickness").Default(d.thickness).Range(0.001, 1);
+  s.Double("door.mass").Default(d.mass).Range(0.01, 1000);
+  s.Double("door.stiffness").Default(d.stiffness).Range(0, 1e5);
+  s.Double("door.damping").Default(d.damping).Range(0, 1e5);
+  s.Double("door.rest_angle").Default(d.rest_angle).Range(-3.2, 3.2);
+  s.Double("door.initial_angle").Default(0.0).Range(-3.2, 3.2);
+  s.Double("door.contact_gap").Default(0.03).Range(0, 10).Doc("contacts farther from the panel are ignored, m");
+  s.String("door.integrator").Default("rk4").OneOf({"rk4", "semi_implicit_euler"});
+}
+
+void EstimatorComponent::OnConfigure(const runtime::Params& p) {
+  const double rate = p.Get<double>("rate_hz");
+  SetRate(rate);
+  use_ground_truth_ = p.Get<bool>("use_ground_truth");
+  max_rejected_ = p.Get<int>("max_rejected_samples");
+
+  std::string urdf = p.Get<std::string>("urdf");
+  if (urdf.empty()) urdf = kDefaultUrdf;
+  if (!std::ifstream(urdf).good()) {
+    throw std::invalid_argument("estimator parameter 'urdf': cannot read '" + urdf + "'");
+  }
+  auto model = std::make_shared<const model::Model>(model::Model::FromUrdfFile(urdf, model::ModelOptions::AlmaC()));
+
+  EstimatorParameters ep;
+  KalmanParameters& k = ep.kalman;
+  k.dt = 1.0 / rate;
+  k.process_position_noise = p.Get<double>("process_position_noise");
+  k.process_velocity_noise = p.Get<double>("process_velocity_noise");
+  k.process_foot_noise = p.Get<double>("process_foot_noise");
+  k.measurement_foot_position_noise = p.Get<double>("measurement_foot_position_noise");
+  k.measurement_foot_velocity_noise = p.Get<double>("measurement_foot_velocity_noise");
+  k.measurement_foot_height_noise = p.Get<double>("measurement_foot_height_noise");
+  k.swing_noise_scale = p.Get<double>("swing_noise_scale");
+  k.contact_ramp_time = p.Get<double>("contact_ramp_time");
+  k.ground_height = p.Get<double>("ground_height");
+  ep.contact_source =
+      p.Get<std::string>("contact_source") == "force" ? ContactSource::kForce : ContactSource::kSchedule;
+  const auto flags = p.Get<std::vector<int64_t>>("contact");
+  for (int i = 0; i < kNumFeet; ++i) schedule_[i] = flags[i] != 0;
+  ep.contact_force_threshold = p.Get<double>("contact_force_threshold");
+  ep.convergence_updates = p.Get<int>("convergence_updates");
+  ep.convergence_velocity_std = p.Get<double>("convergence_velocity_std");
+  ep.initial_base_x = p.Get<double>("initial_base_x");
+  ep.initial_base_y = p.Get<double>("initial_base_y");
+  ep.manipulation_frame = p.Get<std::string>("manipulation_frame");
+  ep.manipulation_force_threshold = p.Get<double>("manipulation_force_threshold");
+  estimator_ = std::make_unique<StateEstimator>(model, ep);
+
+  door_.reset();
+  if (p.Get<bool>("door.enabled")) {
+    planner::DoorParameters d;
+    const auto h = p.Get<std::vector<double>>("door.hinge_position");
+    d.hinge_position = Eigen::Vector3d(h[0], h[1], h[2]);
+    d.yaw = p.Get<double>("door.yaw");
+    d.width = p.Get<double>("door.width");
+    d.height = p.Get<double>("door.height");
+    d.thickness = p.Get<double>("door.thickness");
+    d.mass = p.Get<double>("door.mass");
+    d.stiffness = p.Get<double>("door.stiffness");
+    d.damping = p.Get<double>("door.damping");
+    d.rest_angle = p.Get<double>("door.rest_angle");
+    const auto integrator = p.Get<std::string>("door.integrator") == "rk4" ? ObjectIntegrator::kRk4
+                                                                          : ObjectIntegrator::kSemiImplicitEuler;
+    door_ = std::make_unique<ObjectEstimator>(planner::MakeDoor(d), 1.0 / rate, integrator);
+    door_->SetContactGate(p.Get<double>("door.contact_gap"));
+    ObjectEstimator::Vector q(1), v(1);
+    q[0] = p.Get<double>("door.initial_angle");
+    v[0] = 0.0;
+    door_->Reset(q, v);
+    door_name_ = p.Get<std::string>("door.name");
+    if (door_name_.size() >= msg::FRAME_ID_LEN) {
+      throw std::invalid_argument("estimator parameter 'door.name': at most 23 characters, got '" + door_name_ + "'");
+    }
+  }
+
+  auto& part = participant();
+  if (use_ground_truth_) {
+    truth_robot_sub_ = std::make_unique<runtime::Subscription<msg::RobotState>>(
+        part, TopicName(p.Get<std::string>("truth_robot_topic")), runtime::QosProfile::kState);
+    truth_objects_sub_ = std::make_unique<runtime::Subscription<msg::ObjectState>>(
+        part, TopicName(p.Get<std::string>("truth_objects_topic")), runtime::QosProfile::kState);
+  } else {
+    imu_sub_ = std::make_unique<runtime::Subscription<msg::Imu>>(part, TopicName(p.Get<std::string>("imu_topic")),
+                                                                 runtime::QosProfile::kSensor);
+    joint_sub_ = std::make_unique<runtime::Subscription<msg::JointState>>(
+        part, TopicName(p.Get<std::string>("joint_state_topic")), runtime::QosProfile::kSensor);
+  }
+  robot_pub_ = std::make_unique<runtime::Publisher<msg::RobotState>>(
+      part, TopicName(p.Get<std::string>("robot_state_topic")), runtime::QosProfile::kState);
+  object_pub_ = std::make_unique<runtime::Publisher<msg::ObjectState>>(
+      part, TopicName(p.Get<std::string>("object_state_topic")), runtime::QosProfile::kState);
+  last_imu_seq_ = last_imu_stamp_ = last_truth_seq_ = last_truth_objects_seq_ = ~0ull;
+  seq_ = object_seq_ = 0;
+  rejected_in_a_row_ = 0;
+}
+
+void EstimatorComponent::OnCleanup() {
+  imu_sub_.reset();
+  joint_sub_.reset();
+  truth_robot_sub_.reset();
+  truth_objects_sub_.reset();
+  robot_pub_.reset();
+  object_pub_.reset();
+  estimator_.reset();
+  door_.reset();
+}
+
+runtime::StepStatus EstimatorComponent::StepTruth(const runtime::StepContext&) {
+  if (truth_robot_sub_->Latest(robot_) && robot_.header().seq() != last_truth_seq_) {
+    last_truth_seq_ = robot_.header().seq();
+    if (!robot_pub_->Publish(robot_)) return runtime::StepStatus::Error(2, "RobotState publish refused");
+  }
+  if (truth_objects_sub_->Latest(objects_) && objects_.header().seq() != last_truth_objects_seq_) {
+    last_truth_objects_seq_ = objects_.header().seq();
+    if (!object_pub_->Publish(objects_)) return runtime::StepStatus::Error(3, "ObjectState publish refused");
+  }
+  return runtime::StepStatus::Ok();
+}
+
+runtime::StepStatus EstimatorComponent::Step(const runtime::StepContext& step) {
+  if (use_ground_truth_) return StepTruth(step);
+  if (!imu_sub_->Latest(imu_) || !joint_sub_->Latest(joints_)) return runtime::StepStatus::Ok();  // no input yet
+  if (imu_.header().seq() == last_imu_seq_ && imu_.header().stamp_ns() == last_imu_stamp_) {
+    return runtime::StepStatus::Ok();  // no new IMU sample: nothing to integrate
+  }
+  last_imu_seq_ = imu_.header().seq();
+  last_imu_stamp_ = imu_.header().stamp_ns();
+
+  const auto& o = imu_.orientation();
+  imu_sample_.orientation = Eigen::Quaterniond(o[3], o[0], o[1], o[2]);  // message order (x, y, z, w)
+  imu_sample_.angular_velocity = Eigen::Vector3d(imu_.angular_velocity()[0], imu_.angular_velocity()[1],
+                                                 imu_.angular_velocity()[2]);
+  imu_sample_.linear_acceleration = Eigen::Vector3d(
+      imu_.linear_acceleration()[0], imu_.linear_acceleration()[1], imu_.linear_acceleration()[2]);
+  imu_sample_.orientation_valid = imu_.orientation_valid();
+  for (int i = 0; i < kNumJoints; ++i) {
+    joint_sample_.q[i] = joints_.q()[i];
+    joint_sample_.qd[i] = joints_.qd()[i];
+    joint_sample_.tau[i] = joints_.tau()[i];
+  }
+  const EstimatorStatus status = estimator_->Update(imu_sample_, joint_sample_, schedule_);
+  if (status != EstimatorStatus::kOk) {
+    // A bad sample is skipped (state unchanged); a persistent failure is an error of the component.
+    if (++rejected_in_a_row_ >= max_rejected_) {
+      return runtime::StepStatus::Error(1, "estimator rejected max_rejected_samples Imu/JointState samples in a row");
+    }
+    return runtime::StepStatus::Ok();
+  }
+  rejected_in_a_row_ = 0;
+  FillRobotState(joints_, imu_.header().stamp_ns());
+  if (!robot_pub_->Publish(robot_)) return runtime::StepStatus::Error(2, "RobotState publish refused");
+
+  if (door_) {
+    const EstimatedState& s = estimator_->state();
+    planner::ContactKinematics c;
+    c.position = s.manipulation_position;
+    c.velocity = s.manipulation_velocity;
+    c.force = s.manipulation_force;
+    const int count = s.manipulation_contact ? 1 : 0;
+    if (door_->Step(&c, count) == EstimatorStatus::kOk) {
+      FillObjectState(imu_.header().stamp_ns());
+      if (!object_pub_->Publish(objects_)) return runtime::StepStatus::Error(3, "ObjectState publish refused");
+    }
+  }
+  return runtime::StepStatus::Ok();
+}
+
+void EstimatorComponent::FillRobotState(const msg::JointState& joints, uint64_t stamp_ns) {
+  const EstimatedState& s = estimator_->state();
+  runtime::FillHeader(robot_.header(), stamp_ns, seq_++, "world");
+  for (int i = 0; i < 3; ++i) {
+    robot_.base_position()[i] = s.base_position[i];
+    robot_.base_linear_velocity()[i] = s.base_linear_velocity[i];
+    robot_.base_angular_velocity()[i] = s.base_angular_velocity[i];
+  }
+  const auto& c = s.base_orientation.coeffs();  // (x, y, z, w)
+  for (int i = 0; i < 4; ++i) robot_.base_orientation()[i] = c[i];
+  for (int i = 0; i < kNumJoints; ++i) {
+    robot_.q()[i] = joints.q()[i];
+    robot_.qd()[i] = joints.qd()[i];
+    robot_.tau()[i] = joints.tau()[i];
+  }
+  for (int i = 0; i < 6; ++i) robot_.contact()[i] = false;
+  for (int i = 0; i < 18; ++i) robot_.contact_force()[i] = 0.0;
+  for (int i = 0; i < kNumFeet; ++i) {
+    robot_.contact()[i] = s.contact[i];
+    for (int j = 0; j < 3; ++j) robot_.contact_force()[3 * i + j] = s.contact_force[i][j];
+  }
+  robot_.contact()[kManipulationContact] = s.manipulation_contact;
+  for (int j = 0; j < 3; ++j) robot_.contact_force()[3 * kManipulationContact + j] = s.manipulation_force[j];
+  robot_.valid(s.converged);
+}
+
+void EstimatorComponent::FillObjectState(uint64_t stamp_ns) {
+  runtime::FillHeader(objects_.header(), stamp_ns, object_seq_++, "world");
+  objects_.count(1);
+  msg::ObjectEntry& e = objects_.objects()[0];
+  e.id(0);
+  e.kind(msg::OBJECT_KIND_DOOR);
+  e.name().fill('\0');
+  std::memcpy(e.name().data(), door_name_.data(), door_name_.size());
+  e.nq(1);
+  e.nv(1);
+  e.q().fill(0.0);
+  e.v().fill(0.0);
+  e.q()[0] = door_->q()[0];
+  e.v()[0] = door_->v()[0];
+  e.estimated(true);
+}
+
+}  // namespace alma::estimator

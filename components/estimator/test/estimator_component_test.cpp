@@ -1,0 +1,209 @@
+// The estimator component over DDS: standing Imu + JointState in, RobotState (valid after convergence) out; an
+// arm push on a door gives an estimated ObjectState; use_ground_truth republishes the truth; bad parameters fail.
+#include "alma/estimator/estimator_component.hpp"
+#include "alma/model/algorithms.hpp"
+#include "alma/runtime/host.hpp"
+#include "alma/runtime/registry.hpp"
+#include "alma/runtime/testing.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <thread>
+
+ALMA_REGISTER_COMPONENT(alma::estimator::EstimatorComponent, "estimator", "state estimator (test registration)");
+
+namespace alma::estimator {
+namespace {
+
+using namespace alma::runtime;
+using Eigen::Vector3d;
+
+/// Standing ALMA C (DefaultStandingPose-like joints), base at the origin with identity orientation.
+struct Standing {
+  std::shared_ptr<const model::Model> model;
+  Eigen::VectorXd q;        ///< generalized positions with the base at (0, 0, 0)
+  Eigen::VectorXd gravity;  ///< g(q)
+  Eigen::Matrix<double, 6, Eigen::Dynamic> J_ee;
+  std::array<Eigen::Matrix<double, 6, Eigen::Dynamic>, 4> J_feet;
+  Vector3d ee;              ///< ARM_EE relative to the base
+  double lowest_foot = 0;   ///< foot frame z relative to the base
+};
+
+Standing MakeStanding() {
+  Standing s;
+  s.model = std::make_shared<const model::Model>(
+      model::Model::FromUrdfFile(EstimatorComponent::DefaultUrdf(), model::ModelOptions::AlmaC()));
+  const auto& m = *s.model;
+  s.q = m.Neutral();
+  for (int leg = 0; leg < 4; ++leg) {
+    s.q[7 + 3 * leg + 1] = leg < 2 ? 0.6 : -0.6;
+    s.q[7 + 3 * leg + 2] = leg < 2 ? -1.2 : 1.2;
+  }
+  s.q[7 + 14] = 2.0;
+  s.q[7 + 16] = 0.6;
+  model::Data<double> d(m);
+  s.gravity = model::Gravity(m, d, s.q);
+  model::ForwardKinematics(m, d, s.q);
+  s.lowest_foot = d.frame_position[m.FrameIndex("LF_FOOT")].z();
+  s.ee = d.frame_position[m.FrameIndex("ARM_EE")];
+  s.J_ee = Eigen::Matrix<double, 6, Eigen::Dynamic>::Zero(6, m.nv());
+  model::FrameJacobian(m, d, m.FrameIndex("ARM_EE"), s.J_ee);
+  const char* feet[4] = {"LF_FOOT", "RF_FOOT", "LH_FOOT", "RH_FOOT"};
+  for (int i = 0; i < 4; ++i) {
+    s.J_feet[i] = Eigen::Matrix<double, 6, Eigen::Dynamic>::Zero(6, m.nv());
+    model::FrameJacobian(m, d, m.FrameIndex(feet[i]), s.J_feet[i]);
+  }
+  return s;
+}
+
+void FillSensors(const Standing& s, const Vector3d& ee_force, uint64_t k, msg::Imu& imu, msg::JointState& js) {
+  FillHeader(imu.header(), 1000000ull * k, k, "base");
+  imu.orientation() = {0.0, 0.0, 0.0, 1.0};
+  imu.angular_velocity() = {0.0, 0.0, 0.0};
+  imu.linear_acceleration() = {0.0, 0.0, 9.81};
+  imu.orientation_valid(true);
+  FillHeader(js.header(), 1000000ull * k, k, "");
+  for (int i = 0; i < 18; ++i) {
+    js.q()[i] = s.q[7 + i];
+    js.qd()[i] = 0.0;
+    js.tau()[i] = s.gravity[6 + i];
+  }
+  // Each leg carries a quarter of the weight: tau_leg = g_leg - J_leg^T f.
+  const Vector3d foot_force(0.0, 0.0, 0.25 * s.model->total_mass() * 9.81);
+  for (int leg = 0; leg < 4; ++leg) {
+    const Eigen::Vector3d t = -s.J_feet[leg].block<3, 3>(0, 6 + 3 * leg).transpose() * foot_force;
+    for (int j = 0; j < 3; ++j) js.tau()[3 * leg + j] += t[j];
+  }
+  // Arm pushing: tau_arm = g_arm - J_arm^T f (f on the robot at ARM_EE).
+  const Eigen::Matrix<double, 6, 1> tau_arm = -s.J_ee.block<3, 6>(0, 18).transpose() * ee_force;
+  for (int i = 0; i < 6; ++i) js.tau()[12 + i] += tau_arm[i];
+}
+
+TEST(EstimatorComponent, StandingRobotStateBecomesValid) {
+  testkit::ShmGuard shm;
+  const Standing s = MakeStanding();
+  Participant test_side("test", testkit::IsolatedTransport());
+  Publisher<msg::Imu> imu_pub(test_side, "/alma/imu", QosProfile::kSensor);
+  Publisher<msg::JointState> js_pub(test_side, "/alma/joint_state", QosProfile::kSensor);
+  Subscription<msg::RobotState> state_sub(test_side, "/alma/robot_state", QosProfile::kState);
+  Participant host_side("host", testkit::IsolatedTransport());
+  ComponentHost host(host_side);
+  host.Add({"estimator", "estimator", YAML::Load("rate_hz: 400\nground_height: 0.03\nconvergence_updates: 50"),
+            "<test>", ""});
+  host.Start();
+  ASSERT_TRUE(testkit::WaitUntil([&] { return imu_pub.MatchedSubscriptions() > 0 && js_pub.MatchedSubscriptions() > 0; }));
+  msg::Imu imu{};
+  msg::JointState js{};
+  uint64_t k = 0;
+  msg::RobotState rs{};
+  ASSERT_TRUE(testkit::WaitUntil([&] {
+    FillSensors(s, Vector3d::Zero(), k++, imu, js);
+    js_pub.Publish(js);
+    imu_pub.Publish(imu);
+    return state_sub.Latest(rs) && rs.valid();
+  }, std::chrono::seconds(60), std::chrono::milliseconds(2)));
+  EXPECT_NEAR(rs.base_position()[2], 0.03 - s.lowest_foot, 1e-4);
+  EXPECT_NEAR(rs.base_position()[0], 0.0, 1e-4);
+  for (int i = 0; i < 3; ++i) EXPECT_NEAR(rs.base_linear_velocity()[i], 0.0, 1e-3);
+  EXPECT_NEAR(rs.base_orientation()[3], 1.0, 1e-12);
+  for (int i = 0; i < 4; ++i) {
+    EXPECT_TRUE(rs.contact()[i]);
+    EXPECT_NEAR(rs.contact_force()[3 * i + 2], 0.25 * s.model->total_mass() * 9.81, 1e-6) << "foot " << i;
+    EXPECT_NEAR(rs.contact_force()[3 * i + 0], 0.0, 1e-6) << "foot " << i;
+  }
+  EXPECT_FALSE(rs.contact()[4]);  // no arm push
+  EXPECT_EQ(rs.q()[1], s.q[8]);
+  EXPECT_EQ(FrameId(rs.header()), "world");
+  host.RequestStop();
+  host.Join();
+  EXPECT_FALSE(host.AnyFailed());
+}
+
+TEST(EstimatorComponent, ArmPushOpensTheEstimatedDoor) {
+  testkit::ShmGuard shm;
+  const Standing s = MakeStanding();
+  const double base_z = 0.03 - s.lowest_foot;
+  const Vector3d ee = s.ee + Vector3d(0, 0, base_z);
+  // Door in front of the robot: panel along +y from the hinge, its robot-side normal y_O = -x (yaw = pi / 2),
+  // surface through the end effector 0.45 m from the hinge.
+  const double t = 0.04;
+  const Vector3d hinge(ee.x() + 0.5 * t, ee.y() - 0.45, 0.0);
+  YAML::Node params = YAML::Load(
+      "rate_hz: 400\nground_height: 0.03\nconvergence_updates: 10\n"
+      "door: {enabled: true, name: front_door, yaw: 1.5707963267948966, thickness: 0.04, stiffness: 0, damping: 2}");
+  params["door"]["hinge_position"] = std::vector<double>{hinge.x(), hinge.y(), hinge.z()};
+  Participant test_side("test", testkit::IsolatedTransport());
+  Publisher<msg::Imu> imu_pub(test_side, "/alma/imu", QosProfile::kSensor);
+  Publisher<msg::JointState> js_pub(test_side, "/alma/joint_state", QosProfile::kSensor);
+  Subscription<msg::ObjectState> obj_sub(test_side, "/alma/object_state", QosProfile::kState);
+  Participant host_side("host", testkit::IsolatedTransport());
+  ComponentHost host(host_side);
+  host.Add({"estimator", "estimator", params, "<test>", ""});
+  host.Start();
+  ASSERT_TRUE(testkit::WaitUntil([&] { return imu_pub.MatchedSubscriptions() > 0 && js_pub.MatchedSubscriptions() > 0; }));
+  msg::Imu imu{};
+  msg::JointState js{};
+  uint64_t k = 0;
+  msg::ObjectState os{};
+  // The door pushes back on the hand with 20 N along y_O = -x (the robot pushes it open).
+  ASSERT_TRUE(testkit::WaitUntil([&] {
+    FillSensors(s, Vector3d(-20.0, 0.0, 0.0), k++, imu, js);
+    js_pub.Publish(js);
+    imu_pub.Publish(imu);
+    return obj_sub.Latest(os) && os.count() == 1 && os.objects()[0].q()[0] > 0.01;
+  }, std::chrono::seconds(60), std::chrono::milliseconds(2)));
+  EXPECT_TRUE(os.objects()[0].estimated());
+  EXPECT_EQ(os.objects()[0].kind(), msg::OBJECT_KIND_DOOR);
+  EXPECT_STREQ(os.objects()[0].name().data(), "front_door");
+  EXPECT_GT(os.objects()[0].v()[0], 0.0);
+  host.RequestStop();
+  host.Join();
+  EXPECT_FALSE(host.AnyFailed());
+}
+
+TEST(EstimatorComponent, GroundTruthIsRepublished) {
+  testkit::ShmGuard shm;
+  Participant test_side("test", testkit::IsolatedTransport());
+  Publisher<msg::RobotState> truth_pub(test_side, "/alma/sim/truth/robot", QosProfile::kState);
+  Subscription<msg::RobotState> state_sub(test_side, "/alma/robot_state", QosProfile::kState);
+  Participant host_side("host", testkit::IsolatedTransport());
+  ComponentHost host(host_side);
+  host.Add({"estimator", "estimator", YAML::Load("use_ground_truth: true"), "<test>", ""});
+  host.Start();
+  ASSERT_TRUE(testkit::WaitUntil([&] { return truth_pub.MatchedSubscriptions() > 0; }));
+  msg::RobotState truth{};
+  truth.base_position() = {1.0, 2.0, 0.5};
+  truth.base_orientation() = {0.0, 0.0, 0.0, 1.0};
+  truth.valid(true);
+  uint64_t k = 0;
+  msg::RobotState rs{};
+  ASSERT_TRUE(testkit::WaitUntil([&] {
+    FillHeader(truth.header(), 1000ull * k, k, "world");
+    ++k;
+    truth_pub.Publish(truth);
+    return state_sub.Latest(rs) && rs.valid();
+  }));
+  EXPECT_EQ(rs.base_position()[0], 1.0);
+  EXPECT_EQ(rs.base_position()[1], 2.0);
+  EXPECT_EQ(rs.base_position()[2], 0.5);
+  host.RequestStop();
+  host.Join();
+  EXPECT_FALSE(host.AnyFailed());
+}
+
+TEST(EstimatorComponent, BadParametersFailConfigure) {
+  Participant p("host", testkit::IsolatedTransport());
+  ComponentHost host(p);
+  Component& c = host.Add({"estimator", "estimator", YAML::Node(), "<test>", ""});
+  EXPECT_FALSE(c.Configure(YAML::Load("urdf: /no/such/robot.urdf"), "<test>"));
+  EXPECT_NE(c.LastError().find("/no/such/robot.urdf"), std::string::npos) << c.LastError();
+  EXPECT_FALSE(c.Configure(YAML::Load("contact: [1, 1, 1]"), "<test>"));
+  EXPECT_NE(c.LastError().find("contact"), std::string::npos) << c.LastError();
+  EXPECT_FALSE(c.Configure(YAML::Load("contact_source: magic"), "<test>"));
+  EXPECT_TRUE(c.Configure(YAML::Load("rate_hz: 1000"), "<test>"));
+  c.Shutdown();
+}
+
+}  // namespace
+}  // namespace alma::estimator
