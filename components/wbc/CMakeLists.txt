@@ -53,5 +53,9 @@ if(TARGET alma_wbc)
                    LIBS alma_wbc_component alma_runtime_testing LABELS wbc TIMEOUT 600)
     target_include_directories(test_wbc_component PRIVATE ${PROJECT_SOURCE_DIR}/components/planner/include
                                ${CMAKE_CURRENT_SOURCE_DIR}/test)
+    if(TARGET alma_planner_component)  # the real planner feeding the WBC
+      target_link_libraries(test_wbc_component PRIVATE alma_planner_component)
+      target_compile_definitions(test_wbc_component PRIVATE ALMA_WBC_TEST_WITH_PLANNER)
+    endif()
   endif()
 endif()

@@ -18,6 +18,11 @@
 #include <thread>
 
 ALMA_REGISTER_COMPONENT(alma::wbc::WbcComponent, "wbc", "whole-body controller (test registration)");
+#ifdef ALMA_WBC_TEST_WITH_PLANNER
+#include "alma/planner/plan_runner.hpp"
+#include "alma/planner/planner_component.hpp"
+ALMA_REGISTER_COMPONENT(alma::planner::PlannerComponent, "planner", "contact-implicit MPC (test registration)");
+#endif
 
 namespace alma::wbc {
 namespace {
@@ -291,6 +296,54 @@ TEST(WbcComponent, StepAllocatesNothing) {
   EXPECT_EQ(fewest, 0u);
   wbc.Shutdown();
 }
+
+#ifdef ALMA_WBC_TEST_WITH_PLANNER
+// The real planner (door_push_arm: one ARM_EE point, a 1-DoF door) feeding the WBC in one process: the WBC
+// accepts its plans (layout nx 32 / nu 35, clock, contacts, gains) and commands the standing robot with finite
+// torques within the limits.
+TEST(WbcComponent, ConsumesTheRealPlannersPlan) {
+  testkit::ShmGuard shm;
+  Participant test_side("test", testkit::IsolatedTransport());
+  Publisher<msg::RobotState> state_pub(test_side, "/alma/robot_state", QosProfile::kState);
+  Subscription<msg::JointCommand> cmd_sub(test_side, "/alma/joint_command", QosProfile::kCommand);
+  Subscription<msg::MpcPlan> plan_sub(test_side, "/alma/mpc_plan", QosProfile::kPlan);
+  Participant host_side("host", testkit::IsolatedTransport());
+  ComponentHost host(host_side);
+  host.Add({"planner", "planner", YAML::Load("scenario: door_push_arm"), "<test>", ""});
+  auto* wbc = dynamic_cast<WbcComponent*>(&host.Add({"wbc", "wbc", Params(), "<test>", ""}));
+  ASSERT_NE(wbc, nullptr);
+  host.Start();
+  const planner::Scenario s = planner::LoadScenario("door_push_arm");
+  const planner::PlannerConfig c = planner::ResolveRobotDefaults(AlmaC(), s.planner);
+  Eigen::VectorXd q = AlmaC().Neutral();
+  q.head<3>() = c.base_position;
+  q.tail(18) = c.nominal_joints;
+  const msg::RobotState rs = StandingState(q);
+  msg::JointCommand cmd{};
+  const bool active = testkit::WaitUntil([&] {
+    state_pub.Publish(rs);
+    return plan_sub.Count() >= 3 && cmd_sub.Latest(cmd) && AllMode(cmd, msg::JOINT_MODE_ACTIVE);
+  }, std::chrono::seconds(120), std::chrono::milliseconds(20));
+  msg::MpcPlan plan;
+  if (plan_sub.Latest(plan))
+    std::printf("planner plan: nodes %u nx %u nu %u gains %d status %d\n", plan.nodes(), plan.nx(), plan.nu(),
+                plan.has_gains() ? 1 : 0, plan.solver_status());
+  ASSERT_TRUE(active) << "plans " << plan_sub.Count() << ", fault: " << ToString(wbc->fault()) << ": "
+                      << wbc->fault_detail();
+  // Finite torques within the URDF limits. (The knee torques are not compared with the static estimate here: the
+  // plan's feedback K (x - x*) redistributes the planned foot forces, since this measured robot does not move
+  // along the plan.)
+  for (int j = 0; j < 18; ++j) {
+    EXPECT_TRUE(std::isfinite(cmd.tau_ff()[j])) << j;
+    EXPECT_LE(std::abs(cmd.tau_ff()[j]), AlmaC().effort_limit()(j) * (1 + 1e-6)) << j;
+  }
+  for (const char* knee : {"LF_KFE", "RF_KFE", "LH_KFE", "RH_KFE"})
+    std::printf("%s: tau_ff %.2f N m\n", knee, cmd.tau_ff()[AlmaC().JointIndex(knee)]);
+  host.RequestStop();
+  host.Join();
+  EXPECT_FALSE(host.AnyFailed());
+}
+#endif
 
 TEST(WbcComponent, BadParametersFailConfigure) {
   Participant p("host", testkit::IsolatedTransport());
