@@ -24,7 +24,8 @@ void EstimatorComponent::DeclareParams(runtime::ParamSchema& s) {
   const KalmanParameters k;
   const EstimatorParameters e;
   s.String("urdf").Default("").Doc("robot URDF (empty: config/robot/alma_c.urdf)");
-  s.Double("rate_hz").Default(400.0).Range(10, 5000).Doc("filter rate; the filter updates once per new Imu sample");
+  s.Double("rate_hz").Default(400.0).Range(10, 5000)
+      .Doc("loop rate; one filter update per new Imu sample, over the time between Imu stamps");
   s.Bool("use_ground_truth").Default(false).Doc("republish /alma/sim/truth/* instead of estimating (A/B tests)");
   s.String("imu_topic").Default("/alma/imu");
   s.String("joint_state_topic").Default("/alma/joint_state");
@@ -186,8 +187,14 @@ runtime::StepStatus EstimatorComponent::Step(const runtime::StepContext& step) {
   if (imu_.header().seq() == last_imu_seq_ && imu_.header().stamp_ns() == last_imu_stamp_) {
     return runtime::StepStatus::Ok();  // no new IMU sample: nothing to integrate
   }
+  // Integrate over the data time between two IMU samples (sim time in a lockstep simulation); the nominal
+  // 1 / rate_hz for the first sample or a stamp jump outside (0, 0.1] s.
+  const uint64_t stamp = imu_.header().stamp_ns();
+  double dt = 0.0;
+  if (last_imu_stamp_ != ~0ull && stamp > last_imu_stamp_) dt = 1e-9 * static_cast<double>(stamp - last_imu_stamp_);
+  if (dt > 0.1) dt = 0.0;
   last_imu_seq_ = imu_.header().seq();
-  last_imu_stamp_ = imu_.header().stamp_ns();
+  last_imu_stamp_ = stamp;
 
   const auto& o = imu_.orientation();
   imu_sample_.orientation = Eigen::Quaterniond(o[3], o[0], o[1], o[2]);  // message order (x, y, z, w)
@@ -201,7 +208,7 @@ runtime::StepStatus EstimatorComponent::Step(const runtime::StepContext& step) {
     joint_sample_.qd[i] = joints_.qd()[i];
     joint_sample_.tau[i] = joints_.tau()[i];
   }
-  const EstimatorStatus status = estimator_->Update(imu_sample_, joint_sample_, schedule_);
+  const EstimatorStatus status = estimator_->Update(imu_sample_, joint_sample_, schedule_, dt);
   if (status != EstimatorStatus::kOk) {
     // A bad sample is skipped (state unchanged); a persistent failure is an error of the component.
     if (++rejected_in_a_row_ >= max_rejected_) {
@@ -220,7 +227,7 @@ runtime::StepStatus EstimatorComponent::Step(const runtime::StepContext& step) {
     c.velocity = s.manipulation_velocity;
     c.force = s.manipulation_force;
     const int count = s.manipulation_contact ? 1 : 0;
-    if (door_->Step(&c, count) == EstimatorStatus::kOk) {
+    if (door_->Step(&c, count, dt) == EstimatorStatus::kOk) {
       FillObjectState(imu_.header().stamp_ns());
       if (!object_pub_->Publish(objects_)) return runtime::StepStatus::Error(3, "ObjectState publish refused");
     }

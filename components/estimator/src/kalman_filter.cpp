@@ -118,17 +118,24 @@ EstimatorStatus LinearKalmanFilter::InitializeFromKinematics(const KalmanInput& 
   return EstimatorStatus::kOk;
 }
 
-EstimatorStatus LinearKalmanFilter::Update(const KalmanInput& in) {
+EstimatorStatus LinearKalmanFilter::Update(const KalmanInput& in, double dt) {
   if (!initialized_) return EstimatorStatus::kNotInitialized;
-  if (!InputFinite(in)) return EstimatorStatus::kBadInput;
+  if (!InputFinite(in) || !(dt > 0.0 && dt <= 1.0)) return EstimatorStatus::kBadInput;
   const KalmanParameters& p = params_;
+  if (dt != A_(0, 3)) {  // process model for this dt (constant-acceleration discretization)
+    A_.block<3, 3>(0, 3).diagonal().setConstant(dt);
+    B_.block<3, 3>(0, 0).diagonal().setConstant(0.5 * dt * dt);
+    B_.block<3, 3>(3, 0).diagonal().setConstant(dt);
+    Q_.block<3, 3>(0, 0).diagonal().setConstant(p.process_position_noise * p.process_position_noise * dt);
+    Q_.block<3, 3>(3, 3).diagonal().setConstant(p.process_velocity_noise * p.process_velocity_noise * dt);
+  }
 
   // Contact trust: drops to 0 at lift-off, ramps linearly to 1 over contact_ramp_time after touch-down.
   std::array<double, 4> trust;
   for (int i = 0; i < 4; ++i) {
     if (!in.contact[i]) trust[i] = 0.0;
     else if (p.contact_ramp_time <= 0.0) trust[i] = 1.0;
-    else trust[i] = std::min(1.0, trust_[i] + p.dt / p.contact_ramp_time);
+    else trust[i] = std::min(1.0, trust_[i] + dt / p.contact_ramp_time);
   }
 
   // Predict: a = R_IB a_m + g (IMU specific force to world acceleration).
@@ -137,7 +144,7 @@ EstimatorStatus LinearKalmanFilter::Update(const KalmanInput& in) {
   x_pred_.noalias() += B_ * a;
   P_pred_.noalias() = A_ * P_ * A_.transpose();
   P_pred_ += Q_;
-  const double qf = p.process_foot_noise * p.process_foot_noise * p.dt;
+  const double qf = p.process_foot_noise * p.process_foot_noise * dt;
   for (int i = 0; i < 4; ++i) {
     const double scale = 1.0 + (1.0 - trust[i]) * p.swing_noise_scale;
     P_pred_.diagonal().segment<3>(6 + 3 * i).array() += qf * scale;

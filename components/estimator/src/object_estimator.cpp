@@ -41,7 +41,8 @@ void ObjectEstimator::Acceleration(const Vector& q, const Vector& v, const plann
   out.noalias() = free_.inverse_mass * Q_;  // (2.8)
 }
 
-EstimatorStatus ObjectEstimator::Step(const planner::ContactKinematics* contacts, int count) {
+EstimatorStatus ObjectEstimator::Step(const planner::ContactKinematics* contacts, int count, double dt) {
+  if (!std::isfinite(dt) || dt > 1.0) return EstimatorStatus::kBadInput;
   if (count < 0 || count > static_cast<int>(active_.size()) || (count > 0 && contacts == nullptr)) {
     return EstimatorStatus::kBadInput;
   }
@@ -61,7 +62,7 @@ EstimatorStatus ObjectEstimator::Step(const planner::ContactKinematics* contacts
     }
     active_[c] = on;
   }
-  const double h = dt_;
+  const double h = dt > 0.0 ? dt : dt_;
   if (integrator_ == ObjectIntegrator::kSemiImplicitEuler) {
     Acceleration(q_, v_, contacts, count, k1v_);
     vs_ = v_ + h * k1v_;

@@ -74,7 +74,8 @@ void StateEstimator::Reset() {
 }
 
 EstimatorStatus StateEstimator::Update(const ImuSample& imu, const JointSample& joints,
-                                       const std::array<bool, kNumFeet>& contact) {
+                                       const std::array<bool, kNumFeet>& contact, double dt) {
+  if (!std::isfinite(dt) || dt > 1.0) return EstimatorStatus::kBadInput;
   if (!imu.orientation.coeffs().allFinite() || !imu.angular_velocity.allFinite() ||
       !imu.linear_acceleration.allFinite() || !joints.q.allFinite() || !joints.qd.allFinite() ||
       !joints.tau.allFinite()) {
@@ -132,7 +133,7 @@ EstimatorStatus StateEstimator::Update(const ImuSample& imu, const JointSample& 
   if (!filter_.initialized()) {
     status = filter_.InitializeFromKinematics(input_, params_.initial_base_x, params_.initial_base_y);
   } else {
-    status = filter_.Update(input_);
+    status = filter_.Update(input_, dt > 0.0 ? dt : params_.kalman.dt);
   }
   if (status != EstimatorStatus::kOk) return status;
 

@@ -99,6 +99,27 @@ TEST(LinearKalmanFilter, ConstantVelocityBaseConverges) {
   EXPECT_NEAR(f.base_position().z(), p.z(), 1e-6);  // height is observable (feet on the ground)
 }
 
+TEST(LinearKalmanFilter, JitteredTimeStepsFollowTheDataTime) {
+  KalmanParameters kp;
+  LinearKalmanFilter f(kp);
+  const Eigen::Matrix3d R = TestRotation();
+  const auto feet = GroundFeet(0.0);
+  const Vector3d v(0.5, -0.2, 0.0), a(0.4, 0.0, 0.0);  // constant acceleration
+  Vector3d p(0.0, 0.0, 0.45), vel = v;
+  f.Initialize(p, vel, feet);
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> jitter(0.5e-3, 4e-3);
+  for (int k = 0; k < 600; ++k) {
+    const double dt = jitter(rng);
+    p += dt * vel + 0.5 * dt * dt * a;
+    vel += dt * a;
+    ASSERT_EQ(f.Update(Measure(R, p, vel, a, feet, kStill, kAllStance), dt), EstimatorStatus::kOk);
+  }
+  EXPECT_LT((f.base_velocity() - vel).norm(), 1e-6);
+  EXPECT_LT((f.base_position() - p).norm(), 1e-6);  // exact model and measurements: no drift
+  EXPECT_EQ(f.Update(Measure(R, p, vel, a, feet, kStill, kAllStance), 0.0), EstimatorStatus::kBadInput);
+}
+
 TEST(LinearKalmanFilter, NoiseIsFiltered) {
   KalmanParameters kp;
   LinearKalmanFilter f(kp);

@@ -72,8 +72,11 @@ class LinearKalmanFilter {
                   const std::array<Eigen::Vector3d, 4>& feet);
   /// Initializes from kinematics: base height from the mean of the stance feet's heights, base x/y given.
   EstimatorStatus InitializeFromKinematics(const KalmanInput& input, double base_x = 0.0, double base_y = 0.0);
-  /// One predict + correct cycle. No allocation; on an error status the state and covariance are unchanged.
-  EstimatorStatus Update(const KalmanInput& input);
+  /// One predict + correct cycle over the nominal dt. No allocation; on an error status the state and covariance
+  /// are unchanged.
+  EstimatorStatus Update(const KalmanInput& input) { return Update(input, params_.dt); }
+  /// The same over `dt` seconds (e.g. the time between two IMU stamps); dt must be in (0, 1] (else kBadInput).
+  EstimatorStatus Update(const KalmanInput& input, double dt);
 
   bool initialized() const { return initialized_; }
   const StateVector& state() const { return x_; }

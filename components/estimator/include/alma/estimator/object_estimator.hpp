@@ -35,7 +35,8 @@ class ObjectEstimator {
   void Reset(const Vector& q, const Vector& v);
   /// Advances by dt under `count` (<= 8) contacts (count 0: free motion). kBadInput on non-finite input or
   /// count > 8 (state unchanged).
-  EstimatorStatus Step(const planner::ContactKinematics* contacts, int count);
+  /// `dt` > 0 overrides the nominal step (e.g. the time between two sensor stamps; at most 1 s).
+  EstimatorStatus Step(const planner::ContactKinematics* contacts, int count, double dt = 0.0);
 
   const Vector& q() const { return q_; }
   const Vector& v() const { return v_; }

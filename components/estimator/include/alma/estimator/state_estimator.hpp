@@ -73,8 +73,10 @@ class StateEstimator {
   StateEstimator(std::shared_ptr<const model::Model> model, const EstimatorParameters& parameters);
 
   /// One cycle: kinematics with the measured joints and the IMU orientation, contact flags (schedule: `contact`;
-  /// kForce: estimated forces), filter update. No allocation, no exception; on error the state is unchanged.
-  EstimatorStatus Update(const ImuSample& imu, const JointSample& joints, const std::array<bool, kNumFeet>& contact);
+  /// kForce: estimated forces), filter update over `dt` (<= 0: the nominal KalmanParameters::dt). No allocation,
+  /// no exception; on error the state is unchanged.
+  EstimatorStatus Update(const ImuSample& imu, const JointSample& joints, const std::array<bool, kNumFeet>& contact,
+                         double dt = 0.0);
   /// Starts over: the next Update() re-initializes the filter from kinematics.
   void Reset();
 
