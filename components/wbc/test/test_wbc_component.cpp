@@ -15,6 +15,7 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <mutex>
 #include <thread>
 
 ALMA_REGISTER_COMPONENT(alma::wbc::WbcComponent, "wbc", "whole-body controller (test registration)");
@@ -307,6 +308,14 @@ TEST(WbcComponent, ConsumesTheRealPlannersPlan) {
   Publisher<msg::RobotState> state_pub(test_side, "/alma/robot_state", QosProfile::kState);
   Subscription<msg::JointCommand> cmd_sub(test_side, "/alma/joint_command", QosProfile::kCommand);
   Subscription<msg::MpcPlan> plan_sub(test_side, "/alma/mpc_plan", QosProfile::kPlan);
+  std::mutex status_mutex;
+  msg::ComponentStatus wbc_status{};
+  Subscription<msg::ComponentStatus> status_sub(test_side, kComponentStatusTopic, QosProfile::kStatus,
+                                                [&](const msg::ComponentStatus& st) {
+                                                  if (std::string(st.name()) != "wbc") return;
+                                                  std::lock_guard<std::mutex> lock(status_mutex);
+                                                  wbc_status = st;
+                                                });
   Participant host_side("host", testkit::IsolatedTransport());
   ComponentHost host(host_side);
   host.Add({"planner", "planner", YAML::Load("scenario: door_push_arm"), "<test>", ""});
@@ -339,6 +348,20 @@ TEST(WbcComponent, ConsumesTheRealPlannersPlan) {
   }
   for (const char* knee : {"LF_KFE", "RF_KFE", "LH_KFE", "RH_KFE"})
     std::printf("%s: tau_ff %.2f N m\n", knee, cmd.tau_ff()[AlmaC().JointIndex(knee)]);
+  // Loop timings of the WBC with real plans (informative: printed, not asserted).
+  const uint64_t active_at = wbc->active_cycles();
+  testkit::WaitUntil([&] {
+    state_pub.Publish(rs);
+    std::lock_guard<std::mutex> lock(status_mutex);
+    return wbc->active_cycles() > active_at + 400 && wbc_status.cycles() > 400;
+  }, std::chrono::seconds(30));
+  {
+    std::lock_guard<std::mutex> lock(status_mutex);
+    std::printf("wbc loop: rate %.0f Hz, cycles %llu, overruns %llu, step median %.1f us, max %.1f us (last window)\n",
+                wbc_status.rate_hz(), static_cast<unsigned long long>(wbc_status.cycles()),
+                static_cast<unsigned long long>(wbc_status.overruns()), wbc_status.loop_median_us(),
+                wbc_status.loop_max_us());
+  }
   host.RequestStop();
   host.Join();
   EXPECT_FALSE(host.AnyFailed());
