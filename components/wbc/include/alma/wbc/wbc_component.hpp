@@ -3,6 +3,12 @@
 ///
 /// Topics (defaults): in  /alma/mpc_plan (MpcPlan, plan), /alma/robot_state (RobotState, state);
 ///                    out /alma/joint_command (JointCommand, command) at rate_hz (default 400 Hz).
+/// Parameters: urdf, contact_frames (WBC contacts), foot_frames (bit order of foot_contact), manipulation_frames
+/// (the planner's contact points n_mp) and object_dofs (its objects; together they fix the expected nx, nu), rate_hz,
+/// plan_timeout_s, plan_max_lead_s, state_timeout_s, use_feedback, mode, WBC task gains, joint_kp/joint_kd of (2.19),
+/// damping_kd, max_consecutive_failures, topic names (`alma component types -p`).
+/// Clock: MpcPlan.t0_ns is compared with the cycle's steady-clock time (the planner stamps its plans with the same
+/// CLOCK_MONOTONIC when both run on one machine).
 /// Every cycle: the newest plan is validated once when it arrives (PlanAdapter::Validate), evaluated at the
 /// cycle's time (PlanAdapter::Evaluate, feedback u = u_k + K_k (x - x*) when the plan has gains), the WBC runs on
 /// the measured q, v (docs/notation.md) and its WbcCommand becomes the joint command of (2.19) (mode active).
