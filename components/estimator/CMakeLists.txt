@@ -24,3 +24,10 @@ if(TARGET alma_runtime)
       LIBS alma_estimator_component alma_runtime_testing LABELS estimator TIMEOUT 300)
   endif()
 endif()
+
+# Closed-loop check against the simulator's truth (docs/estimator.md, "Against the simulator").
+if(TARGET alma_runtime)
+  add_executable(estimator_sim_compare app/estimator_sim_compare.cpp)
+  target_link_libraries(estimator_sim_compare PRIVATE alma_runtime)
+  alma_warnings(estimator_sim_compare)
+endif()
