@@ -25,6 +25,7 @@ int main(int argc, char** argv) {
   std::map<uint64_t, msg::RobotState> truth;
   double sq_p[3] = {0, 0, 0}, sq_v[3] = {0, 0, 0}, max_p = 0, max_v = 0;
   long matched = 0, valid = 0, received = 0;
+  double first_matched_s = -1.0;  // sim time of the first compared sample (late: the robot fell before the PD)
   runtime::Subscription<msg::RobotState> truth_sub(part, "/alma/sim/truth/robot", runtime::QosProfile::kSensor,
                                                    [&](const msg::RobotState& m) {
                                                      std::lock_guard<std::mutex> lock(mutex);
@@ -40,6 +41,7 @@ int main(int argc, char** argv) {
         auto it = truth.find(e.header().stamp_ns());
         if (it == truth.end()) return;
         ++matched;
+        if (first_matched_s < 0.0) first_matched_s = 1e-9 * static_cast<double>(e.header().stamp_ns());
         if (csv) {
           const auto& t = it->second;
           std::fprintf(csv, "%.4f %.5f %.5f %.5f %.5f %.5f %.5f %.4f %.4f %.4f %.4f %.4f %.4f %d%d%d%d %d%d%d%d\n",
@@ -85,9 +87,10 @@ int main(int argc, char** argv) {
   if (csv) std::fclose(csv);
   const double n = matched > 0 ? static_cast<double>(matched) : 1.0;
   std::printf(
-      "{\"received\": %ld, \"valid\": %ld, \"matched\": %ld, \"rms_position_m\": [%.6g, %.6g, %.6g], "
+      "{\"first_matched_s\": %.3f, \"received\": %ld, \"valid\": %ld, \"matched\": %ld, "
+      "\"rms_position_m\": [%.6g, %.6g, %.6g], "
       "\"rms_velocity_mps\": [%.6g, %.6g, %.6g], \"max_position_m\": %.6g, \"max_velocity_mps\": %.6g}\n",
-      received, valid, matched, std::sqrt(sq_p[0] / n), std::sqrt(sq_p[1] / n), std::sqrt(sq_p[2] / n),
+      first_matched_s, received, valid, matched, std::sqrt(sq_p[0] / n), std::sqrt(sq_p[1] / n), std::sqrt(sq_p[2] / n),
       std::sqrt(sq_v[0] / n), std::sqrt(sq_v[1] / n), std::sqrt(sq_v[2] / n), max_p, max_v);
   return matched > 0 ? 0 : 1;
 }

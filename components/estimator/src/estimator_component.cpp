@@ -42,6 +42,7 @@ void EstimatorComponent::DeclareParams(runtime::ParamSchema& s) {
   s.Double("swing_noise_scale").Default(k.swing_noise_scale).Range(0, 1e12).Doc("variance factor 1 + scale in swing");
   s.Double("contact_ramp_time").Default(k.contact_ramp_time).Range(0, 1).Doc("trust ramp after touch-down, s");
   s.Double("ground_height").Default(0.03).Range(-10, 10).Doc("foot frame height on flat ground (foot radius), m");
+  s.Double("foot_radius").Default(0.03).Range(0, 1).Doc("spherical foot radius for the rolling correction, m");
   s.String("contact_source").Default("schedule").OneOf({"schedule", "force"});
   s.IntList("contact").Default(runtime::ParamValue(std::vector<int64_t>{1, 1, 1, 1})).Size(4).Range(0, 1)
       .Doc("schedule: stance flags LF RF LH RH");
@@ -97,6 +98,7 @@ void EstimatorComponent::OnConfigure(const runtime::Params& p) {
   k.swing_noise_scale = p.Get<double>("swing_noise_scale");
   k.contact_ramp_time = p.Get<double>("contact_ramp_time");
   k.ground_height = p.Get<double>("ground_height");
+  ep.foot_radius = p.Get<double>("foot_radius");
   ep.contact_source =
       p.Get<std::string>("contact_source") == "force" ? ContactSource::kForce : ContactSource::kSchedule;
   const auto flags = p.Get<std::vector<int64_t>>("contact");

@@ -37,7 +37,10 @@ bool AllFinite(const Eigen::MatrixBase<Derived>& m) {
 bool InputFinite(const KalmanInput& in) {
   if (!AllFinite(in.rotation) || !AllFinite(in.specific_force)) return false;
   for (int i = 0; i < 4; ++i) {
-    if (!AllFinite(in.foot_relative_position[i]) || !AllFinite(in.foot_relative_velocity[i])) return false;
+    if (!AllFinite(in.foot_relative_position[i]) || !AllFinite(in.foot_relative_velocity[i]) ||
+        !AllFinite(in.foot_rolling_velocity[i])) {
+      return false;
+    }
   }
   // R_IB must be a rotation (the IMU quaternion was normalized by the caller).
   return (in.rotation.transpose() * in.rotation - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff() < 1e-6;
@@ -142,6 +145,9 @@ EstimatorStatus LinearKalmanFilter::Update(const KalmanInput& in, double dt) {
   const Eigen::Vector3d a = in.rotation * in.specific_force + Eigen::Vector3d(0.0, 0.0, -9.81);
   x_pred_.noalias() = A_ * x_;
   x_pred_.noalias() += B_ * a;
+  for (int i = 0; i < 4; ++i) {  // rolling stance feet move with their sphere centre
+    if (in.contact[i]) x_pred_.segment<3>(6 + 3 * i) += dt * in.foot_rolling_velocity[i];
+  }
   P_pred_.noalias() = A_ * P_ * A_.transpose();
   P_pred_ += Q_;
   const double qf = p.process_foot_noise * p.process_foot_noise * dt;
@@ -157,7 +163,7 @@ EstimatorStatus LinearKalmanFilter::Update(const KalmanInput& in, double dt) {
   for (int i = 0; i < 4; ++i) {
     const double scale = 1.0 + (1.0 - trust[i]) * p.swing_noise_scale;
     y_.segment<3>(3 * i) = in.foot_relative_position[i];
-    y_.segment<3>(12 + 3 * i) = -in.foot_relative_velocity[i];
+    y_.segment<3>(12 + 3 * i) = in.foot_rolling_velocity[i] - in.foot_relative_velocity[i];
     y_(24 + i) = p.ground_height;
     r_diag_.segment<3>(3 * i).setConstant(rp);
     r_diag_.segment<3>(12 + 3 * i).setConstant(rv * scale);

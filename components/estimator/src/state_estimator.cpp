@@ -51,6 +51,9 @@ StateEstimator::StateEstimator(std::shared_ptr<const model::Model> model, const 
   if (!(params_.contact_force_threshold >= 0.0) || !std::isfinite(params_.contact_force_threshold)) {
     throw std::invalid_argument("estimator parameter 'contact_force_threshold': expected a finite number >= 0");
   }
+  if (!(params_.foot_radius >= 0.0) || !std::isfinite(params_.foot_radius)) {
+    throw std::invalid_argument("estimator parameter 'foot_radius': expected a finite number >= 0");
+  }
   if (params_.convergence_updates < 0) {
     throw std::invalid_argument("estimator parameter 'convergence_updates': expected >= 0");
   }
@@ -104,7 +107,10 @@ EstimatorStatus StateEstimator::Update(const ImuSample& imu, const JointSample& 
   std::array<bool, kNumFeet> flags = contact;
   for (int i = 0; i < kNumFeet; ++i) {
     input_.foot_relative_position[i] = data_.frame_position[frame_[i]];
-    input_.foot_relative_velocity[i] = model::FrameVelocity(*model_, data_, frame_[i]).head<3>();
+    const Eigen::Matrix<double, 6, 1> twist = model::FrameVelocity(*model_, data_, frame_[i]);
+    input_.foot_relative_velocity[i] = twist.head<3>();
+    // omega_F does not depend on v_B (zero here): the foot's world angular velocity.
+    input_.foot_rolling_velocity[i] = twist.tail<3>().cross(Eigen::Vector3d(0.0, 0.0, params_.foot_radius));
     // Static foot force on the robot: tau_leg = g_leg - J_leg^T f  =>  f = J_leg^-T (g_leg - tau_leg) (2.3).
     model::FrameJacobian(*model_, data_, frame_[i], J_);
     const Eigen::Matrix3d Jleg = J_.block<3, 3>(0, 6 + 3 * i);

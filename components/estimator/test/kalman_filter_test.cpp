@@ -120,6 +120,42 @@ TEST(LinearKalmanFilter, JitteredTimeStepsFollowTheDataTime) {
   EXPECT_EQ(f.Update(Measure(R, p, vel, a, feet, kStill, kAllStance), 0.0), EstimatorStatus::kBadInput);
 }
 
+/// Base rocking in x while the spherical feet roll (centres move with u = omega_F x rho e_z); returns the largest
+/// velocity error after 0.5 s with or without the rolling input.
+double RollingRun(bool use_rolling) {
+  KalmanParameters kp;
+  LinearKalmanFilter f(kp);
+  auto feet = GroundFeet(0.03);
+  Vector3d p(0.0, 0.0, 0.5), v(0.0, 0.0, 0.0);
+  f.Initialize(p, v, feet);
+  double max_err = 0.0;
+  for (int k = 0; k < 800; ++k) {
+    const double t = k * kp.dt, w = 2.0 * M_PI * 1.5;
+    const Vector3d a(-0.02 * w * w * std::sin(w * t), 0.0, 0.0);  // x = 0.02 sin(w t)
+    v = Vector3d(0.02 * w * std::cos(w * t), 0.0, 0.0);
+    p = Vector3d(0.02 * std::sin(w * t), 0.0, 0.5);
+    // Feet roll about y (omega_F = 0.5 v_x / rho): centre velocity u = omega_F x rho e_z.
+    const Vector3d omega_f(0.0, 0.5 * v.x() / 0.03, 0.0);
+    const Vector3d u = omega_f.cross(Vector3d(0, 0, 0.03));
+    std::array<Vector3d, 4> fv;
+    for (int i = 0; i < 4; ++i) {
+      feet[i] += kp.dt * u;
+      fv[i] = u;
+    }
+    KalmanInput in = Measure(Eigen::Matrix3d::Identity(), p, v, a, feet, fv, kAllStance);
+    if (use_rolling) in.foot_rolling_velocity = fv;
+    if (f.Update(in) != EstimatorStatus::kOk) return std::numeric_limits<double>::infinity();
+    if (k >= 200) max_err = std::max(max_err, (f.base_velocity() - v).norm());
+  }
+  return max_err;
+}
+
+TEST(LinearKalmanFilter, RollingFeetCorrection) {
+  const double with = RollingRun(true), without = RollingRun(false);
+  EXPECT_LT(with, 1e-3);
+  EXPECT_GT(without, 10.0 * with);  // the static-foot assumption is visibly wrong for rolling feet
+}
+
 TEST(LinearKalmanFilter, NoiseIsFiltered) {
   KalmanParameters kp;
   LinearKalmanFilter f(kp);

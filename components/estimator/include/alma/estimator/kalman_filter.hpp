@@ -6,7 +6,8 @@
 ///   with a = R_IB a_m + g the IMU specific force rotated to I plus gravity (the base acceleration, (2.3)).
 /// Measurements (28): for every foot i
 ///   r_IF_i - r_IB = R_IB r_BF_i(q_j)                     (leg kinematics, 3)
-///   v_B           = -(omega_B x R_IB r_BF_i + R_IB J_i qd_j)  (the stance foot does not move, 3)
+///   v_B           = -(omega_B x R_IB r_BF_i + R_IB J_i qd_j) + u_i  (the stance foot does not move, or rolls
+///                   with the known velocity u_i = omega_F x rho e_z of its sphere centre, 3)
 ///   e_z^T r_IF_i  = ground height of the foot frame      (flat ground, 1)
 /// Contact trust: foot i has a trust t_i in [0, 1] (0 in swing, ramping to 1 over `contact_ramp_time` after
 /// touch-down); its process noise and its velocity/height measurement noises are scaled by
@@ -51,6 +52,11 @@ struct KalmanInput {
   Eigen::Vector3d specific_force = Eigen::Vector3d(0, 0, 9.81);  ///< a_m in B (includes -g) [m/s^2]
   std::array<Eigen::Vector3d, 4> foot_relative_position;    ///< R_IB r_BF_i, in I [m]
   std::array<Eigen::Vector3d, 4> foot_relative_velocity;    ///< d/dt (r_IF_i - r_IB) with the feet fixed, in I
+  /// Velocity of a rolling foot frame (sphere centre) in stance, omega_F x (rho e_z), in I (zero: point feet).
+  /// Stance feet move by dt times it in the prediction, and the stance velocity measurement becomes
+  /// v_B = rolling - relative velocity.
+  std::array<Eigen::Vector3d, 4> foot_rolling_velocity{
+      {Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()}};
   std::array<bool, 4> contact{{true, true, true, true}};    ///< LF RF LH RH
 };
 

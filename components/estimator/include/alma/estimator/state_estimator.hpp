@@ -26,6 +26,9 @@ struct EstimatorParameters {
   KalmanParameters kalman;
   std::array<std::string, kNumFeet> foot_frames{{"LF_FOOT", "RF_FOOT", "LH_FOOT", "RH_FOOT"}};
   ContactSource contact_source = ContactSource::kSchedule;
+  /// Radius rho of the spherical feet (the foot frame is the sphere centre); rolling without slipping moves the
+  /// centre with omega_F x (rho e_z). 0: point feet.
+  double foot_radius = 0.0;
   double contact_force_threshold = 20.0;  ///< [N], kForce
   /// valid (converged) after this many updates and when the base velocity std is below the bound.
   int convergence_updates = 100;
