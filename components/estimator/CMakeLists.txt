@@ -15,7 +15,8 @@ endif()
 if(TARGET alma_runtime)
   alma_add_library(alma_estimator_component
     SOURCES src/estimator_component.cpp
-    PUBLIC_LIBS alma_estimator alma_runtime)
+    PUBLIC_LIBS alma_estimator alma_runtime
+    PRIVATE_LIBS yaml-cpp)
   target_compile_definitions(alma_estimator_component PRIVATE
     ALMA_ESTIMATOR_DEFAULT_URDF="${PROJECT_SOURCE_DIR}/config/robot/alma_c.urdf")
   alma_add_cli_sources(SOURCES cli/register_estimator.cpp LIBS alma_estimator_component)

@@ -4,6 +4,8 @@
 
 #include "alma/runtime/params.hpp"
 
+#include <yaml-cpp/yaml.h>
+
 #include <cmath>
 #include <cstring>
 #include <fstream>
@@ -15,6 +17,61 @@ namespace {
 
 constexpr const char* kDefaultUrdf = ALMA_ESTIMATOR_DEFAULT_URDF;
 constexpr int kManipulationContact = 4;  // ARM_EE in RobotState.contact (docs/notation.md)
+
+/// Reads a number of a world-file object; `what` names the file and the element in errors.
+double WorldNumber(const YAML::Node& object, const char* key, double fallback, const std::string& what) {
+  const YAML::Node n = object[key];
+  if (!n) return fallback;
+  try {
+    return n.as<double>();
+  } catch (const YAML::Exception&) {
+    throw std::invalid_argument(what + "." + key + ": expected a number");
+  }
+}
+
+/// The door named `name` (or the first door when no object has that name) of a sim world file (docs/sim.md);
+/// false if the file has no door. Throws std::invalid_argument naming the file/key for malformed entries.
+bool LoadWorldDoor(const std::string& path, const std::string& name, planner::DoorParameters& d, double& initial,
+                   std::string& found_name) {
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(path);
+  } catch (const YAML::Exception& e) {
+    throw std::invalid_argument("estimator parameter 'world': cannot read '" + path + "': " + e.what());
+  }
+  const YAML::Node objects = root["objects"];
+  if (!objects) return false;
+  if (!objects.IsSequence()) throw std::invalid_argument(path + ": key 'objects': expected a list");
+  int chosen = -1;
+  for (std::size_t i = 0; i < objects.size(); ++i) {
+    if (!objects[i]["kind"] || objects[i]["kind"].as<std::string>() != "door") continue;
+    const std::string n = objects[i]["name"] ? objects[i]["name"].as<std::string>() : "";
+    if (chosen < 0 || n == name) chosen = static_cast<int>(i);
+    if (n == name) break;
+  }
+  if (chosen < 0) return false;
+  const YAML::Node o = objects[chosen];
+  const std::string what = path + ": objects[" + std::to_string(chosen) + "]";
+  const YAML::Node pos = o["position"];
+  if (!pos || !pos.IsSequence() || pos.size() != 3) {
+    throw std::invalid_argument(what + ".position: expected a list of 3 numbers (hinge position)");
+  }
+  for (int k = 0; k < 3; ++k) d.hinge_position[k] = pos[k].as<double>();
+  d.yaw = WorldNumber(o, "yaw", d.yaw, what);
+  d.width = WorldNumber(o, "width", d.width, what);
+  d.height = WorldNumber(o, "height", d.height, what);
+  d.thickness = WorldNumber(o, "thickness", d.thickness, what);
+  d.mass = WorldNumber(o, "mass", d.mass, what);
+  d.stiffness = WorldNumber(o, "stiffness", d.stiffness, what);
+  d.damping = WorldNumber(o, "damping", d.damping, what);
+  d.rest_angle = WorldNumber(o, "rest_angle", d.rest_angle, what);
+  initial = WorldNumber(o, "initial_angle", 0.0, what);
+  if (!(d.width > 0.0) || !(d.mass > 0.0) || !(d.thickness > 0.0)) {
+    throw std::invalid_argument(what + ": width, mass and thickness must be > 0");
+  }
+  found_name = o["name"] ? o["name"].as<std::string>() : "door";
+  return true;
+}
 
 }  // namespace
 
@@ -55,6 +112,7 @@ void EstimatorComponent::DeclareParams(runtime::ParamSchema& s) {
   s.Double("manipulation_force_threshold").Default(e.manipulation_force_threshold).Range(0, 1e4).Doc("N");
   s.Int("max_rejected_samples").Default(100).Range(1, 1000000).Doc("consecutive bad samples before a step error");
   // Open-loop door estimate (planner door model, thesis 3.1).
+  s.String("world").Default("").Doc("sim world file: its door (named door.name, else the first) replaces door.*");
   s.Bool("door.enabled").Default(false);
   s.String("door.name").Default("door");
   s.DoubleList("door.hinge_position").Default(runtime::ParamValue(std::vector<double>{0, 0, 0})).Size(3)
@@ -113,27 +171,38 @@ void EstimatorComponent::OnConfigure(const runtime::Params& p) {
   estimator_ = std::make_unique<StateEstimator>(model, ep);
 
   door_.reset();
-  if (p.Get<bool>("door.enabled")) {
-    planner::DoorParameters d;
-    const auto h = p.Get<std::vector<double>>("door.hinge_position");
-    d.hinge_position = Eigen::Vector3d(h[0], h[1], h[2]);
-    d.yaw = p.Get<double>("door.yaw");
-    d.width = p.Get<double>("door.width");
-    d.height = p.Get<double>("door.height");
-    d.thickness = p.Get<double>("door.thickness");
-    d.mass = p.Get<double>("door.mass");
-    d.stiffness = p.Get<double>("door.stiffness");
-    d.damping = p.Get<double>("door.damping");
-    d.rest_angle = p.Get<double>("door.rest_angle");
+  planner::DoorParameters d;
+  double initial_angle = p.Get<double>("door.initial_angle");
+  door_name_ = p.Get<std::string>("door.name");
+  bool door_enabled = p.Get<bool>("door.enabled");
+  const std::string world = p.Get<std::string>("world");
+  bool from_world = false;
+  if (!world.empty()) {
+    from_world = LoadWorldDoor(world, door_name_, d, initial_angle, door_name_);
+    if (!from_world) throw std::invalid_argument("estimator parameter 'world': no door in '" + world + "'");
+    door_enabled = true;
+  }
+  if (door_enabled) {
+    if (!from_world) {
+      const auto h = p.Get<std::vector<double>>("door.hinge_position");
+      d.hinge_position = Eigen::Vector3d(h[0], h[1], h[2]);
+      d.yaw = p.Get<double>("door.yaw");
+      d.width = p.Get<double>("door.width");
+      d.height = p.Get<double>("door.height");
+      d.thickness = p.Get<double>("door.thickness");
+      d.mass = p.Get<double>("door.mass");
+      d.stiffness = p.Get<double>("door.stiffness");
+      d.damping = p.Get<double>("door.damping");
+      d.rest_angle = p.Get<double>("door.rest_angle");
+    }
     const auto integrator = p.Get<std::string>("door.integrator") == "rk4" ? ObjectIntegrator::kRk4
                                                                           : ObjectIntegrator::kSemiImplicitEuler;
     door_ = std::make_unique<ObjectEstimator>(planner::MakeDoor(d), 1.0 / rate, integrator);
     door_->SetContactGate(p.Get<double>("door.contact_gap"));
     ObjectEstimator::Vector q(1), v(1);
-    q[0] = p.Get<double>("door.initial_angle");
+    q[0] = initial_angle;
     v[0] = 0.0;
     door_->Reset(q, v);
-    door_name_ = p.Get<std::string>("door.name");
     if (door_name_.size() >= msg::FRAME_ID_LEN) {
       throw std::invalid_argument("estimator parameter 'door.name': at most 23 characters, got '" + door_name_ + "'");
     }

@@ -8,7 +8,11 @@
 
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <cmath>
+#include <cstdio>
+#include <fstream>
 #include <thread>
 
 ALMA_REGISTER_COMPONENT(alma::estimator::EstimatorComponent, "estimator", "state estimator (test registration)");
@@ -162,6 +166,50 @@ TEST(EstimatorComponent, ArmPushOpensTheEstimatedDoor) {
   EXPECT_FALSE(host.AnyFailed());
 }
 
+TEST(EstimatorComponent, DoorFromTheSimWorldFile) {
+  testkit::ShmGuard shm;
+  Participant test_side("test", testkit::IsolatedTransport());
+  Publisher<msg::Imu> imu_pub(test_side, "/alma/imu", QosProfile::kSensor);
+  Publisher<msg::JointState> js_pub(test_side, "/alma/joint_state", QosProfile::kSensor);
+  Subscription<msg::ObjectState> obj_sub(test_side, "/alma/object_state", QosProfile::kState);
+  Participant host_side("host", testkit::IsolatedTransport());
+  ComponentHost host(host_side);
+  // A world file in the sim's format (docs/sim.md): the door starts open at 0.3 rad and its spring closes it.
+  const std::string world = ::testing::TempDir() + "estimator_world_" + std::to_string(getpid()) + ".yaml";
+  {
+    std::ofstream f(world);
+    f << "objects:\n"
+         "  - {kind: ball, name: ball, radius: 0.1, mass: 0.45, position: [0.6, 0.5, 0.1]}\n"
+         "  - {kind: door, name: front, position: [1.1, 0.45, 0.0], yaw: -1.5707963267948966, width: 0.9,\n"
+         "     height: 2.0, thickness: 0.04, mass: 10.0, stiffness: 50.0, damping: 2.0, rest_angle: 0.0,\n"
+         "     initial_angle: 0.3}\n";
+  }
+  YAML::Node params;
+  params["world"] = world;
+  host.Add({"estimator", "estimator", params, "<test>", ""});
+  host.Start();
+  ASSERT_TRUE(testkit::WaitUntil([&] { return imu_pub.MatchedSubscriptions() > 0 && js_pub.MatchedSubscriptions() > 0; }));
+  const Standing s = MakeStanding();
+  msg::Imu imu{};
+  msg::JointState js{};
+  uint64_t k = 0;
+  msg::ObjectState os{};
+  ASSERT_TRUE(testkit::WaitUntil([&] {
+    FillSensors(s, Vector3d::Zero(), k++, imu, js);
+    js_pub.Publish(js);
+    imu_pub.Publish(imu);
+    return obj_sub.Latest(os) && os.count() == 1 && os.header().seq() > 40;
+  }, std::chrono::seconds(60), std::chrono::milliseconds(2)));
+  std::remove(world.c_str());
+  EXPECT_STREQ(os.objects()[0].name().data(), "front");
+  EXPECT_LT(os.objects()[0].q()[0], 0.299);  // the spring (k = 50) closes the door
+  EXPECT_GT(os.objects()[0].q()[0], -0.3);
+  EXPECT_LT(os.objects()[0].v()[0], 0.0);
+  host.RequestStop();
+  host.Join();
+  EXPECT_FALSE(host.AnyFailed());
+}
+
 TEST(EstimatorComponent, GroundTruthIsRepublished) {
   testkit::ShmGuard shm;
   Participant test_side("test", testkit::IsolatedTransport());
@@ -201,6 +249,9 @@ TEST(EstimatorComponent, BadParametersFailConfigure) {
   EXPECT_FALSE(c.Configure(YAML::Load("contact: [1, 1, 1]"), "<test>"));
   EXPECT_NE(c.LastError().find("contact"), std::string::npos) << c.LastError();
   EXPECT_FALSE(c.Configure(YAML::Load("contact_source: magic"), "<test>"));
+  EXPECT_FALSE(c.Configure(YAML::Load("world: " + std::string(ALMA_SOURCE_DIR) + "/config/worlds/alma_c_stand.yaml"),
+                           "<test>"));
+  EXPECT_NE(c.LastError().find("no door"), std::string::npos) << c.LastError();
   EXPECT_TRUE(c.Configure(YAML::Load("rate_hz: 1000"), "<test>"));
   c.Shutdown();
 }
