@@ -19,7 +19,8 @@ if(TARGET alma_runtime)
     PRIVATE_LIBS yaml-cpp)
   target_compile_definitions(alma_estimator_component PRIVATE
     ALMA_ESTIMATOR_DEFAULT_URDF="${PROJECT_SOURCE_DIR}/config/robot/alma_c.urdf")
-  alma_add_cli_sources(SOURCES cli/register_estimator.cpp LIBS alma_estimator_component)
+  alma_add_cli_sources(SOURCES cli/register_estimator.cpp cli/bench_estimator.cpp
+    LIBS alma_estimator_component nlohmann_json::nlohmann_json)
   if(ALMA_BUILD_TESTS AND TARGET alma_runtime_testing)
     alma_add_gtest(estimator_component_test SOURCES test/estimator_component_test.cpp
       LIBS alma_estimator_component alma_runtime_testing LABELS estimator TIMEOUT 300)
