@@ -181,7 +181,13 @@ void EstimatorComponent::OnConfigure(const runtime::Params& p) {
     from_world = LoadWorldDoor(world, door_name_, d, initial_angle, door_name_);
     if (!from_world) throw std::invalid_argument("estimator parameter 'world': no door in '" + world + "'");
     door_enabled = true;
+    // The simulator's door turns about +z (docs/sim.md), the planner's about -z (R_IO = Rz(yaw - theta)): with the
+    // same hinge and yaw, theta_planner = -theta_sim gives the same panel and the same dynamics (Q = (d x f)_z),
+    // with the robot on the -y_O side. Published angles are in the simulator's convention (as the truth).
+    d.rest_angle = -d.rest_angle;
+    initial_angle = -initial_angle;
   }
+  door_sign_ = from_world ? -1.0 : 1.0;
   if (door_enabled) {
     if (!from_world) {
       const auto h = p.Get<std::vector<double>>("door.hinge_position");
@@ -199,6 +205,7 @@ void EstimatorComponent::OnConfigure(const runtime::Params& p) {
                                                                           : ObjectIntegrator::kSemiImplicitEuler;
     door_ = std::make_unique<ObjectEstimator>(planner::MakeDoor(d), 1.0 / rate, integrator);
     door_->SetContactGate(p.Get<double>("door.contact_gap"));
+    door_->SetMirroredContactSide(from_world);
     ObjectEstimator::Vector q(1), v(1);
     q[0] = initial_angle;
     v[0] = 0.0;
@@ -344,8 +351,8 @@ void EstimatorComponent::FillObjectState(uint64_t stamp_ns) {
   e.nv(1);
   e.q().fill(0.0);
   e.v().fill(0.0);
-  e.q()[0] = door_->q()[0];
-  e.v()[0] = door_->v()[0];
+  e.q()[0] = door_sign_ * door_->q()[0];
+  e.v()[0] = door_sign_ * door_->v()[0];
   e.estimated(true);
 }
 

@@ -54,7 +54,12 @@ EstimatorStatus ObjectEstimator::Step(const planner::ContactKinematics* contacts
   // Contact gate, evaluated once at the start of the step.
   for (int c = 0; c < count; ++c) {
     model_->EvaluatePair(q_.data(), v_.data(), contacts[c], pair_);
-    bool on = pair_.gap <= max_gap_;
+    // Door gap (2.13) = y - t/2 with y = y_O . d; on the mirrored side the gap is -y - t/2 = gap - 2 y. A point
+    // past the panel's mid-plane is on the other side (not a contact of this robot side).
+    const double y = pair_.frame_coordinates.y();
+    const double gap = mirrored_ ? pair_.gap - 2.0 * y : pair_.gap;
+    bool on = gap <= max_gap_;
+    if (model_->HasContactFrame()) on = on && (mirrored_ ? y <= 0.0 : y >= 0.0);
     if (on && model_->HasContactFrame()) {
       const Eigen::Vector2d size = model_->ContactFrameSize();
       const Eigen::Vector3d& r = pair_.frame_coordinates;  // x along the panel, z up

@@ -131,6 +131,26 @@ TEST(ObjectEstimator, GatedContactsFarFromTheDoorDoNotAct) {
   EXPECT_GT(gated.q()[0], p.rest_angle + 0.01);
 }
 
+TEST(ObjectEstimator, MirroredDoorGatesOnTheOtherSide) {
+  const planner::DoorParameters p = TestDoor();
+  ObjectEstimator est(planner::MakeDoor(p), 0.0025);
+  est.SetContactGate(0.02);
+  est.SetMirroredContactSide(true);
+  est.Reset(Scalar(p.rest_angle), Scalar(0.0));
+  const Vector3d x_o(std::cos(p.yaw - p.rest_angle), std::sin(p.yaw - p.rest_angle), 0.0);
+  const Vector3d y_o(-x_o.y(), x_o.x(), 0.0);
+  planner::ContactKinematics c;
+  c.velocity.setZero();
+  c.position = p.hinge_position + 0.6 * x_o + 0.5 * p.thickness * y_o + Vector3d(0, 0, 1.0);  // +y_O face
+  c.force = 20.0 * y_o;
+  for (int k = 0; k < 100; ++k) ASSERT_EQ(est.Step(&c, 1), EstimatorStatus::kOk);
+  EXPECT_NEAR(est.q()[0], p.rest_angle, 1e-12);  // the +y_O face is 2 t away from the mirrored robot side
+  c.position = p.hinge_position + 0.6 * x_o - 0.5 * p.thickness * y_o + Vector3d(0, 0, 1.0);  // -y_O face
+  c.force = -20.0 * y_o;  // the door pushes the robot back along -y_O
+  for (int k = 0; k < 100; ++k) ASSERT_EQ(est.Step(&c, 1), EstimatorStatus::kOk);
+  EXPECT_LT(est.q()[0], p.rest_angle - 0.01);  // theta_planner < 0: the mirrored door opens away from the robot
+}
+
 TEST(ObjectEstimator, BallUnderGravityAndAPull) {
   planner::BallParameters bp;
   bp.mass = 0.5;

@@ -31,6 +31,9 @@ class ObjectEstimator {
   /// Contacts farther than `max_gap` from the object (gap (2.13)/(2.14)) or, for a door, outside the panel (2.10)
   /// are ignored (default: every contact acts).
   void SetContactGate(double max_gap) { max_gap_ = max_gap; }
+  /// Doors: the robot is on the -y_O side of the panel (a mirrored door, e.g. the simulator's convention with
+  /// theta about +z mapped to theta_planner = -theta_sim); the gate measures the gap on that side.
+  void SetMirroredContactSide(bool mirrored) { mirrored_ = mirrored; }
   /// Sets (q, v) (Dofs() entries each).
   void Reset(const Vector& q, const Vector& v);
   /// Advances by dt under `count` (<= 8) contacts (count 0: free motion). kBadInput on non-finite input or
@@ -54,6 +57,7 @@ class ObjectEstimator {
   double dt_;
   ObjectIntegrator integrator_;
   double max_gap_ = std::numeric_limits<double>::infinity();
+  bool mirrored_ = false;
   std::array<bool, 8> active_{};  ///< gate result per contact at the start of the step (first 8 contacts)
   Vector q_, v_, k1q_, k1v_, k2q_, k2v_, k3q_, k3v_, k4q_, k4v_, qs_, vs_, Q_;
   planner::FreeDynamics free_;
