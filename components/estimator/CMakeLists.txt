@@ -5,10 +5,10 @@ alma_add_library(alma_estimator
   PUBLIC_LIBS alma_model alma_planner Eigen3::Eigen)
 
 if(ALMA_BUILD_TESTS)
-  alma_add_gtest(estimator_filter_test SOURCES test/kalman_filter_test.cpp test/alloc_counter.cpp
-    LIBS alma_estimator LABELS estimator)
-  alma_add_gtest(estimator_object_test SOURCES test/object_estimator_test.cpp test/alloc_counter.cpp
-    LIBS alma_estimator LABELS estimator)
+  alma_add_gtest(estimator_filter_test SOURCES test/kalman_filter_test.cpp
+    LIBS alma_estimator alma_test_allocation LABELS estimator)
+  alma_add_gtest(estimator_object_test SOURCES test/object_estimator_test.cpp
+    LIBS alma_estimator alma_test_allocation LABELS estimator)
 endif()
 
 # The DDS component (only this part links the runtime; the library above stays DDS-free).

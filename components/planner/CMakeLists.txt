@@ -24,7 +24,7 @@ if(ALMA_BUILD_TESTS)
   alma_add_gtest(planner_scenario_test SOURCES test/scenario_test.cpp LIBS alma_planner LABELS planner)
 endif()
 if(ALMA_BUILD_TESTS)
-  alma_add_gtest(planner_allocation_test SOURCES test/allocation_test.cpp LIBS alma_planner LABELS planner)
+  alma_add_gtest(planner_allocation_test SOURCES test/allocation_test.cpp LIBS alma_planner alma_test_allocation LABELS planner)
   alma_add_gtest(planner_closed_loop_test SOURCES test/closed_loop_test.cpp LIBS alma_planner LABELS planner TIMEOUT 1200)
 endif()
 

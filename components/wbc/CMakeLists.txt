@@ -23,13 +23,13 @@ if(ALMA_BUILD_TESTS)
   add_library(alma_wbc_test_support STATIC test/ipopt_qp.cpp)
   target_include_directories(alma_wbc_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/test)
   target_link_libraries(alma_wbc_test_support PUBLIC alma_qp Eigen3::Eigen PRIVATE PkgConfig::ALMA_IPOPT)
-  alma_add_gtest(test_qp_solver SOURCES test/test_qp_solver.cpp test/alloc_counter.cpp
-                 LIBS alma_qp alma_wbc_test_support LABELS wbc)
-  alma_add_gtest(test_hierarchical_qp SOURCES test/test_hierarchical_qp.cpp test/alloc_counter.cpp
-                 LIBS alma_qp alma_wbc_test_support LABELS wbc)
+  alma_add_gtest(test_qp_solver SOURCES test/test_qp_solver.cpp
+                 LIBS alma_qp alma_wbc_test_support alma_test_allocation LABELS wbc)
+  alma_add_gtest(test_hierarchical_qp SOURCES test/test_hierarchical_qp.cpp
+                 LIBS alma_qp alma_wbc_test_support alma_test_allocation LABELS wbc)
   if(TARGET alma_wbc)
-    alma_add_gtest(test_whole_body_controller SOURCES test/test_whole_body_controller.cpp test/alloc_counter.cpp
-                   LIBS alma_wbc alma_wbc_test_support LABELS wbc)
+    alma_add_gtest(test_whole_body_controller SOURCES test/test_whole_body_controller.cpp
+                   LIBS alma_wbc alma_wbc_test_support alma_test_allocation LABELS wbc)
   endif()
 endif()
 
@@ -45,12 +45,12 @@ if(TARGET alma_wbc)
     alma_add_cli_sources(SOURCES cli/register_wbc.cpp LIBS alma_wbc_component)
   endif()
   if(ALMA_BUILD_TESTS AND TARGET alma_wbc_component)
-    alma_add_gtest(test_plan_adapter SOURCES test/test_plan_adapter.cpp test/alloc_counter.cpp
-                   LIBS alma_wbc_component LABELS wbc)
+    alma_add_gtest(test_plan_adapter SOURCES test/test_plan_adapter.cpp
+                   LIBS alma_wbc_component alma_test_allocation LABELS wbc)
     target_include_directories(test_plan_adapter PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/test)
     target_include_directories(test_plan_adapter PRIVATE ${PROJECT_SOURCE_DIR}/components/planner/include)
-    alma_add_gtest(test_wbc_component SOURCES test/test_wbc_component.cpp test/alloc_counter.cpp
-                   LIBS alma_wbc_component alma_runtime_testing LABELS wbc TIMEOUT 600)
+    alma_add_gtest(test_wbc_component SOURCES test/test_wbc_component.cpp
+                   LIBS alma_wbc_component alma_runtime_testing alma_test_allocation LABELS wbc TIMEOUT 600)
     target_include_directories(test_wbc_component PRIVATE ${PROJECT_SOURCE_DIR}/components/planner/include
                                ${CMAKE_CURRENT_SOURCE_DIR}/test)
     if(TARGET alma_planner_component)  # the real planner feeding the WBC

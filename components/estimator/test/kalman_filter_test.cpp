@@ -1,6 +1,6 @@
 // Linear Kalman filter and StateEstimator on synthetic data: standing, constant base velocity, noise, a swing
 // foot, bad input, no allocation in Update().
-#include "alloc_counter.hpp"
+#include "alma/testing/allocation_counter.hpp"
 #include "alma/estimator/kalman_filter.hpp"
 #include "alma/estimator/state_estimator.hpp"
 #include "alma/model/algorithms.hpp"
@@ -318,9 +318,9 @@ TEST(LinearKalmanFilter, UpdateDoesNotAllocate) {
   const KalmanInput in = Measure(TestRotation(), p, Vector3d::Zero(), Vector3d::Zero(), feet, kStill, kAllStance);
   f.Initialize(p, Vector3d::Zero(), feet);
   ASSERT_EQ(f.Update(in), EstimatorStatus::kOk);
-  testing::StartCountingAllocations();
+  alma::testing::StartCountingAllocations();
   for (int k = 0; k < 100; ++k) f.Update(in);
-  EXPECT_EQ(testing::StopCountingAllocations(), 0u);
+  EXPECT_EQ(alma::testing::StopCountingAllocations(), 0u);
 }
 
 // ---- StateEstimator on the ALMA C model -------------------------------------------------------------------------
@@ -482,9 +482,9 @@ TEST(StateEstimator, UpdateDoesNotAllocate) {
   const StandingTruth t = Standing(Eigen::Quaterniond::Identity(), 0.0, Vector3d(0, 0, 100));
   ASSERT_EQ(est.Update(t.imu, t.joints, kAllStance), EstimatorStatus::kOk);
   ASSERT_EQ(est.Update(t.imu, t.joints, kAllStance), EstimatorStatus::kOk);
-  testing::StartCountingAllocations();
+  alma::testing::StartCountingAllocations();
   for (int k = 0; k < 100; ++k) est.Update(t.imu, t.joints, kAllStance);
-  EXPECT_EQ(testing::StopCountingAllocations(), 0u);
+  EXPECT_EQ(alma::testing::StopCountingAllocations(), 0u);
 }
 
 TEST(StateEstimator, RejectsAModelWithoutTheFootFrames) {

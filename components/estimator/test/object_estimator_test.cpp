@@ -1,6 +1,6 @@
 // Open-loop object estimator: the planner's door and ball models integrated under scripted contact forces,
 // against closed-form solutions and an independently integrated door ODE (thesis 3.1).
-#include "alloc_counter.hpp"
+#include "alma/testing/allocation_counter.hpp"
 #include "alma/estimator/object_estimator.hpp"
 
 #include <gtest/gtest.h>
@@ -184,9 +184,9 @@ TEST(ObjectEstimator, NonFiniteContactIsRejectedAndStepDoesNotAllocate) {
   EXPECT_EQ(est.v()[0], 0.1);
   EXPECT_EQ(est.Step(nullptr, 1), EstimatorStatus::kBadInput);
   c.force = Vector3d(0, 10, 0);
-  testing::StartCountingAllocations();
+  alma::testing::StartCountingAllocations();
   for (int k = 0; k < 100; ++k) est.Step(&c, 1);
-  EXPECT_EQ(testing::StopCountingAllocations(), 0u);
+  EXPECT_EQ(alma::testing::StopCountingAllocations(), 0u);
   EXPECT_THROW(ObjectEstimator(planner::MakeDoor(TestDoor()), 0.0), std::invalid_argument);
   EXPECT_THROW(ObjectEstimator(nullptr, 0.01), std::invalid_argument);
 }

@@ -1,29 +1,10 @@
-// The problem's evaluations inside solver iterations allocate nothing once constructed: global operator new is
-// replaced in this test binary and counted around EvaluateStage / LinearizeStage / terminal calls.
+// The problem's evaluations inside solver iterations allocate nothing once constructed: heap allocations of the
+// process are counted (alma/testing/allocation_counter.hpp) around EvaluateStage / LinearizeStage / terminal calls.
 #include "alma/planner/contact_implicit_problem.hpp"
+#include "alma/testing/allocation_counter.hpp"
 #include "test_support.hpp"
 
 #include <gtest/gtest.h>
-
-#include <atomic>
-#include <cstdlib>
-#include <new>
-
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"  // malloc/free behind the replaced new/delete
-
-namespace {
-std::atomic<long> g_allocations{0};
-}
-void* operator new(std::size_t size) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t size) { return operator new(size); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
 
 namespace alma::planner {
 namespace {
@@ -40,21 +21,21 @@ void ExpectNoAllocations(PlannerConfig config) {
   Eigen::VectorXd u = p.StaticInput(0.0);
   u.setConstant(0.3);
   ASSERT_TRUE(p.LinearizeStage(1, x, u, 0, a));  // warm-up (first-touch of workspaces)
-  const long before = g_allocations.load();
+  alma::testing::StartCountingAllocations();
   for (int k = 0; k < d.nodes; ++k) {
     ASSERT_TRUE(p.LinearizeStage(k, x, u, 0, a));
     ASSERT_TRUE(p.EvaluateStage(k, x, u, 0, a));
   }
   ASSERT_TRUE(p.LinearizeTerminal(x, 0, t));
   ASSERT_TRUE(p.EvaluateTerminal(x, 0, t));
-  EXPECT_EQ(g_allocations.load() - before, 0);
+  EXPECT_EQ(alma::testing::StopCountingAllocations(), 0u);
 }
 
 TEST(PlannerAllocation, CounterWorks) {
-  const long before = g_allocations.load();
+  alma::testing::StartCountingAllocations();
   auto* v = new Eigen::VectorXd(100);
   delete v;
-  EXPECT_GT(g_allocations.load(), before);
+  EXPECT_GT(alma::testing::StopCountingAllocations(), 0u);
 }
 
 TEST(PlannerAllocation, DoorStanceWithEndEffectorCost) {

@@ -1,7 +1,7 @@
 // Tests of the hierarchical QP: an analytic 3-level stack, strict priorities, a sequence of Ipopt problems with
 // explicit equality / slack constraints as reference, the weighted mode, input checks and zero allocations.
 #include "alma/wbc/hierarchical_qp.hpp"
-#include "alloc_counter.hpp"
+#include "alma/testing/allocation_counter.hpp"
 #include "ipopt_qp.hpp"
 
 #include <gtest/gtest.h>
@@ -241,11 +241,11 @@ TEST(HierarchicalQp, SolveDoesNotAllocate) {
   stack.Fill(hqp, 77);
   ASSERT_EQ(hqp.Solve(), QpStatus::Optimal);
   stack.Fill(hqp, 78);  // new data (Fill itself allocates temporaries: outside the window)
-  test::StartCountingAllocations();
+  alma::testing::StartCountingAllocations();
   const QpStatus a = hqp.Solve();
   const QpStatus b = hqp.Solve(HqpMode::Weighted);
   const QpStatus c = hqp.Solve();
-  const std::size_t count = test::StopCountingAllocations();
+  const std::size_t count = alma::testing::StopCountingAllocations();
   EXPECT_EQ(a, QpStatus::Optimal);
   EXPECT_EQ(b, QpStatus::Optimal);
   EXPECT_EQ(c, QpStatus::Optimal);

@@ -6,7 +6,7 @@
 #include "alma/planner/layout.hpp"
 #include "alma/wbc/plan_adapter.hpp"
 #include "alma/wbc/wbc_component.hpp"
-#include "alloc_counter.hpp"
+#include "alma/testing/allocation_counter.hpp"
 
 #include <gtest/gtest.h>
 
@@ -340,12 +340,12 @@ TEST(PlanAdapter, ValidateEvaluateAndWbcUpdateAllocateNothing) {
   ASSERT_EQ(a.Validate(ViewOf(plan)), PlanStatus::Ok);
   ASSERT_EQ(a.Evaluate(ViewOf(plan), kT0 + 50'000'000ull, &q, &v, ref), PlanStatus::Ok);
   wbc.Update(q, v, ref, cmd);  // warm-up
-  test::StartCountingAllocations();
+  alma::testing::StartCountingAllocations();
   const PlanStatus valid = a.Validate(ViewOf(plan));
   const PlanStatus s1 = a.Evaluate(ViewOf(plan), kT0 + 50'000'000ull, &q, &v, ref);
   const PlanStatus s2 = a.Evaluate(ViewOf(plan), kT0 + 150'000'000ull, &q, &v, ref);
   wbc.Update(q, v, ref, cmd);
-  const size_t allocations = test::StopCountingAllocations();
+  const size_t allocations = alma::testing::StopCountingAllocations();
   EXPECT_EQ(valid, PlanStatus::Ok);
   EXPECT_EQ(s1, PlanStatus::Ok);
   EXPECT_EQ(s2, PlanStatus::Ok);

@@ -2,7 +2,7 @@
 // warm start, input validation and zero heap allocations in Solve().
 #include "alma/wbc/qp_problems.hpp"
 #include "alma/wbc/qp_solver.hpp"
-#include "alloc_counter.hpp"
+#include "alma/testing/allocation_counter.hpp"
 #include "ipopt_qp.hpp"
 
 #include <gtest/gtest.h>
@@ -406,20 +406,20 @@ TEST(QpSolver, SolveDoesNotAllocate) {
   const DenseQp rnd = MakeRandomQp(8001, RandomQpOptions{n, 10, 40});
   Eigen::MatrixXd Hbig = Eigen::MatrixXd::Zero(n + 6, n + 6);
   Hbig.topLeftCorner(n, n) = rnd.H;
-  test::StartCountingAllocations();
+  alma::testing::StartCountingAllocations();
   const QpStatus s1 = solver.Solve(qp.H, qp.g, qp.A, qp.b, qp.C, qp.lb, qp.ub);   // cold (sizes new)
   const QpStatus s2 = solver.Solve(qp.H, qp.g, qp.A, qp.b, qp.C, qp.lb, qp.ub);   // warm
   const QpStatus s3 = solver.Solve(Hbig.topLeftCorner(n, n), rnd.g, rnd.A, rnd.b, rnd.C, rnd.lb, rnd.ub);
-  const std::size_t allocations = test::StopCountingAllocations();
+  const std::size_t allocations = alma::testing::StopCountingAllocations();
   EXPECT_EQ(s1, QpStatus::Optimal);
   EXPECT_EQ(s2, QpStatus::Optimal);
   EXPECT_EQ(s3, QpStatus::Optimal);
   EXPECT_EQ(allocations, 0u);
   // The counter does count: a vector allocation is seen.
-  test::StartCountingAllocations();
+  alma::testing::StartCountingAllocations();
   Eigen::VectorXd v(100);
   v.setZero();
-  EXPECT_GT(test::StopCountingAllocations(), 0u);
+  EXPECT_GT(alma::testing::StopCountingAllocations(), 0u);
   EXPECT_EQ(v.sum(), 0.0);
 }
 

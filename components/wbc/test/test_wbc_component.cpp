@@ -8,7 +8,7 @@
 #include "alma/runtime/registry.hpp"
 #include "alma/runtime/testing.hpp"
 #include "alma/wbc/wbc_component.hpp"
-#include "alloc_counter.hpp"
+#include "alma/testing/allocation_counter.hpp"
 
 #include <gtest/gtest.h>
 
@@ -286,9 +286,9 @@ TEST(WbcComponent, StepAllocatesNothing) {
     std::this_thread::sleep_for(std::chrono::milliseconds(30));  // the component's reader has it too
     const uint64_t received = wbc.plans_received();
     step.now_ns = SteadyNowNs();
-    test::StartCountingAllocations();
+    alma::testing::StartCountingAllocations();
     const StepStatus status = wbc.StepOnce(step);
-    const size_t n = test::StopCountingAllocations();
+    const size_t n = alma::testing::StopCountingAllocations();
     ++step.cycle;
     ASSERT_TRUE(status.ok()) << status.message;
     ASSERT_EQ(wbc.fault(), WbcFault::kNone) << wbc.fault_detail();

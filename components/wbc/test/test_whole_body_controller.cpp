@@ -4,7 +4,7 @@
 #include "alma/wbc/whole_body_controller.hpp"
 
 #include "alma/model/algorithms.hpp"
-#include "alloc_counter.hpp"
+#include "alma/testing/allocation_counter.hpp"
 #include "ipopt_qp.hpp"
 
 #include <gtest/gtest.h>
@@ -314,10 +314,10 @@ TEST(Wbc, UpdateDoesNotAllocate) {
   WbcCommand cmd = wbc.MakeCommand();
   ASSERT_EQ(wbc.Update(q, v, r, cmd), WbcStatus::Ok);
   r.base_linear_acceleration.x() = 0.2;
-  test::StartCountingAllocations();
+  alma::testing::StartCountingAllocations();
   const WbcStatus a = wbc.Update(q, v, r, cmd);
   const WbcStatus b = wbc.Update(q, v, r, cmd);
-  const std::size_t count = test::StopCountingAllocations();
+  const std::size_t count = alma::testing::StopCountingAllocations();
   EXPECT_EQ(a, WbcStatus::Ok);
   EXPECT_EQ(b, WbcStatus::Ok);
   EXPECT_EQ(count, 0u);

@@ -1,6 +1,6 @@
 // Replaces the global operator new/delete and interposes malloc/calloc/realloc/posix_memalign/aligned_alloc
 // (glibc: the __libc_* entry points do the real work) to count allocations in a window.
-#include "alloc_counter.hpp"
+#include "alma/testing/allocation_counter.hpp"
 
 #include <atomic>
 #include <cerrno>
@@ -23,7 +23,7 @@ inline void Count() {
 }
 }  // namespace
 
-namespace alma::wbc::test {
+namespace alma::testing {
 void StartCountingAllocations() {
   g_count = 0;
   g_counting = true;
@@ -32,7 +32,7 @@ std::size_t StopCountingAllocations() {
   g_counting = false;
   return g_count.load();
 }
-}  // namespace alma::wbc::test
+}  // namespace alma::testing
 
 extern "C" {
 void* malloc(std::size_t n) {
