@@ -9,7 +9,7 @@ alma_add_cli_sources(SOURCES cli/bench_lq.cpp LIBS alma_ocp_solver nlohmann_json
 if(ALMA_BUILD_TESTS)
   alma_add_gtest(ocp_solver_lq_test SOURCES test/lq_kkt_test.cpp LIBS alma_ocp_solver LABELS ocp_solver)
   alma_add_gtest(ocp_solver_robustness_test SOURCES test/robustness_test.cpp LIBS alma_ocp_solver LABELS ocp_solver)
-  alma_add_gtest(ocp_solver_allocation_test SOURCES test/allocation_test.cpp LIBS alma_ocp_solver LABELS ocp_solver)
+  alma_add_gtest(ocp_solver_allocation_test SOURCES test/allocation_test.cpp LIBS alma_ocp_solver alma_test_allocation LABELS ocp_solver)
   find_package(PkgConfig QUIET)
   if(PkgConfig_FOUND)
     pkg_check_modules(ALMA_IPOPT QUIET IMPORTED_TARGET ipopt)

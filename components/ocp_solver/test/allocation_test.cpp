@@ -1,4 +1,4 @@
-// Solver iterations are allocation-free: global operator new is replaced in this test binary and the
+// Solver iterations are allocation-free: heap allocations are counted (alma/testing/allocation_counter.hpp) and the
 // allocations across Solve() calls after the first are counted (all threads).
 #include "alma/ocp_solver/lq_problem.hpp"
 #include "alma/ocp_solver/slq_solver.hpp"
@@ -6,37 +6,23 @@
 
 #include <gtest/gtest.h>
 
+#include "alma/testing/allocation_counter.hpp"
+
 #include <atomic>
 #include <cstdlib>
 #include <new>
 
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"  // malloc/free behind the replaced new/delete
 
-namespace {
-std::atomic<long> g_allocations{0};
-}
-
-void* operator new(std::size_t size) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t size) { return operator new(size); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
 
 namespace alma::ocp {
 namespace {
 
-long Allocations() { return g_allocations.load(); }
 
 TEST(Allocation, CounterWorks) {
-  const long before = Allocations();
+  alma::testing::StartCountingAllocations();
   auto* v = new VectorXd(100);
   delete v;
-  EXPECT_GT(Allocations(), before);
+  EXPECT_GT(alma::testing::StopCountingAllocations(), 0u);
 }
 
 class AllocationFree : public ::testing::TestWithParam<std::tuple<InequalityMethod, int, bool>> {};
@@ -55,13 +41,13 @@ TEST_P(AllocationFree, UnicycleSolvesAllocateNothing) {
   const VectorXd x0 = VectorXd::Zero(3);
   solver.Solve(0.0, x0);
   VectorXd x1 = VectorXd::Constant(3, 0.01);
-  const long before = Allocations();
+  alma::testing::StartCountingAllocations();
   for (int i = 0; i < 3; ++i) {
     solver.Solve(0.0, x0);
     solver.ShiftSolution(1);
     solver.Solve(0.1, x1);  // shifted, infeasible nominal: defect path
   }
-  EXPECT_EQ(Allocations() - before, 0);
+  EXPECT_EQ(static_cast<long>(alma::testing::StopCountingAllocations()), 0);
 }
 
 INSTANTIATE_TEST_SUITE_P(
@@ -78,9 +64,9 @@ TEST(AllocationFree, LqWithEqualitiesAtPlannerSize) {
   SlqSolver solver(problem, s);
   const VectorXd x0 = VectorXd::Constant(32, 0.1);
   solver.Solve(0.0, x0);
-  const long before = Allocations();
+  alma::testing::StartCountingAllocations();
   for (int i = 0; i < 3; ++i) solver.Solve(0.0, x0);
-  EXPECT_EQ(Allocations() - before, 0);
+  EXPECT_EQ(static_cast<long>(alma::testing::StopCountingAllocations()), 0);
 }
 
 }  // namespace
