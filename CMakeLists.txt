@@ -23,6 +23,7 @@ include(AlmaHelpers)
 
 option(ALMA_BUILD_TESTS "Build the tests" ON)
 option(ALMA_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(ALMA_FUZZ "Build the fuzz targets with libFuzzer (clang only); otherwise they replay their corpus" OFF)
 
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)
