@@ -3,6 +3,7 @@
 
 #include "alma/runtime/messages.hpp"
 #include "alma/runtime/publisher.hpp"
+#include "alma/runtime/subscription.hpp"
 
 #include <pthread.h>
 #include <sched.h>
@@ -12,6 +13,7 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <condition_variable>
 #include <cstdio>
 #include <mutex>
 #include <stdexcept>
@@ -56,6 +58,14 @@ struct ComponentHost::Entry {
   std::thread thread;
   std::atomic<bool> done{false};
   std::atomic<bool> failed{false};
+  // clock: sim. The sim-clock thread steps the component while `ready` (Active); step_mutex orders its steps
+  // against the component thread's status reports and shutdown.
+  bool sim_clock = false;
+  std::atomic<bool> ready{false};
+  std::mutex step_mutex;
+  uint64_t next_due_ns = 0;
+  uint64_t period_ns = 0;
+  StepContext step;
   // Loop statistics over the current status window (preallocated: no allocation in the loop).
   std::vector<double> window = std::vector<double>(kWindowCapacity);
   std::vector<double> scratch = std::vector<double>(kWindowCapacity);
@@ -75,22 +85,51 @@ ComponentHost::ComponentHost(Participant& participant, const ComponentRegistry& 
     : participant_(participant), registry_(registry), options_(options),
       status_(std::make_unique<StatusWriter>(participant)) {}
 
+// The simulation clock of `clock: sim` components: the newest SimClock tick, and the lockstep answer.
+struct ComponentHost::SimClockDriver {
+  SimClockDriver(Participant& participant, const Options& options)
+      : ack(participant, options.lockstep_ack_topic, QosProfile::kState),
+        clock(participant, options.sim_clock_topic, QosProfile::kStatus, [this](const alma::msg::SimClock& m) {
+          {
+            std::lock_guard<std::mutex> lock(mutex);
+            latest = m;
+            ++ticks;
+          }
+          ticked.notify_one();
+        }) {}
+  std::mutex mutex;
+  std::condition_variable ticked;
+  alma::msg::SimClock latest{};
+  uint64_t ticks = 0;
+  std::thread thread;
+  Publisher<alma::msg::SimClock> ack;
+  alma::msg::SimClock answer{};
+  Subscription<alma::msg::SimClock> clock;  // last: destroyed first, so no tick arrives in a half-destroyed driver
+};
+
 ComponentHost::~ComponentHost() {
   RequestStop();
   Join();
+  sim_clock_.reset();
   entries_.clear();  // components (and their DDS entities) before the status writer
 }
 
 Component& ComponentHost::Add(const ComponentSpec& spec) {
   ComponentContext context{spec.name, spec.type, &participant_};
   auto component = registry_.Create(spec.type, context);
-  Component& added = Add(std::move(component), spec.params, spec.source.empty() ? "<inline>" : spec.source);
+  Component& added =
+      Add(std::move(component), spec.params, spec.source.empty() ? "<inline>" : spec.source, spec.clock);
   entries_.back()->key_prefix = spec.key_prefix;  // parameter errors name the key path inside the launch file
   return added;
 }
 
-Component& ComponentHost::Add(std::unique_ptr<Component> component, YAML::Node params, std::string source) {
+Component& ComponentHost::Add(std::unique_ptr<Component> component, YAML::Node params, std::string source,
+                              std::string clock) {
   if (started_) throw std::logic_error("ComponentHost::Add after Start");
+  if (!clock.empty() && clock != "steady" && clock != "sim") {
+    throw std::invalid_argument("component '" + component->Name() + "': unknown clock '" + clock +
+                                "' (expected steady or sim)");
+  }
   if (Find(component->Name()) != nullptr) {
     throw std::invalid_argument("duplicate component name '" + component->Name() + "' in one process");
   }
@@ -98,6 +137,7 @@ Component& ComponentHost::Add(std::unique_ptr<Component> component, YAML::Node p
   entry->component = std::move(component);
   entry->params = params;
   entry->source = std::move(source);
+  entry->sim_clock = clock == "sim";
   entries_.push_back(std::move(entry));
   return *entries_.back()->component;
 }
@@ -105,6 +145,12 @@ Component& ComponentHost::Add(std::unique_ptr<Component> component, YAML::Node p
 void ComponentHost::Start() {
   if (started_) return;
   started_ = true;
+  const bool any_sim_clock =
+      std::any_of(entries_.begin(), entries_.end(), [](const auto& e) { return e->sim_clock; });
+  if (any_sim_clock) {
+    sim_clock_ = std::make_unique<SimClockDriver>(participant_, options_);
+    sim_clock_->thread = std::thread([this] { RunSimClock(); });
+  }
   for (auto& entry : entries_) {
     Entry* e = entry.get();
     e->thread = std::thread([this, e] { RunComponent(*e); });
@@ -116,6 +162,11 @@ void ComponentHost::RequestStop() { stop_.store(true, std::memory_order_release)
 void ComponentHost::Join() {
   for (auto& entry : entries_) {
     if (entry->thread.joinable()) entry->thread.join();
+  }
+  if (sim_clock_ && sim_clock_->thread.joinable()) {
+    stop_.store(true, std::memory_order_release);  // every component has ended: the clock thread ends too
+    sim_clock_->ticked.notify_all();
+    sim_clock_->thread.join();
   }
 }
 
@@ -141,6 +192,69 @@ Component* ComponentHost::Find(const std::string& name) {
 }
 
 size_t ComponentHost::Size() const { return entries_.size(); }
+
+namespace {
+// One step's loop statistics (the ComponentStatus window).
+template <class E>
+void RecordStep(E& e, uint64_t scheduled, uint64_t woke, uint64_t finished) {
+  ++e.cycles;
+  const double duration_us = static_cast<double>(finished - woke) * 1e-3;
+  e.window[e.window_count % kWindowCapacity] = duration_us;
+  ++e.window_count;
+  e.window_max_us = std::max(e.window_max_us, duration_us);
+  e.window_late_max_us = std::max(e.window_late_max_us, static_cast<double>(woke - std::min(woke, scheduled)) * 1e-3);
+}
+}  // namespace
+
+void ComponentHost::RunSimClock() {
+  SimClockDriver& d = *sim_clock_;
+  uint64_t seen = 0;
+  while (!stop_.load(std::memory_order_acquire)) {
+    alma::msg::SimClock tick;
+    {
+      std::unique_lock<std::mutex> lock(d.mutex);
+      d.ticked.wait_for(lock, std::chrono::milliseconds(50),
+                        [&] { return stop_.load(std::memory_order_acquire) || d.ticks != seen; });
+      if (stop_.load(std::memory_order_acquire) || d.ticks == seen) continue;
+      seen = d.ticks;
+      tick = d.latest;
+    }
+    // Answer only once every sim-clocked component is Active (or has ended): a lockstep simulation waits for them.
+    bool all_ready = true;
+    for (const auto& entry : entries_) {
+      if (entry->sim_clock && !entry->ready.load() && !entry->done.load() && !entry->failed.load()) all_ready = false;
+    }
+    if (!all_ready) continue;
+    const uint64_t now = tick.sim_time_ns();
+    const uint64_t half_step = static_cast<uint64_t>(0.5e9 * std::max(0.0, tick.step_size()));
+    for (auto& entry : entries_) {
+      Entry& e = *entry;
+      if (!e.sim_clock || e.period_ns == 0) continue;
+      std::lock_guard<std::mutex> lock(e.step_mutex);
+      if (!e.ready.load()) continue;
+      if (e.next_due_ns != 0 && now + half_step < e.next_due_ns) continue;  // not due at this tick
+      if (e.next_due_ns == 0 || now >= e.next_due_ns + e.period_ns) e.next_due_ns = now;  // first, or ticks skipped
+      e.step.now_ns = now;
+      const uint64_t woke = SteadyNowNs();
+      const StepStatus status = e.component->StepOnce(e.step);
+      RecordStep(e, woke, woke, SteadyNowNs());
+      ++e.step.cycle;
+      e.next_due_ns += e.period_ns;
+      if (!status.ok()) {
+        std::fprintf(stderr, "[%s] step failed: %s\n", e.component->Name().c_str(), e.component->LastError().c_str());
+        e.failed.store(true);
+        e.ready.store(false);
+      }
+    }
+    for (const auto& name : options_.lockstep_names) {
+      FillHeader(d.answer.header(), now, tick.step(), name.c_str());
+      d.answer.sim_time_ns(now);
+      d.answer.step(tick.step());
+      d.answer.step_size(tick.step_size());
+      d.ack.Publish(d.answer);
+    }
+  }
+}
 
 void ComponentHost::RunComponent(Entry& e) {
   Component& c = *e.component;
@@ -188,6 +302,7 @@ void ComponentHost::RunComponent(Entry& e) {
     }
   }
 
+  const uint64_t status_period_ns = static_cast<uint64_t>(options_.status_period_s * 1e9);
   publish_status(SteadyNowNs());
   bool ok = c.Configure(e.params, e.source, e.key_prefix);
   if (!ok) fail("configure failed");
@@ -196,7 +311,28 @@ void ComponentHost::RunComponent(Entry& e) {
     ok = c.Activate();
     if (!ok) fail("activate failed");
   }
-  const uint64_t status_period_ns = static_cast<uint64_t>(options_.status_period_s * 1e9);
+  if (ok && e.sim_clock) {  // stepped by RunSimClock(); this thread reports status and shuts down
+    {
+      std::lock_guard<std::mutex> lock(e.step_mutex);
+      publish_status(SteadyNowNs());
+      const double rate = c.RateHz();
+      e.period_ns = rate > 0.0 ? static_cast<uint64_t>(1e9 / rate + 0.5) : 0;
+      e.step.period_s = rate > 0.0 ? 1.0 / rate : 0.0;
+      e.next_due_ns = 0;
+      e.ready.store(true);
+    }
+    uint64_t next_status = SteadyNowNs() + status_period_ns;
+    while (!stop_.load(std::memory_order_acquire) && !e.failed.load()) {
+      SleepUntil(SteadyNowNs() + std::min<uint64_t>(kPollNs, status_period_ns));
+      if (SteadyNowNs() < next_status) continue;
+      std::lock_guard<std::mutex> lock(e.step_mutex);
+      publish_status(SteadyNowNs());
+      next_status = SteadyNowNs() + status_period_ns;
+    }
+    std::lock_guard<std::mutex> lock(e.step_mutex);
+    e.ready.store(false);
+    ok = false;  // skip the own-thread loop below
+  }
   if (ok) {
     publish_status(SteadyNowNs());
     const double rate = c.RateHz();
@@ -221,12 +357,7 @@ void ComponentHost::RunComponent(Entry& e) {
         const StepStatus status = c.StepOnce(step);
         const uint64_t finished = SteadyNowNs();
         ++step.cycle;
-        ++e.cycles;
-        const double duration_us = static_cast<double>(finished - woke) * 1e-3;
-        e.window[e.window_count % kWindowCapacity] = duration_us;
-        ++e.window_count;
-        e.window_max_us = std::max(e.window_max_us, duration_us);
-        e.window_late_max_us = std::max(e.window_late_max_us, static_cast<double>(woke - next) * 1e-3);
+        RecordStep(e, next, woke, finished);
         if (finished > next + period_ns) {
           ++e.overruns;
           next = finished;  // skip the missed periods instead of bursting to catch up

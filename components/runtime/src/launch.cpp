@@ -11,6 +11,7 @@
 #include <chrono>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <set>
@@ -61,7 +62,15 @@ bool ParseComponent(const YAML::Node& node, const std::string& file, const std::
     problems.push_back(Where(file, node) + ": key '" + path + "': expected a map {name, type, params}");
     return false;
   }
-  CheckKeys(node, {"name", "type", "params", "params_file"}, file, path + ".", problems);
+  CheckKeys(node, {"name", "type", "params", "params_file", "clock"}, file, path + ".", problems);
+  if (node["clock"]) {
+    const std::string clock = node["clock"].IsScalar() ? node["clock"].Scalar() : "";
+    if (clock != "steady" && clock != "sim") {
+      problems.push_back(Where(file, node["clock"]) + ": key '" + path + ".clock': expected steady or sim");
+    } else {
+      spec.clock = clock;
+    }
+  }
   for (const char* key : {"name", "type"}) {
     if (!node[key] || !node[key].IsScalar()) {
       problems.push_back(Where(file, node) + ": missing required key '" + path + "." + key + "' (a string)");
@@ -143,6 +152,8 @@ LaunchFile LoadLaunchFile(const std::string& path, const ComponentRegistry& regi
     schema.StringList("interfaces").Default(ParamValue(std::vector<std::string>{}));
     schema.StringList("peers").Default(ParamValue(std::vector<std::string>{}));
     schema.Int("max_participants_per_host").Range(1, 120).Default(32);
+    schema.String("security.dir").Default("").Doc("DDS Security directory (alma security init); relative: to this file");
+    schema.String("security.identity").Default("").Doc("identity of every process without its own `identity`");
     try {
       const Params p = schema.Validate(root["transport"], path, "transport.");
       if (p.Has("domain_id")) launch.transport.domain_id = p.Get<int>("domain_id");
@@ -150,6 +161,14 @@ LaunchFile LoadLaunchFile(const std::string& path, const ComponentRegistry& regi
       launch.transport.interfaces = p.Get<std::vector<std::string>>("interfaces");
       launch.transport.peers = p.Get<std::vector<std::string>>("peers");
       launch.transport.max_participants_per_host = static_cast<uint32_t>(p.Get<int>("max_participants_per_host"));
+      if (const std::string dir = p.Get<std::string>("security.dir"); !dir.empty()) {
+        std::filesystem::path d(dir);
+        if (d.is_relative() && !std::filesystem::exists(d)) d = std::filesystem::path(path).parent_path() / d;
+        launch.transport.security.dir = d.string();
+      }
+      if (const std::string id = p.Get<std::string>("security.identity"); !id.empty()) {
+        launch.transport.security.identity = id;
+      }
     } catch (const ParamError& e) {
       for (const auto& p : e.Problems()) problems.push_back(p);
     }
@@ -179,7 +198,7 @@ LaunchFile LoadLaunchFile(const std::string& path, const ComponentRegistry& regi
           problems.push_back(Where(path, p) + ": key '" + ppath + "': expected a map {name, components}");
           continue;
         }
-        CheckKeys(p, {"name", "realtime", "components"}, path, ppath + ".", problems);
+        CheckKeys(p, {"name", "realtime", "identity", "components"}, path, ppath + ".", problems);
         LaunchProcess process;
         if (!p["name"] || !p["name"].IsScalar()) {
           problems.push_back(Where(path, p) + ": missing required key '" + ppath + ".name' (a string)");
@@ -199,6 +218,7 @@ LaunchFile LoadLaunchFile(const std::string& path, const ComponentRegistry& regi
           }
           process.realtime = v == "true";
         }
+        if (p["identity"]) process.identity = p["identity"].Scalar();
         const YAML::Node components = p["components"];
         if (!components || !components.IsSequence() || components.size() == 0) {
           problems.push_back(Where(path, p) + ": key '" + ppath + ".components': expected a non-empty list");
@@ -233,8 +253,27 @@ LaunchFile LoadLaunchFile(const std::string& path, const ComponentRegistry& regi
   if (problems.empty() && launch.processes.empty()) {
     problems.push_back(path + ": no components (expected 'processes' or 'components')");
   }
+  if (problems.empty() && launch.transport.security.Enabled()) {
+    for (const auto& process : launch.processes) {  // every identity's files exist (clear error before any start)
+      try {
+        SecurityFilesFor(SecurityForProcess(launch, process.name));
+      } catch (const std::invalid_argument& e) {
+        problems.push_back(path + ": process '" + process.name + "': " + e.what());
+      }
+    }
+  }
   if (!problems.empty()) throw ParamError(path, problems);
   return launch;
+}
+
+SecurityConfig SecurityForProcess(const LaunchFile& launch, const std::string& process_name) {
+  SecurityConfig security = launch.transport.security;
+  for (const auto& p : launch.processes) {
+    if (p.name != process_name) continue;
+    if (!p.identity.empty()) security.identity = p.identity;
+    else if (security.identity.empty()) security.identity = p.name;
+  }
+  return security;
 }
 
 int RunLaunchProcess(const LaunchFile& launch, const std::string& process_name, double duration_s) {
@@ -253,9 +292,20 @@ int RunLaunchProcess(const LaunchFile& launch, const std::string& process_name, 
   }
   int rc = 0;
   {
-    Participant participant(process_name.empty() ? "alma_composed" : process_name, launch.transport);
+    TransportConfig transport = launch.transport;
+    if (transport.security.Enabled()) transport.security = SecurityForProcess(launch, process_name);
+    Participant participant(process_name.empty() ? "alma_composed" : process_name, transport);
     ComponentHost::Options options;
     options.realtime = realtime;
+    options.lockstep_names.clear();  // each process with `clock: sim` components answers the lockstep sim by name
+    for (const auto* p : selected) {
+      for (const auto& spec : p->components) {
+        if (spec.clock == "sim") {
+          options.lockstep_names.push_back(p->name);
+          break;
+        }
+      }
+    }
     ComponentHost host(participant, ComponentRegistry::Global(), options);
     for (const auto* p : selected) {
       for (const auto& spec : p->components) host.Add(spec);

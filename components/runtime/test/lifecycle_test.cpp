@@ -2,6 +2,7 @@
 #include "alma/runtime/demo_components.hpp"
 #include "alma/runtime/host.hpp"
 #include "alma/runtime/messages.hpp"
+#include "alma/runtime/publisher.hpp"
 #include "alma/runtime/subscription.hpp"
 #include "alma/runtime/testing.hpp"
 
@@ -198,4 +199,93 @@ TEST(Host, UnknownTypeAndDuplicateName) {
   }
   host.Add({"x", "demo_talker", {}, "<test>", ""});
   EXPECT_THROW(host.Add({"x", "demo_listener", {}, "<test>", ""}), std::invalid_argument);
+}
+
+namespace {
+// Records the simulation times it is stepped at, and in which order relative to other recorders.
+class SimTimeRecorder : public Component {
+ public:
+  SimTimeRecorder(const ComponentContext& c, double rate_hz, std::vector<std::string>* order, std::mutex* mutex)
+      : Component(c), rate_hz_(rate_hz), order_(order), mutex_(mutex) {}
+  std::vector<uint64_t> times;
+
+ protected:
+  void OnConfigure(const Params&) override { SetRate(rate_hz_); }
+  StepStatus Step(const StepContext& s) override {
+    std::lock_guard<std::mutex> lock(*mutex_);
+    times.push_back(s.now_ns);
+    order_->push_back(Name());
+    return StepStatus::Ok();
+  }
+
+ private:
+  double rate_hz_;
+  std::vector<std::string>* order_;
+  std::mutex* mutex_;
+};
+}  // namespace
+
+// clock: sim — components are stepped in launch order at the simulation time of each due tick, and the host
+// answers every tick on the lockstep topic once all of them are active.
+TEST(Host, SimClockStepsInOrderAndAnswersEveryTick) {
+  testkit::ShmGuard shm;
+  Participant sim("fake_sim", testkit::IsolatedTransport());
+  Publisher<alma::msg::SimClock> clock(sim, "/alma/sim/clock", QosProfile::kStatus);
+  std::mutex ack_mutex;
+  std::vector<uint64_t> acked;
+  Subscription<alma::msg::SimClock> acks(sim, "/alma/sim/lockstep_ack", QosProfile::kState,
+                                         [&](const alma::msg::SimClock& m) {
+                                           std::lock_guard<std::mutex> lock(ack_mutex);
+                                           if (FrameId(m.header()) == "control") acked.push_back(m.step());
+                                         });
+  std::mutex mutex;
+  std::vector<std::string> order;
+  Participant participant("control", testkit::IsolatedTransport());
+  ComponentHost::Options options;
+  options.lockstep_names = {"control"};
+  ComponentRegistry registry;
+  ComponentHost host(participant, registry, options);
+  auto fast = std::make_unique<SimTimeRecorder>(ComponentContext{"fast", "rec", &participant}, 500.0, &order, &mutex);
+  auto slow = std::make_unique<SimTimeRecorder>(ComponentContext{"slow", "rec", &participant}, 62.5, &order, &mutex);
+  auto* fast_ptr = fast.get();
+  auto* slow_ptr = slow.get();
+  host.Add(std::move(slow), {}, "<test>", "sim");
+  host.Add(std::move(fast), {}, "<test>", "sim");
+  EXPECT_THROW(host.Add(std::make_unique<SimTimeRecorder>(ComponentContext{"bad", "rec", &participant}, 1.0, &order,
+                                                         &mutex),
+                        {}, "<test>", "wall"),
+               std::invalid_argument);
+  host.Start();
+  ASSERT_TRUE(testkit::WaitUntil([&] { return acks.MatchedPublishers() > 0; }));
+  // Lockstep: tick k is sent again until the host answers it (it does not before both components are active).
+  alma::msg::SimClock tick{};
+  const int kTicks = 40;
+  for (int k = 0; k < kTicks; ++k) {
+    tick.sim_time_ns(static_cast<uint64_t>(k) * 1'000'000ull);
+    tick.step(static_cast<uint64_t>(k));
+    tick.step_size(0.001);
+    ASSERT_TRUE(testkit::WaitUntil(
+        [&] {
+          clock.Publish(tick);
+          std::lock_guard<std::mutex> lock(ack_mutex);
+          return !acked.empty() && acked.back() == static_cast<uint64_t>(k);
+        },
+        testkit::kGenerousTimeout, std::chrono::milliseconds(30)))
+        << "no answer for tick " << k;
+  }
+  host.RequestStop();
+  host.Join();
+  std::lock_guard<std::mutex> lock(mutex);
+  // 500 Hz: every second tick from the first answered one; 62.5 Hz: every 16th.
+  ASSERT_FALSE(fast_ptr->times.empty());
+  const uint64_t t0 = fast_ptr->times.front();
+  for (size_t i = 0; i < fast_ptr->times.size(); ++i) EXPECT_EQ(fast_ptr->times[i], t0 + i * 2'000'000ull);
+  ASSERT_FALSE(slow_ptr->times.empty());
+  EXPECT_EQ(slow_ptr->times.front(), t0);
+  for (size_t i = 0; i < slow_ptr->times.size(); ++i) EXPECT_EQ(slow_ptr->times[i], t0 + i * 16'000'000ull);
+  EXPECT_EQ(fast_ptr->times.back(), (kTicks - 1) * 1'000'000ull - ((kTicks - 1) * 1'000'000ull - t0) % 2'000'000ull);
+  // Launch order within a tick: slow (added first) before fast.
+  ASSERT_GE(order.size(), 2u);
+  EXPECT_EQ(order[0], "slow");
+  EXPECT_EQ(order[1], "fast");
 }

@@ -4,6 +4,13 @@
 // CLOCK_MONOTONIC deadlines; a late step counts as an overrun and the schedule skips ahead) -> on stop:
 // Deactivate -> Cleanup -> Shutdown. Each thread publishes the component's ComponentStatus on
 // /alma/component_status about twice a second and on every transition.
+//
+// Simulation clock (`clock: sim` in a launch file, ComponentSpec::clock = "sim"): those components are not stepped
+// by their own thread but, in launch order, by one host thread driven by /alma/sim/clock (SimClock): at every tick
+// each component whose period is due gets StepContext::now_ns = simulation time. After the due components of tick
+// k have stepped, the host answers k on /alma/sim/lockstep_ack (frame_id = each of Options::lockstep_names), so a lockstep
+// simulator that lists that name waits for them (docs/sim.md). The host answers only once all its sim-clocked
+// components are Active (or have failed), so the simulation does not start without its controllers.
 #include "alma/runtime/component.hpp"
 #include "alma/runtime/registry.hpp"
 
@@ -19,11 +26,17 @@ namespace alma::runtime {
 inline constexpr const char* kComponentStatusTopic = "/alma/component_status";
 
 struct ComponentSpec {
+  ComponentSpec() = default;
+  ComponentSpec(std::string name_, std::string type_, YAML::Node params_ = {}, std::string source_ = "",
+                std::string key_prefix_ = "", std::string clock_ = "")
+      : name(std::move(name_)), type(std::move(type_)), params(std::move(params_)), source(std::move(source_)),
+        key_prefix(std::move(key_prefix_)), clock(std::move(clock_)) {}
   std::string name;
   std::string type;
   YAML::Node params;        ///< map of parameters (may be null)
   std::string source;       ///< file named in parameter errors
   std::string key_prefix;   ///< key path of `params` inside `source`
+  std::string clock;        ///< "" or "steady": own thread on CLOCK_MONOTONIC; "sim": stepped by the sim clock
 };
 
 class ComponentHost {
@@ -31,16 +44,22 @@ class ComponentHost {
   struct Options {
     double status_period_s = 0.5;
     bool realtime = false;      ///< SCHED_FIFO for component threads when permitted (priority 50)
+    /// frame_id of the lockstep answers (clock: sim), one answer per name (`alma launch`: the process names)
+    std::vector<std::string> lockstep_names = {"alma_host"};
+    std::string sim_clock_topic = "/alma/sim/clock";       ///< SimClock ticks (clock: sim)
+    std::string lockstep_ack_topic = "/alma/sim/lockstep_ack";
   };
 
   explicit ComponentHost(Participant& participant, const ComponentRegistry& registry = ComponentRegistry::Global());
   ComponentHost(Participant& participant, const ComponentRegistry& registry, Options options);
   ~ComponentHost();  ///< stops and joins
 
-  /// Creates a component of a registered type (throws std::invalid_argument for an unknown type or a duplicate name).
+  /// Creates a component of a registered type (throws std::invalid_argument for an unknown type, a duplicate name
+  /// or an unknown clock).
   Component& Add(const ComponentSpec& spec);
   /// Adds an already constructed component (tests).
-  Component& Add(std::unique_ptr<Component> component, YAML::Node params = {}, std::string source = "<inline>");
+  Component& Add(std::unique_ptr<Component> component, YAML::Node params = {}, std::string source = "<inline>",
+                 std::string clock = "");
 
   /// Starts one thread per component (configure, activate, run).
   void Start();
@@ -58,6 +77,8 @@ class ComponentHost {
  private:
   struct Entry;
   void RunComponent(Entry& entry);
+  struct SimClockDriver;
+  void RunSimClock();
   Participant& participant_;
   const ComponentRegistry& registry_;
   Options options_;
@@ -66,6 +87,7 @@ class ComponentHost {
   bool started_ = false;
   struct StatusWriter;
   std::unique_ptr<StatusWriter> status_;
+  std::unique_ptr<SimClockDriver> sim_clock_;
 };
 
 /// Blocks SIGINT and SIGTERM in the calling thread (call in main before any thread, including DDS's, exists),

@@ -2,12 +2,15 @@
 // Launch files (YAML): which components run, in which process, with which parameters. See docs/runtime.md.
 //
 //   transport: {domain_id: 0, shared_memory: true, interfaces: [], peers: []}   # all optional
+//     security: {dir: DIR, identity: ID}   # optional DDS Security (docs/security.md); dir relative to this file
 //   processes:
 //     - name: control                # several components composed in one process
 //       realtime: false
+//       identity: wbc                # security identity of this process (default: security.identity, else name)
 //       components:
 //         - {name: talker, type: demo_talker, params: {rate_hz: 500}}
 //         - {name: listener, type: demo_listener, params_file: listener.yaml}   # relative to this file
+//         - {name: wbc, type: wbc, clock: sim}   # stepped by the simulation clock (lockstep, docs/sim.md)
 //   components:                      # shorthand: each one in its own process named after it
 //     - {name: other, type: demo_listener}
 #include "alma/runtime/host.hpp"
@@ -21,6 +24,7 @@ namespace alma::runtime {
 struct LaunchProcess {
   std::string name;
   bool realtime = false;
+  std::string identity;  ///< DDS Security identity (empty: transport.security.identity, else the process name)
   std::vector<ComponentSpec> components;
 };
 
@@ -33,6 +37,10 @@ struct LaunchFile {
 /// Parses and checks a launch file: structure, names (unique, ROS 2 rules), registered types, and every
 /// component's parameters against its schema. Throws ParamError naming the file, key path and expectation.
 LaunchFile LoadLaunchFile(const std::string& path, const ComponentRegistry& registry = ComponentRegistry::Global());
+
+/// The security config of one process (identity: the process's `identity`, else transport.security.identity,
+/// else the process name). Composed (process_name empty): transport.security as given.
+SecurityConfig SecurityForProcess(const LaunchFile& launch, const std::string& process_name);
 
 struct LaunchOptions {
   std::string executable;        ///< the `alma` binary spawned as `alma launch FILE --process NAME`
