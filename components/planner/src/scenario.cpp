@@ -1,5 +1,7 @@
 #include "alma/planner/scenario.hpp"
 
+#include "alma/paths/data_dir.hpp"
+
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
@@ -9,13 +11,6 @@
 #include <map>
 #include <set>
 #include <sstream>
-
-#ifndef ALMA_DEFAULT_CONFIG_DIR
-#define ALMA_DEFAULT_CONFIG_DIR ""
-#endif
-#ifndef ALMA_INSTALL_CONFIG_DIR
-#define ALMA_INSTALL_CONFIG_DIR ""
-#endif
 
 namespace alma::planner {
 namespace fs = std::filesystem;
@@ -193,6 +188,8 @@ ObjectConfig ReadObject(MapReader r) {
   o.position_weight = r.Number("position_weight", o.position_weight, 0, 1e8);
   o.velocity_weight = r.Number("velocity_weight", o.velocity_weight, 0, 1e8);
   o.rest_weight = r.Number("rest_weight", o.rest_weight, -1, 1e8);
+  o.landing_weight = r.Number("landing_weight", o.landing_weight, 0, 1e8);
+  if (o.landing_weight > 0 && o.kind != ObjectKind::kBall) r.Fail("landing_weight", "only balls have a landing point");
   o.attached_to = r.String("attached_to", "");
   if (!o.attached_to.empty() && o.kind != ObjectKind::kBall) r.Fail("attached_to", "only balls can start attached to a contact frame");
   r.Finish();
@@ -291,8 +288,7 @@ std::string ResolvePath(const std::string& path) {
 
 std::string ConfigRoot() {
   if (const char* env = std::getenv("ALMA_CONFIG_DIR")) return env;
-  if (fs::exists(ALMA_DEFAULT_CONFIG_DIR)) return ALMA_DEFAULT_CONFIG_DIR;
-  return ALMA_INSTALL_CONFIG_DIR;
+  return (fs::path(alma::paths::DataDir()) / "config").string();  // source tree or installed share/alma
 }
 
 std::vector<std::string> BuiltinScenarios() {
@@ -406,6 +402,7 @@ Scenario LoadScenario(const std::string& name_or_file, const std::vector<std::st
   run.duration = runr.Number("duration", run.duration, 0.01, 600);
   run.plant_step = runr.Number("plant_step", run.plant_step, 1e-4, 0.01);
   runr.Finish({"sim"});  // `run.sim` holds full-stack settings read by `alma scenario run`
+  if (root["run"] && root["run"]["sim"]) s.run.sim_yaml = YAML::Dump(root["run"]["sim"]);
 
   YAML::Node criteria = top.Raw("criteria");
   if (criteria) {

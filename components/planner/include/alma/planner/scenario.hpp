@@ -36,6 +36,8 @@ struct RunSettings {
   int initial_iterations = 30;     ///< iterations of the first, cold-started solve
   int threads = 1;
   double plant_step = 0.001;  ///< integration step of the planner-model plant [s]
+  /// `run.sim` after the overrides, as YAML text: full-stack settings read (and validated) by `alma scenario run`.
+  std::string sim_yaml;
 };
 
 struct Scenario {
