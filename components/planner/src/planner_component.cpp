@@ -69,16 +69,20 @@ void PlannerComponent::OnCleanup() {
   problem_.reset();
   object_q_.clear();
   object_v_.clear();
+  started_ = false;
 }
 
 runtime::StepStatus PlannerComponent::Step(const runtime::StepContext& step_in) {
   runtime::StepContext step = step_in;
   if (sim_clock_) {  // simulation time: wait for the first tick
     if (!sim_clock_->Latest(clock_)) return runtime::StepStatus::Ok();
-    step.now_ns = clock_.sim_time_ns() + 1;  // + 1: 0 marks "not started" below
+    step.now_ns = clock_.sim_time_ns();
   }
   if (!robot_state_->Latest(robot_) || !robot_.valid()) return runtime::StepStatus::Ok();  // waiting for the estimator
-  if (start_ns_ == 0) start_ns_ = step.now_ns;
+  if (!started_) {  // plan time t = 0 at the first step with a state (simulation time may start at 0)
+    started_ = true;
+    start_ns_ = step.now_ns;
+  }
   const Layout& l = problem_->layout();
   // Objects: by index in the scenario (object id = index); unknown entries keep the last known state.
   if (object_state_->Latest(objects_msg_)) {

@@ -161,21 +161,31 @@ void SimComponent::OnCleanup() {
 }
 
 bool SimComponent::WaitForAnswers(std::uint64_t step) {
+  const auto timeout = std::chrono::duration<double>(lockstep_timeout_s_);
+  {  // 1. the joint driver's motor torque for step k
+    std::unique_lock<std::mutex> lock(mutex_);
+    const bool ok = answered_cv_.wait_for(lock, timeout, [&] {
+      return stop_.load() || !wait_driver_ || driver_answered_ > step;
+    });
+    if (!ok || stop_.load()) return false;
+  }
+  // 2. the clock tick of step k: every sensor sample of step k and the driver's JointState(k) are out, so
+  // participants stepped by the tick see the complete step (docs/sim.md, lockstep).
+  PublishClock();
   std::unique_lock<std::mutex> lock(mutex_);
   auto done = [&] {
     if (stop_.load()) return true;
-    if (wait_driver_ && driver_answered_ <= step) return false;
     for (const auto& pt : participants_) {
       if (step % pt.period == 0 && pt.answered <= step) return false;
     }
     return true;
   };
-  const bool ok = answered_cv_.wait_for(lock, std::chrono::duration<double>(lockstep_timeout_s_), done);
+  const bool ok = answered_cv_.wait_for(lock, timeout, done);
   if (ok && !stop_.load()) tau_step_ = tau_in_;
   return ok && !stop_.load();
 }
 
-void SimComponent::Publish() {
+void SimComponent::PublishClock() {
   World& w = *world_;
   const std::uint64_t step = w.StepCount();
   const std::uint64_t t_ns = static_cast<std::uint64_t>(w.TimeNs());
@@ -186,6 +196,12 @@ void SimComponent::Publish() {
   clock_.real_time_factor(rtf_.load());
   clock_.paused(false);
   clock_pub_->Publish(clock_);
+}
+
+void SimComponent::Publish() {
+  World& w = *world_;
+  const std::uint64_t step = w.StepCount();
+  const std::uint64_t t_ns = static_cast<std::uint64_t>(w.TimeNs());
   if (step % static_cast<std::uint64_t>(truth_every_) == 0) {
     w.RobotState(q_, v_);
     runtime::FillHeader(truth_robot_.header(), t_ns, step, "world");
@@ -256,6 +272,7 @@ void SimComponent::Publish() {
     enc_.fault()[j] = 0;
   }
   enc_pub_->Publish(enc_);
+  if (!lockstep_) PublishClock();  // lockstep: after the driver's answer (WaitForAnswers)
 }
 
 void SimComponent::Run() {

@@ -48,6 +48,7 @@ class PlannerComponent : public runtime::Component {
   msg::SimClock clock_{};
   std::vector<Eigen::VectorXd> object_q_, object_v_;
   uint64_t start_ns_ = 0;
+  bool started_ = false;
   uint64_t last_task_seq_ = ~0ull, last_gait_seq_ = ~0ull;
 };
 

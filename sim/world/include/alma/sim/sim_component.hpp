@@ -52,7 +52,8 @@ class SimComponent : public runtime::Component {
     std::uint64_t answered = 0;  // highest step answered + 1
   };
   void Run();
-  void Publish();
+  void Publish();       ///< truth and sensors of the current step (and the clock in real-time mode)
+  void PublishClock();  ///< SimClock of the current step
   bool WaitForAnswers(std::uint64_t step);
   void OnTorque(const msg::JointCommand& m);
   void OnAck(const msg::SimClock& m);

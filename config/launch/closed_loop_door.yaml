@@ -1,0 +1,30 @@
+# The full stack in Bullet: simulator + joint driver (backend: sim) | estimator + planner + WBC, in lockstep.
+#   alma launch config/launch/closed_loop_door.yaml            # two processes
+#   alma launch config/launch/closed_loop_door.yaml --composed # one process (deterministic)
+# The control process runs on the simulation clock (clock: sim) and answers every simulator step under its name
+# ("control", listed in lockstep_participants), so the simulator waits for estimator, planner and WBC.
+# Door push with the arm end-effector (thesis 3.1, fig. 3.2): planner scenario door_push_arm, the same door in the
+# world file. Relative paths resolve against the current directory, then this file's directory.
+processes:
+  - name: sim
+    components:
+      - name: sim
+        type: sim
+        params: {world: ../worlds/alma_c_door_push.yaml, mode: lockstep, lockstep_participants: [control],
+                 lockstep_periods: [1], lockstep_timeout_s: 5.0}
+      - {name: joint_driver, type: joint_driver, params: {backend: sim, urdf: ../robot/alma_c.urdf}}
+  - name: control
+    components:
+      - name: estimator
+        type: estimator
+        clock: sim
+        params: {rate_hz: 1000, urdf: ../robot/alma_c.urdf, world: ../worlds/alma_c_door_push.yaml,
+                 door.enabled: true}
+      - name: planner
+        type: planner
+        clock: sim
+        params: {scenario: ../scenarios/door_push_arm.yaml}
+      - name: wbc
+        type: wbc
+        clock: sim
+        params: {rate_hz: 500, urdf: ../robot/alma_c.urdf, manipulation_frames: [ARM_EE], object_dofs: [1]}
