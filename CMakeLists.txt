@@ -52,7 +52,7 @@ endif()
 
 # Order follows the dependency order: messages and runtime, model, algorithm libraries, sim and hw, CLI last.
 add_subdirectory(idl)
-foreach(component runtime model ocp_solver planner wbc estimator joint_driver recorder)
+foreach(component paths runtime model ocp_solver planner wbc estimator joint_driver recorder scenario)
   if(EXISTS ${PROJECT_SOURCE_DIR}/components/${component}/CMakeLists.txt)
     add_subdirectory(components/${component})
   endif()
@@ -67,3 +67,5 @@ if(EXISTS ${PROJECT_SOURCE_DIR}/tests/CMakeLists.txt AND ALMA_BUILD_TESTS)
 endif()
 # The CLI collects the subcommands every component registered with alma_add_cli_sources().
 add_subdirectory(components/cli)
+# cmake --install: libraries + headers + package config (alma::*), bin/alma, share/alma (docs/deploy.md).
+alma_install_package()

@@ -5,16 +5,57 @@ function(alma_warnings target)
   target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Wno-unused-parameter)
 endfunction()
 
-# alma_add_library(<name> SOURCES ... [PUBLIC_LIBS ...] [PRIVATE_LIBS ...])
-# A library with include/ as its public include directory.
+include(GNUInstallDirs)
+
+# alma_add_library(<name> SOURCES ... [PUBLIC_LIBS ...] [PRIVATE_LIBS ...] [NO_INSTALL])
+# A library with include/ as its public include directory. Unless NO_INSTALL (CLI-internal helpers whose
+# interface points into the source tree), `cmake --install` installs it and its include/ tree, exported as
+# alma::<name without alma_> in the package config (find_package(alma), cmake/almaConfig.cmake.in).
 function(alma_add_library name)
-  cmake_parse_arguments(ARG "" "" "SOURCES;PUBLIC_LIBS;PRIVATE_LIBS" ${ARGN})
+  cmake_parse_arguments(ARG "NO_INSTALL" "" "SOURCES;PUBLIC_LIBS;PRIVATE_LIBS" ${ARGN})
   add_library(${name} ${ARG_SOURCES})
   target_include_directories(${name} PUBLIC
     $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
-    $<INSTALL_INTERFACE:include>)
+    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
   target_link_libraries(${name} PUBLIC ${ARG_PUBLIC_LIBS} PRIVATE ${ARG_PRIVATE_LIBS})
   alma_warnings(${name})
+  if(NOT ARG_NO_INSTALL)
+    alma_install_library(${name})
+    if(IS_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/include)
+      install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+    endif()
+  endif()
+endfunction()
+
+# alma_install_library(<target>): install a library target into the exported set almaTargets as alma::<short>.
+function(alma_install_library target)
+  string(REGEX REPLACE "^alma_" "" short ${target})
+  set_target_properties(${target} PROPERTIES EXPORT_NAME ${short})
+  install(TARGETS ${target} EXPORT almaTargets
+    ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+    LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+    RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+endfunction()
+
+# alma_install_package(): the package config (lib/cmake/alma) and the data (share/alma: config, idl, scripts).
+# Called once at the end of the top-level CMakeLists.txt. See docs/deploy.md.
+function(alma_install_package)
+  include(CMakePackageConfigHelpers)
+  set(cmake_dir ${CMAKE_INSTALL_LIBDIR}/cmake/alma)
+  install(EXPORT almaTargets NAMESPACE alma:: DESTINATION ${cmake_dir})
+  configure_package_config_file(${PROJECT_SOURCE_DIR}/cmake/almaConfig.cmake.in
+    ${PROJECT_BINARY_DIR}/almaConfig.cmake INSTALL_DESTINATION ${cmake_dir} PATH_VARS CMAKE_INSTALL_DATADIR)
+  write_basic_package_version_file(${PROJECT_BINARY_DIR}/almaConfigVersion.cmake
+    VERSION ${PROJECT_VERSION} COMPATIBILITY SameMinorVersion)
+  install(FILES ${PROJECT_BINARY_DIR}/almaConfig.cmake ${PROJECT_BINARY_DIR}/almaConfigVersion.cmake
+    DESTINATION ${cmake_dir})
+  # Data: share/alma mirrors the source tree's layout, so relative paths in config files (config/robot/...) and
+  # scripts/demo.sh work the same from the installed tree (alma::paths::DataDir()).
+  set(data_dir ${CMAKE_INSTALL_DATADIR}/alma)
+  install(DIRECTORY ${PROJECT_SOURCE_DIR}/config/ DESTINATION ${data_dir}/config
+    PATTERN "*.py" EXCLUDE PATTERN "__pycache__" EXCLUDE PATTERN "alma_security" EXCLUDE)
+  install(DIRECTORY ${PROJECT_SOURCE_DIR}/idl/ DESTINATION ${data_dir}/idl FILES_MATCHING PATTERN "*.idl")
+  install(PROGRAMS ${PROJECT_SOURCE_DIR}/scripts/demo.sh DESTINATION ${data_dir}/scripts)
 endfunction()
 
 # alma_add_gtest(<name> SOURCES ... LIBS ... [LABELS ...] [TIMEOUT s])
@@ -70,6 +111,11 @@ function(alma_add_fuzzer name)
   target_link_libraries(${name} PRIVATE ${ARG_LIBS})
   alma_warnings(${name})
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/fuzz)
+  # `cmake --build B --target alma_fuzzers` builds every fuzz target (scripts/sanitize.sh).
+  if(NOT TARGET alma_fuzzers)
+    add_custom_target(alma_fuzzers)
+  endif()
+  add_dependencies(alma_fuzzers ${name})
   set(corpus_args)
   if(ARG_CORPUS)
     get_filename_component(corpus ${ARG_CORPUS} ABSOLUTE)

@@ -32,3 +32,8 @@ add_library(alma_msgs ${gen_sources} ${gen_headers})
 target_include_directories(alma_msgs SYSTEM PUBLIC $<BUILD_INTERFACE:${gen_root}> $<BUILD_INTERFACE:${gen_dir}>)
 target_link_libraries(alma_msgs PUBLIC fastrtps fastcdr)
 set_target_properties(alma_msgs PROPERTIES POSITION_INDEPENDENT_CODE ON)
+# Installed as alma::msgs with the generated headers in include/alma/msg (they include each other by bare name).
+target_include_directories(alma_msgs SYSTEM PUBLIC
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/alma/msg>)
+alma_install_library(alma_msgs)
+install(FILES ${gen_headers} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/alma/msg)

@@ -16,9 +16,7 @@ if(TARGET alma_runtime)
   alma_add_library(alma_estimator_component
     SOURCES src/estimator_component.cpp
     PUBLIC_LIBS alma_estimator alma_runtime
-    PRIVATE_LIBS yaml-cpp)
-  target_compile_definitions(alma_estimator_component PRIVATE
-    ALMA_ESTIMATOR_DEFAULT_URDF="${PROJECT_SOURCE_DIR}/config/robot/alma_c.urdf")
+    PRIVATE_LIBS alma_paths yaml-cpp)
   alma_add_cli_sources(SOURCES cli/register_estimator.cpp cli/bench_estimator.cpp
     LIBS alma_estimator_component nlohmann_json::nlohmann_json)
   if(ALMA_BUILD_TESTS AND TARGET alma_runtime_testing)
@@ -32,4 +30,5 @@ if(TARGET alma_runtime)
   add_executable(estimator_sim_compare app/estimator_sim_compare.cpp)
   target_link_libraries(estimator_sim_compare PRIVATE alma_runtime)
   alma_warnings(estimator_sim_compare)
+  install(TARGETS estimator_sim_compare RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endif()

@@ -17,10 +17,9 @@ if(EXISTS ${PROJECT_SOURCE_DIR}/sim/bullet_robot/CMakeLists.txt)
   alma_add_library(alma_model_bullet_check
     SOURCES cli/bullet_check.cpp
     PUBLIC_LIBS alma_model
-    PRIVATE_LIBS alma_sim_bullet_robot)
+    PRIVATE_LIBS alma_sim_bullet_robot alma_paths
+    NO_INSTALL)
   target_include_directories(alma_model_bullet_check PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/cli)
-  target_compile_definitions(alma_model_bullet_check PRIVATE
-    ALMA_MODEL_DEFAULT_URDF="${PROJECT_SOURCE_DIR}/config/robot/alma_c.urdf")
 endif()
 
 # `alma model info|check`, `alma bench model`.

@@ -8,12 +8,10 @@ alma_add_library(alma_planner
     src/mpc.cpp
     src/plan_runner.cpp
   PUBLIC_LIBS alma_model alma_ocp_solver Eigen3::Eigen
-  PRIVATE_LIBS yaml-cpp nlohmann_json::nlohmann_json)
+  PRIVATE_LIBS alma_paths yaml-cpp nlohmann_json::nlohmann_json)
+# Config and the installed plot script are found through alma::paths::DataDir() (source or installed tree).
 target_compile_definitions(alma_planner PRIVATE
-  ALMA_DEFAULT_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config"
-  ALMA_INSTALL_CONFIG_DIR="${CMAKE_INSTALL_PREFIX}/share/alma/config"
-  ALMA_PLOT_SCRIPT="${CMAKE_CURRENT_SOURCE_DIR}/scripts/plot_plan.py"
-  ALMA_INSTALL_PLOT_SCRIPT="${CMAKE_INSTALL_PREFIX}/share/alma/scripts/plot_plan.py")
+  ALMA_PLOT_SCRIPT="${CMAKE_CURRENT_SOURCE_DIR}/scripts/plot_plan.py")
 install(PROGRAMS scripts/plot_plan.py DESTINATION share/alma/scripts)
 
 alma_add_cli_sources(SOURCES cli/plan_commands.cpp LIBS alma_planner nlohmann_json::nlohmann_json)

@@ -7,10 +7,8 @@ alma_add_library(alma_qp
 if(TARGET alma_model)
   alma_add_library(alma_wbc SOURCES src/whole_body_controller.cpp PUBLIC_LIBS alma_qp alma_model)
   # `alma bench wbc` (compiled into the alma CLI).
-  alma_add_library(alma_wbc_cli_paths SOURCES cli/wbc_paths.cpp)
+  alma_add_library(alma_wbc_cli_paths SOURCES cli/wbc_paths.cpp PRIVATE_LIBS alma_paths NO_INSTALL)
   target_include_directories(alma_wbc_cli_paths PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/cli)
-  target_compile_definitions(alma_wbc_cli_paths PRIVATE
-    ALMA_WBC_DEFAULT_URDF="${PROJECT_SOURCE_DIR}/config/robot/alma_c.urdf")
   alma_add_cli_sources(SOURCES cli/bench_wbc.cpp LIBS alma_wbc alma_wbc_cli_paths nlohmann_json::nlohmann_json)
 endif()
 
@@ -39,9 +37,8 @@ if(TARGET alma_wbc)
   alma_add_library(alma_wbc_plan_adapter SOURCES src/plan_adapter.cpp PUBLIC_LIBS alma_wbc)
   target_include_directories(alma_wbc_plan_adapter PRIVATE ${PROJECT_SOURCE_DIR}/components/planner/include)
   if(TARGET alma_runtime)
-    alma_add_library(alma_wbc_component SOURCES src/wbc_component.cpp PUBLIC_LIBS alma_wbc_plan_adapter alma_runtime)
-    target_compile_definitions(alma_wbc_component PRIVATE
-      ALMA_WBC_COMPONENT_DEFAULT_URDF="${PROJECT_SOURCE_DIR}/config/robot/alma_c.urdf")
+    alma_add_library(alma_wbc_component SOURCES src/wbc_component.cpp PUBLIC_LIBS alma_wbc_plan_adapter alma_runtime
+      PRIVATE_LIBS alma_paths)
     alma_add_cli_sources(SOURCES cli/register_wbc.cpp LIBS alma_wbc_component)
   endif()
   if(ALMA_BUILD_TESTS AND TARGET alma_wbc_component)

@@ -10,6 +10,7 @@ if(NOT TARGET alma_bullet)
     find_library(ALMA_BULLET_${lib} NAMES ${lib} PATHS ${BULLET_ROOT_DIR}/${BULLET_LIBRARY_DIRS} REQUIRED)
     target_link_libraries(alma_bullet INTERFACE ${ALMA_BULLET_${lib}})
   endforeach()
+  alma_install_library(alma_bullet)  # exported (system paths) because alma::sim_bullet_robot links it
 endif()
 
 alma_add_library(alma_sim_bullet_robot

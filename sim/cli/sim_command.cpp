@@ -4,6 +4,7 @@
 #include <iostream>
 #include <memory>
 
+#include "alma/cli/data_path.hpp"
 #include "alma/cli/registry.hpp"
 #include "alma/joint_driver/joint_driver_component.hpp"
 #include "alma/runtime/host.hpp"
@@ -23,7 +24,7 @@ void AddSim(CLI::App& parent) {
     double duration = 0.0, rtf = 1.0;
   };
   auto o = std::make_shared<Options>();
-  cmd->add_option("world", o->world, "world YAML (docs/sim.md)")->required()->check(CLI::ExistingFile);
+  cmd->add_option("world", o->world, "world YAML (docs/sim.md)")->required()->transform(alma::cli::DataPath())->check(CLI::ExistingFile);
   cmd->add_flag("--lockstep", o->lockstep, "step only when the joint driver answered (as fast as possible)");
   cmd->add_option("--duration", o->duration, "simulated seconds to run (0: until Ctrl-C)")->check(CLI::NonNegativeNumber);
   cmd->add_option("--rtf", o->rtf, "real-time mode: target real-time factor")->check(CLI::PositiveNumber);

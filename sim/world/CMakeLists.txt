@@ -2,8 +2,7 @@
 alma_add_library(alma_sim_world
   SOURCES src/world.cpp src/world_config.cpp
   PUBLIC_LIBS alma_sim_bullet_robot
-  PRIVATE_LIBS yaml-cpp)
-target_compile_definitions(alma_sim_world PRIVATE ALMA_SIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  PRIVATE_LIBS alma_paths yaml-cpp)
 
 alma_add_gtest(test_sim_world
   SOURCES test/test_world.cpp

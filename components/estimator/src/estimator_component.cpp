@@ -2,6 +2,7 @@
 // RobotState/ObjectState (or republishes the simulator's truth with use_ground_truth).
 #include "alma/estimator/estimator_component.hpp"
 
+#include "alma/paths/data_dir.hpp"
 #include "alma/runtime/params.hpp"
 
 #include <yaml-cpp/yaml.h>
@@ -15,7 +16,6 @@ namespace alma::estimator {
 
 namespace {
 
-constexpr const char* kDefaultUrdf = ALMA_ESTIMATOR_DEFAULT_URDF;
 constexpr int kManipulationContact = 4;  // ARM_EE in RobotState.contact (docs/notation.md)
 
 /// Reads a number of a world-file object; `what` names the file and the element in errors.
@@ -75,7 +75,7 @@ bool LoadWorldDoor(const std::string& path, const std::string& name, planner::Do
 
 }  // namespace
 
-std::string EstimatorComponent::DefaultUrdf() { return kDefaultUrdf; }
+std::string EstimatorComponent::DefaultUrdf() { return alma::paths::DefaultRobotUrdf(); }
 
 void EstimatorComponent::DeclareParams(runtime::ParamSchema& s) {
   const KalmanParameters k;
@@ -138,7 +138,7 @@ void EstimatorComponent::OnConfigure(const runtime::Params& p) {
   max_rejected_ = p.Get<int>("max_rejected_samples");
 
   std::string urdf = p.Get<std::string>("urdf");
-  if (urdf.empty()) urdf = kDefaultUrdf;
+  if (urdf.empty()) urdf = DefaultUrdf();
   if (!std::ifstream(urdf).good()) {
     throw std::invalid_argument("estimator parameter 'urdf': cannot read '" + urdf + "'");
   }

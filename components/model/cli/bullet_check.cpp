@@ -7,6 +7,7 @@
 #include <random>
 
 #include "alma/model/algorithms.hpp"
+#include "alma/paths/data_dir.hpp"
 #include "alma/sim/bullet_robot.hpp"
 
 namespace alma::model {
@@ -43,7 +44,7 @@ Eigen::Matrix<double, 6, 1> BulletMomentum(const btMultiBody& mb, const Eigen::V
 
 }  // namespace
 
-std::string DefaultAlmaCUrdf() { return ALMA_MODEL_DEFAULT_URDF; }
+std::string DefaultAlmaCUrdf() { return alma::paths::DefaultRobotUrdf(); }
 
 BulletCheckResult CheckAgainstBullet(const std::string& urdf_path, const BulletCheckOptions& options) {
   ModelOptions mo;

@@ -6,6 +6,7 @@
 #include <iostream>
 #include <sstream>
 
+#include "alma/cli/data_path.hpp"
 #include "alma/cli/registry.hpp"
 #include "alma/model/model.hpp"
 #include "bullet_check.hpp"
@@ -73,7 +74,7 @@ void AddModelCommands(CLI::App& app) {
   };
   auto info_args = std::make_shared<InfoArgs>();
   auto* info = model->add_subcommand("info", "Print the tree, DoFs, total mass, joint limits and contact frames");
-  info->add_option("urdf", info_args->urdf, "URDF file")->required();
+  info->add_option("urdf", info_args->urdf, "URDF file")->required()->transform(alma::cli::DataPath());
   info->add_option("--contacts", info_args->contacts,
                    "Comma-separated contact frames (default: frames ending in _FOOT, _EE, _ELBOW)");
   info->add_flag("--fixed-base", info_args->fixed_base, "Weld the root link to the world");
@@ -110,7 +111,7 @@ void AddModelCommands(CLI::App& app) {
   auto check_args = std::make_shared<CheckArgs>();
   auto* check = model->add_subcommand(
       "check", "Cross-check M, b, forward dynamics, frame poses, CoM and CMM against Bullet on random states");
-  check->add_option("urdf", check_args->urdf, "URDF file")->required();
+  check->add_option("urdf", check_args->urdf, "URDF file")->required()->transform(alma::cli::DataPath());
   check->add_option("--samples", check_args->samples, "Random states (within the joint limits)")
       ->check(CLI::PositiveNumber);
   check->add_option("--tolerance", check_args->tolerance, "Worst relative error allowed");

@@ -7,6 +7,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include "alma/paths/data_dir.hpp"
+
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -15,9 +17,6 @@
 
 #ifndef ALMA_PLOT_SCRIPT
 #define ALMA_PLOT_SCRIPT ""
-#endif
-#ifndef ALMA_INSTALL_PLOT_SCRIPT
-#define ALMA_INSTALL_PLOT_SCRIPT ""
 #endif
 
 namespace alma::planner {
@@ -314,7 +313,7 @@ bool WritePlanOutputs(const PlanRunResult& r, const std::string& dir) {
   }
   std::ofstream(fs::path(dir) / "metrics.json") << MetricsJson(r) << "\n";
   std::string script = ALMA_PLOT_SCRIPT;
-  if (!fs::exists(script)) script = ALMA_INSTALL_PLOT_SCRIPT;
+  if (!fs::exists(script)) script = (fs::path(alma::paths::DataDir()) / "scripts" / "plot_plan.py").string();
   if (!fs::exists(script)) {
     std::cerr << "alma plan: plot script not found; CSV and metrics.json written, no PNG\n";
     return false;

@@ -1,6 +1,13 @@
-// Default file locations for the wbc CLI commands (the source-tree path is fixed at configure time).
+// Default file locations for the wbc CLI commands (the data dir: source tree or installed share/alma).
 #include "wbc_paths.hpp"
 
+#include "alma/paths/data_dir.hpp"
+
+#include <string>
+
 namespace alma::wbc::cli {
-const char* DefaultUrdf() { return ALMA_WBC_DEFAULT_URDF; }
+const char* DefaultUrdf() {
+  static const std::string urdf = alma::paths::DefaultRobotUrdf();
+  return urdf.c_str();
+}
 }  // namespace alma::wbc::cli

@@ -1,5 +1,7 @@
 #include "alma/wbc/wbc_component.hpp"
 
+#include "alma/paths/data_dir.hpp"
+
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -66,7 +68,7 @@ PlanView ViewOf(const msg::MpcPlan& p) {
 }
 
 void WbcComponent::DeclareParams(runtime::ParamSchema& s) {
-  s.String("urdf").Default(ALMA_WBC_COMPONENT_DEFAULT_URDF).Doc("robot URDF (relative: to the params file)");
+  s.String("urdf").Default(alma::paths::DefaultRobotUrdf()).Doc("robot URDF (relative: to the params file)");
   s.StringList("contact_frames").Default(std::vector<std::string>{})
       .Doc("WBC contact frames (empty: feet, ARM_EE, ARM_ELBOW of the model)");
   s.StringList("foot_frames").Default(std::vector<std::string>{"LF_FOOT", "RF_FOOT", "LH_FOOT", "RH_FOOT"})

@@ -1,4 +1,6 @@
 // World YAML -> WorldConfig, validated: every error names the file, the key path and what was expected.
+#include "alma/paths/data_dir.hpp"
+
 #include <yaml-cpp/yaml.h>
 
 #include <filesystem>
@@ -277,7 +279,7 @@ WorldConfig ParseWorldConfig(const std::string& yaml, const std::string& source,
   return c;
 }
 
-std::string SourceDir() { return ALMA_SIM_SOURCE_DIR; }
+std::string SourceDir() { return alma::paths::DataDir(); }
 
 WorldConfig LoadWorldConfig(const std::string& path) {
   std::ifstream in(path);

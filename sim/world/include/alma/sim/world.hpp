@@ -89,7 +89,8 @@ WorldConfig LoadWorldConfig(const std::string& path);
 /// Same from YAML text; relative URDF paths resolve against `base_dir` (then the current directory).
 WorldConfig ParseWorldConfig(const std::string& yaml, const std::string& source, const std::string& base_dir);
 
-/// The source tree's directory (config/worlds, config/robot live below it); for CLI defaults.
+/// The data directory (config/worlds, config/robot live below it): the source tree, or share/alma of an
+/// installed tree (alma::paths::DataDir()); for CLI defaults.
 std::string SourceDir();
 
 /// IMU reading (in the IMU frame = frame of the IMU link): orientation R_IS, angular velocity, proper acceleration.
