@@ -1,4 +1,5 @@
 // `alma launch`, `alma run`, `alma topic list|echo|hz|info`, `alma component list|types`.
+#include "alma/cli/data_path.hpp"
 #include "alma/cli/registry.hpp"
 #include "alma/runtime/demo_components.hpp"
 #include "alma/runtime/graph.hpp"
@@ -63,7 +64,7 @@ void AddLaunch(CLI::App& app) {
   auto composed = std::make_shared<bool>(false);
   auto check = std::make_shared<bool>(false);
   auto quiet = std::make_shared<bool>(false);
-  cmd->add_option("launch_file", *file, "Launch file (YAML), see docs/runtime.md")->required();
+  cmd->add_option("launch_file", *file, "Launch file (YAML), see docs/runtime.md")->required()->transform(alma::cli::DataPath());
   cmd->add_option("--duration", *duration, "Stop everything after this many seconds (default: run until Ctrl-C)");
   cmd->add_option("--stop-timeout", *stop_timeout, "Seconds to wait for a clean stop before SIGKILL")
       ->capture_default_str();
@@ -113,7 +114,7 @@ void AddRun(CLI::App& app) {
   auto duration = std::make_shared<double>(0.0);
   cmd->add_option("type", *type, "Registered component type (see `alma component types`)")->required();
   cmd->add_option("--name", *name, "Instance name (default: the type)");
-  cmd->add_option("--params", *params, "Parameter file (YAML)");
+  cmd->add_option("--params", *params, "Parameter file (YAML)")->transform(alma::cli::DataPath());
   cmd->add_option("--duration", *duration, "Stop after this many seconds");
   cmd->callback([=] {
     LaunchFile launch;
@@ -135,7 +136,10 @@ void AddRun(CLI::App& app) {
       std::cerr << "alma run: " << e.what() << "\n";
       throw alma::cli::ExitCode(2);
     }
-    launch.processes.push_back({spec.name, false, {spec}});
+    LaunchProcess process;
+    process.name = spec.name;
+    process.components.push_back(spec);
+    launch.processes.push_back(process);
     const int rc = RunLaunchProcess(launch, spec.name, *duration);
     if (rc != 0) throw alma::cli::ExitCode(rc);
   });
@@ -347,6 +351,51 @@ void AddComponent(CLI::App& app) {
           std::cout << t->factory({t->type, t->type, nullptr})->Schema().Describe();
         }
       }
+    });
+  }
+  {
+    // Readiness check for service managers (config/systemd, docs/deploy.md): actuators start only after this.
+    auto* cmd = component->add_subcommand(
+        "wait-active", "Wait until every named component reports Active on ComponentStatus (exit 0), or time out "
+                       "(exit 1, naming the missing ones and their states)");
+    auto names = std::make_shared<std::vector<std::string>>();
+    auto timeout = std::make_shared<double>(30.0);
+    cmd->add_option("names", *names, "Component names")->required();
+    cmd->add_option("--timeout", *timeout, "Seconds")->capture_default_str()->check(CLI::PositiveNumber);
+    cmd->callback([=] {
+      BlockTerminationSignals();
+      Participant participant("alma_component_wait");
+      std::mutex mutex;
+      std::map<std::string, int> state;  // newest state by name (last sample wins)
+      Subscription<alma::msg::ComponentStatus> sub(participant, kComponentStatusTopic, QosProfile::kStatus,
+                                                   [&](const alma::msg::ComponentStatus& s) {
+                                                     std::lock_guard<std::mutex> lock(mutex);
+                                                     state[s.name().to_string()] = static_cast<int>(s.state());
+                                                   });
+      static const char* kStates[] = {"unconfigured", "inactive", "active", "finalized", "error_processing"};
+      const auto start = Clock::now();
+      std::string missing;
+      while (true) {
+        missing.clear();
+        {
+          std::lock_guard<std::mutex> lock(mutex);
+          for (const auto& n : *names) {
+            auto it = state.find(n);
+            if (it == state.end()) {
+              missing += " " + n + " (not seen)";
+            } else if (it->second != static_cast<int>(alma::msg::LIFECYCLE_ACTIVE)) {
+              missing += " " + n + " (" + (it->second >= 0 && it->second < 5 ? kStates[it->second] : "?") + ")";
+            }
+          }
+        }
+        if (missing.empty()) {
+          std::cout << "alma component wait-active: all " << names->size() << " active\n";
+          return;
+        }
+        if (Seconds(start) >= *timeout || WaitForTerminationSignal(50) != 0) break;
+      }
+      std::cerr << "alma component wait-active: not active after " << *timeout << " s:" << missing << "\n";
+      throw alma::cli::ExitCode(1);
     });
   }
 }

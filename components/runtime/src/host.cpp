@@ -8,6 +8,7 @@
 #include <pthread.h>
 #include <sched.h>
 #include <signal.h>
+#include <sys/mman.h>
 #include <time.h>
 #include <unistd.h>
 
@@ -15,6 +16,7 @@
 #include <cerrno>
 #include <condition_variable>
 #include <cstdio>
+#include <cstring>
 #include <mutex>
 #include <stdexcept>
 
@@ -61,6 +63,7 @@ struct ComponentHost::Entry {
   // clock: sim. The sim-clock thread steps the component while `ready` (Active); step_mutex orders its steps
   // against the component thread's status reports and shutdown.
   bool sim_clock = false;
+  bool grouped = false;  // RealtimeOptions::one_thread: stepped by RunGroup(), which also reports its status
   std::atomic<bool> ready{false};
   std::mutex step_mutex;
   uint64_t next_due_ns = 0;
@@ -151,6 +154,17 @@ void ComponentHost::Start() {
     sim_clock_ = std::make_unique<SimClockDriver>(participant_, options_);
     sim_clock_->thread = std::thread([this] { RunSimClock(); });
   }
+  if (options_.realtime && options_.rt.priority == 0) options_.rt.priority = 50;  // `realtime: true`
+  if (options_.rt.lock_memory && mlockall(MCL_CURRENT | MCL_FUTURE) != 0) {
+    std::fprintf(stderr, "[host] warning: mlockall failed (%s): memory not locked\n", std::strerror(errno));
+  }
+  if (options_.rt.one_thread) {
+    for (auto& entry : entries_) entry->grouped = !entry->sim_clock;
+    if (std::any_of(entries_.begin(), entries_.end(), [](const auto& e) { return e->grouped; })) {
+      group_running_.store(true);
+      group_thread_ = std::thread([this] { RunGroup(); });
+    }
+  }
   for (auto& entry : entries_) {
     Entry* e = entry.get();
     e->thread = std::thread([this, e] { RunComponent(*e); });
@@ -163,6 +177,7 @@ void ComponentHost::Join() {
   for (auto& entry : entries_) {
     if (entry->thread.joinable()) entry->thread.join();
   }
+  if (group_thread_.joinable()) group_thread_.join();
   if (sim_clock_ && sim_clock_->thread.joinable()) {
     stop_.store(true, std::memory_order_release);  // every component has ended: the clock thread ends too
     sim_clock_->ticked.notify_all();
@@ -256,36 +271,127 @@ void ComponentHost::RunSimClock() {
   }
 }
 
+namespace {
+// Fills and publishes one component's ComponentStatus from its loop window, then starts a new window.
+template <class E, class Pub>
+void PublishStatus(E& e, Pub& publisher) {
+  Component& c = *e.component;
+  auto& s = e.status;
+  FillHeader(s.header(), WallNowNs(), e.status_seq++, "");
+  s.state(ToMsg(c.State()));
+  s.rate_hz(c.RateHz());
+  s.cycles(e.cycles);
+  s.overruns(e.overruns);
+  double median = 0.0;
+  const size_t n = std::min(e.window_count, kWindowCapacity);
+  if (n > 0) {
+    std::copy(e.window.begin(), e.window.begin() + static_cast<long>(n), e.scratch.begin());
+    std::nth_element(e.scratch.begin(), e.scratch.begin() + static_cast<long>(n / 2),
+                     e.scratch.begin() + static_cast<long>(n));
+    median = e.scratch[n / 2];
+  }
+  s.loop_median_us(median);
+  s.loop_max_us(e.window_max_us);
+  s.wakeup_late_max_us(e.window_late_max_us);
+  if (c.LastErrorCode() != s.error_code()) {  // the text is copied only when the error changes
+    s.error_code(c.LastErrorCode());
+    s.last_error(c.LastError().substr(0, 255));
+  }
+  publisher.Publish(s);
+  e.window_count = 0;
+  e.window_max_us = 0.0;
+  e.window_late_max_us = 0.0;
+}
+}  // namespace
+
+void ComponentHost::ApplyRealtime(const std::string& who) const {
+  const RealtimeOptions& rt = options_.rt;
+  if (rt.priority > 0) {
+    sched_param param{};
+    param.sched_priority = std::clamp(rt.priority, 1, 99);
+    if (const int err = pthread_setschedparam(pthread_self(), SCHED_FIFO, &param); err != 0) {
+      std::fprintf(stderr, "[%s] warning: SCHED_FIFO priority %d not permitted (%s; needs root, CAP_SYS_NICE or an "
+                   "rtprio limit): running with normal priority\n", who.c_str(), param.sched_priority,
+                   std::strerror(err));
+    }
+  }
+  if (rt.cpu >= 0) {
+    cpu_set_t set;
+    CPU_ZERO(&set);
+    CPU_SET(rt.cpu, &set);
+    if (const int err = pthread_setaffinity_np(pthread_self(), sizeof(set), &set); err != 0) {
+      std::fprintf(stderr, "[%s] warning: cannot pin to CPU %d (%s)\n", who.c_str(), rt.cpu, std::strerror(err));
+    }
+  }
+}
+
+void ComponentHost::RunGroup() {
+  ApplyRealtime("rt_group");
+  const uint64_t status_period_ns = static_cast<uint64_t>(options_.status_period_s * 1e9);
+  // Wait until every grouped component is Active (ready) or has ended.
+  auto settled = [&] {
+    for (const auto& entry : entries_) {
+      if (entry->grouped && !entry->ready.load() && !entry->done.load() && !entry->failed.load()) return false;
+    }
+    return true;
+  };
+  while (!stop_.load(std::memory_order_acquire) && !settled()) SleepUntil(SteadyNowNs() + 1'000'000);
+  uint64_t tick_ns = 0;  // the fastest grouped component's period
+  for (const auto& entry : entries_) {
+    if (entry->grouped && entry->ready.load() && entry->period_ns > 0) {
+      tick_ns = tick_ns == 0 ? entry->period_ns : std::min(tick_ns, entry->period_ns);
+    }
+  }
+  if (tick_ns == 0) tick_ns = kPollNs;
+  uint64_t next = SteadyNowNs();
+  uint64_t next_status = next + status_period_ns;
+  for (auto& entry : entries_) entry->next_due_ns = next + tick_ns;
+  while (!stop_.load(std::memory_order_acquire)) {
+    next += tick_ns;
+    SleepUntil(next);
+    if (stop_.load(std::memory_order_acquire)) break;
+    const uint64_t woke = SteadyNowNs();
+    for (auto& entry : entries_) {  // launch order
+      Entry& e = *entry;
+      if (!e.grouped || !e.ready.load(std::memory_order_acquire) || e.period_ns == 0) continue;
+      if (next + tick_ns / 2 < e.next_due_ns) continue;  // not due at this tick
+      e.step.now_ns = next;
+      const uint64_t started = SteadyNowNs();
+      const StepStatus status = e.component->StepOnce(e.step);
+      const uint64_t finished = SteadyNowNs();
+      ++e.step.cycle;
+      ++e.cycles;
+      const double duration_us = static_cast<double>(finished - started) * 1e-3;
+      e.window[e.window_count % kWindowCapacity] = duration_us;
+      ++e.window_count;
+      e.window_max_us = std::max(e.window_max_us, duration_us);
+      e.window_late_max_us = std::max(e.window_late_max_us, static_cast<double>(woke - std::min(woke, next)) * 1e-3);
+      e.next_due_ns += e.period_ns;
+      if (finished > next + e.period_ns) {  // this component's cycle ended after its next deadline
+        ++e.overruns;
+        e.next_due_ns = finished + e.period_ns;
+      }
+      if (!status.ok()) {
+        std::fprintf(stderr, "[%s] step failed: %s\n", e.component->Name().c_str(), e.component->LastError().c_str());
+        e.ready.store(false);
+        e.failed.store(true);  // last touch: the component thread shuts it down
+      }
+    }
+    const uint64_t now = SteadyNowNs();
+    if (now > next + tick_ns) next = now;  // the tick overran: skip ahead instead of bursting
+    if (now >= next_status) {
+      for (auto& entry : entries_) {
+        if (entry->grouped && entry->ready.load()) PublishStatus(*entry, status_->publisher);
+      }
+      next_status = now + status_period_ns;
+    }
+  }
+  group_running_.store(false, std::memory_order_release);
+}
+
 void ComponentHost::RunComponent(Entry& e) {
   Component& c = *e.component;
-  auto publish_status = [&](uint64_t now_ns) {
-    auto& s = e.status;
-    FillHeader(s.header(), WallNowNs(), e.status_seq++, "");
-    s.state(ToMsg(c.State()));
-    s.rate_hz(c.RateHz());
-    s.cycles(e.cycles);
-    s.overruns(e.overruns);
-    double median = 0.0;
-    const size_t n = std::min(e.window_count, kWindowCapacity);
-    if (n > 0) {
-      std::copy(e.window.begin(), e.window.begin() + static_cast<long>(n), e.scratch.begin());
-      std::nth_element(e.scratch.begin(), e.scratch.begin() + static_cast<long>(n / 2),
-                       e.scratch.begin() + static_cast<long>(n));
-      median = e.scratch[n / 2];
-    }
-    s.loop_median_us(median);
-    s.loop_max_us(e.window_max_us);
-    s.wakeup_late_max_us(e.window_late_max_us);
-    if (c.LastErrorCode() != s.error_code()) {  // the text is copied only when the error changes
-      s.error_code(c.LastErrorCode());
-      s.last_error(c.LastError().substr(0, 255));
-    }
-    status_->publisher.Publish(s);
-    e.window_count = 0;
-    e.window_max_us = 0.0;
-    e.window_late_max_us = 0.0;
-    (void)now_ns;
-  };
+  auto publish_status = [&](uint64_t) { PublishStatus(e, status_->publisher); };
   e.status.name(c.Name().substr(0, 64));
   e.status.type(c.Type().substr(0, 64));
   e.status.pid(static_cast<uint32_t>(getpid()));
@@ -294,13 +400,7 @@ void ComponentHost::RunComponent(Entry& e) {
     e.failed.store(true);
   };
 
-  if (options_.realtime) {
-    sched_param param{};
-    param.sched_priority = 50;
-    if (pthread_setschedparam(pthread_self(), SCHED_FIFO, &param) != 0) {
-      std::fprintf(stderr, "[%s] SCHED_FIFO not permitted, running with normal priority\n", c.Name().c_str());
-    }
-  }
+  if (!e.grouped) ApplyRealtime(c.Name());  // grouped: the group thread is the real-time one
 
   const uint64_t status_period_ns = static_cast<uint64_t>(options_.status_period_s * 1e9);
   publish_status(SteadyNowNs());
@@ -332,6 +432,22 @@ void ComponentHost::RunComponent(Entry& e) {
     std::lock_guard<std::mutex> lock(e.step_mutex);
     e.ready.store(false);
     ok = false;  // skip the own-thread loop below
+  }
+  if (ok && e.grouped) {  // stepped and reported by RunGroup(); this thread waits, then shuts down
+    publish_status(SteadyNowNs());
+    const double rate = c.RateHz();
+    e.period_ns = rate > 0.0 ? static_cast<uint64_t>(1e9 / rate + 0.5) : 0;
+    e.step.period_s = rate > 0.0 ? 1.0 / rate : 0.0;
+    e.next_due_ns = 0;
+    e.ready.store(true);
+    while (!stop_.load(std::memory_order_acquire) && !e.failed.load()) SleepUntil(SteadyNowNs() + kPollNs);
+    // On stop the group thread may still be stepping this component: wait until it has ended. A failed step was
+    // the group thread's last touch of this entry.
+    if (!e.failed.load()) {
+      while (group_running_.load(std::memory_order_acquire)) SleepUntil(SteadyNowNs() + 1'000'000);
+    }
+    e.ready.store(false);
+    ok = false;
   }
   if (ok) {
     publish_status(SteadyNowNs());

@@ -152,6 +152,7 @@ LaunchFile LoadLaunchFile(const std::string& path, const ComponentRegistry& regi
     schema.StringList("interfaces").Default(ParamValue(std::vector<std::string>{}));
     schema.StringList("peers").Default(ParamValue(std::vector<std::string>{}));
     schema.Int("max_participants_per_host").Range(1, 120).Default(32);
+    schema.String("discovery_server").Default("").Doc("Fast DDS discovery server(s) IP:port[;IP:port]");
     schema.String("security.dir").Default("").Doc("DDS Security directory (alma security init); relative: to this file");
     schema.String("security.identity").Default("").Doc("identity of every process without its own `identity`");
     try {
@@ -161,6 +162,9 @@ LaunchFile LoadLaunchFile(const std::string& path, const ComponentRegistry& regi
       launch.transport.interfaces = p.Get<std::vector<std::string>>("interfaces");
       launch.transport.peers = p.Get<std::vector<std::string>>("peers");
       launch.transport.max_participants_per_host = static_cast<uint32_t>(p.Get<int>("max_participants_per_host"));
+      if (const std::string ds = p.Get<std::string>("discovery_server"); !ds.empty()) {
+        launch.transport.discovery_server = ds;
+      }
       if (const std::string dir = p.Get<std::string>("security.dir"); !dir.empty()) {
         std::filesystem::path d(dir);
         if (d.is_relative() && !std::filesystem::exists(d)) d = std::filesystem::path(path).parent_path() / d;
@@ -210,11 +214,28 @@ LaunchFile LoadLaunchFile(const std::string& path, const ComponentRegistry& regi
           problems.push_back(Where(path, p["name"]) + ": key '" + ppath + ".name': '" + process.name + "' " +
                              name_error);
         }
-        if (p["realtime"]) {
+        if (p["realtime"] && p["realtime"].IsMap()) {  // {priority, cpu, lock_memory, one_thread}
+          ParamSchema rt;
+          rt.Int("priority").Range(1, 99).Default(50).Doc("SCHED_FIFO priority");
+          rt.Int("cpu").Min(-1).Default(-1).Doc("CPU affinity (-1: none)");
+          rt.Bool("lock_memory").Default(false).Doc("mlockall");
+          rt.Bool("one_thread").Default(false).Doc("step every component of the process in one thread");
+          try {
+            const Params v = rt.Validate(p["realtime"], path, ppath + ".realtime.");
+            process.realtime = true;
+            process.rt.priority = v.Get<int>("priority");
+            process.rt.cpu = v.Get<int>("cpu");
+            process.rt.lock_memory = v.Get<bool>("lock_memory");
+            process.rt.one_thread = v.Get<bool>("one_thread");
+          } catch (const ParamError& e) {
+            for (const auto& problem : e.Problems()) problems.push_back(problem);
+          }
+        } else if (p["realtime"]) {
           const std::string v = p["realtime"].Scalar();
           if (v != "true" && v != "false") {
             problems.push_back(Where(path, p["realtime"]) + ": key '" + ppath +
-                               ".realtime': expected a bool (true/false), got '" + v + "'");
+                               ".realtime': expected a bool (true/false) or a map {priority, cpu, lock_memory, "
+                               "one_thread}, got '" + v + "'");
           }
           process.realtime = v == "true";
         }
@@ -280,10 +301,12 @@ int RunLaunchProcess(const LaunchFile& launch, const std::string& process_name, 
   BlockTerminationSignals();
   std::vector<const LaunchProcess*> selected;
   bool realtime = false;
+  RealtimeOptions rt;
   for (const auto& p : launch.processes) {
     if (process_name.empty() || p.name == process_name) {
       selected.push_back(&p);
       realtime = realtime || p.realtime;
+      if (p.rt.priority > rt.priority || p.rt.one_thread) rt = p.rt;
     }
   }
   if (selected.empty()) {
@@ -297,6 +320,7 @@ int RunLaunchProcess(const LaunchFile& launch, const std::string& process_name, 
     Participant participant(process_name.empty() ? "alma_composed" : process_name, transport);
     ComponentHost::Options options;
     options.realtime = realtime;
+    options.rt = rt;
     options.lockstep_names.clear();  // each process with `clock: sim` components answers the lockstep sim by name
     for (const auto* p : selected) {
       for (const auto& spec : p->components) {

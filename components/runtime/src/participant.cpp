@@ -11,6 +11,7 @@
 #include <fastdds/dds/subscriber/DataReaderListener.hpp>
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
+#include <fastdds/rtps/attributes/ServerAttributes.h>
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
 #include <fastrtps/utils/IPLocator.h>
@@ -38,6 +39,9 @@ TransportConfig DefaultTransportConfig() {
     config.domain_id = static_cast<int>(value);
   }
   if (const char* shm = std::getenv("ALMA_DDS_SHM")) config.shared_memory = std::string(shm) != "0";
+  if (const char* dir = std::getenv("ALMA_SECURITY_DIR")) config.security.dir = dir;
+  if (const char* id = std::getenv("ALMA_SECURITY_IDENTITY")) config.security.identity = id;
+  if (const char* ds = std::getenv("ALMA_DISCOVERY_SERVER")) config.discovery_server = ds;
   return config;
 }
 
@@ -94,6 +98,23 @@ dds::DomainParticipantQos MakeParticipantQos(const std::string& name, const Tran
     builtin.metatrafficUnicastLocatorList.clear();
   }
   builtin.avoid_builtin_multicast = true;
+  if (!config.discovery_server.empty()) {
+    // Client of Fast DDS discovery server(s): discovery goes to the servers only (no peers are probed).
+    eprosima::fastdds::rtps::RemoteServerList_t servers;
+    if (!eprosima::fastdds::rtps::load_environment_server_info(config.discovery_server, servers)) {
+      throw std::invalid_argument("transport.discovery_server: '" + config.discovery_server +
+                                  "': expected IPv4:port[;IPv4:port...]");
+    }
+    builtin.discovery_config.discoveryProtocol = eprosima::fastrtps::rtps::DiscoveryProtocol_t::CLIENT;
+    builtin.discovery_config.m_DiscoveryServers = servers;
+    builtin.initialPeersList.clear();
+  }
+  if (config.security.Enabled()) {
+    // DDS Security plugins (docs/security.md); throws std::invalid_argument naming a missing file.
+    for (const auto& [key, value] : SecurityProperties(config.security)) {
+      qos.properties().properties().emplace_back(key, value);
+    }
+  }
   return qos;
 }
 
@@ -119,7 +140,11 @@ Participant::Participant(const std::string& name, const TransportConfig& config)
                                                    dds::StatusMask::none());
   if (impl_->participant == nullptr) {
     throw std::runtime_error("DDS: could not create participant '" + name + "' in domain " +
-                             std::to_string(config.domain_id));
+                             std::to_string(config.domain_id) +
+                             (config.security.Enabled() ? " with security identity '" + config.security.identity +
+                                                              "' from '" + config.security.dir +
+                                                              "' (invalid certificate, permissions or governance?)"
+                                                        : std::string()));
   }
   impl_->publisher = impl_->participant->create_publisher(dds::PUBLISHER_QOS_DEFAULT);
   impl_->subscriber = impl_->participant->create_subscriber(dds::SUBSCRIBER_QOS_DEFAULT);

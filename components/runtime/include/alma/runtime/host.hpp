@@ -39,11 +39,24 @@ struct ComponentSpec {
   std::string clock;        ///< "" or "steady": own thread on CLOCK_MONOTONIC; "sim": stepped by the sim clock
 };
 
+/// Real-time execution of one process (launch file: `realtime: {priority: 80, cpu: 1, lock_memory: true,
+/// one_thread: true}`; docs/deploy.md). Missing privileges give a warning on stderr, never a failure.
+struct RealtimeOptions {
+  int priority = 0;          ///< SCHED_FIFO priority (1..99) of the component threads; 0: normal scheduling
+  int cpu = -1;              ///< pin the component threads to this CPU; -1: no affinity
+  bool lock_memory = false;  ///< mlockall(MCL_CURRENT | MCL_FUTURE) when the host starts
+  /// Step every steady-clock component in ONE thread, in launch order, each at its own rate (the tick is the
+  /// fastest component's period): e.g. estimator -> wbc -> joint_driver in one SCHED_FIFO loop, no hand-over
+  /// latency between them. The component threads then only configure, activate and shut down.
+  bool one_thread = false;
+};
+
 class ComponentHost {
  public:
   struct Options {
     double status_period_s = 0.5;
     bool realtime = false;      ///< SCHED_FIFO for component threads when permitted (priority 50)
+    RealtimeOptions rt;         ///< priority, affinity, memory lock, one real-time thread (overrides `realtime`)
     /// frame_id of the lockstep answers (clock: sim), one answer per name (`alma launch`: the process names)
     std::vector<std::string> lockstep_names = {"alma_host"};
     std::string sim_clock_topic = "/alma/sim/clock";       ///< SimClock ticks (clock: sim)
@@ -79,6 +92,10 @@ class ComponentHost {
   void RunComponent(Entry& entry);
   struct SimClockDriver;
   void RunSimClock();
+  void RunGroup();  ///< RealtimeOptions::one_thread: steps the grouped components
+  void ApplyRealtime(const std::string& who) const;
+  std::thread group_thread_;
+  std::atomic<bool> group_running_{false};
   Participant& participant_;
   const ComponentRegistry& registry_;
   Options options_;

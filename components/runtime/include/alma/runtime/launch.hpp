@@ -5,7 +5,7 @@
 //     security: {dir: DIR, identity: ID}   # optional DDS Security (docs/security.md); dir relative to this file
 //   processes:
 //     - name: control                # several components composed in one process
-//       realtime: false
+//       realtime: false            # or {priority: 80, cpu: 1, lock_memory: true, one_thread: true}
 //       identity: wbc                # security identity of this process (default: security.identity, else name)
 //       components:
 //         - {name: talker, type: demo_talker, params: {rate_hz: 500}}
@@ -24,8 +24,9 @@ namespace alma::runtime {
 struct LaunchProcess {
   std::string name;
   bool realtime = false;
-  std::string identity;  ///< DDS Security identity (empty: transport.security.identity, else the process name)
   std::vector<ComponentSpec> components;
+  std::string identity;  ///< DDS Security identity (empty: transport.security.identity, else the process name)
+  RealtimeOptions rt;    ///< `realtime: {priority, cpu, lock_memory, one_thread}` (docs/deploy.md)
 };
 
 struct LaunchFile {

@@ -3,6 +3,7 @@
 // to 127.0.0.1, unicast-only discovery on 127.0.0.1, nothing on any other interface. Multi-host operation is opt-in
 // by naming interfaces (TransportConfig::interfaces). One participant per process; composed components share it.
 #include "alma/runtime/qos.hpp"
+#include "alma/runtime/security.hpp"
 
 #include <cstdint>
 #include <memory>
@@ -21,9 +22,15 @@ struct TransportConfig {
   /// Highest participant index probed on each peer (participants per host that can find each other).
   uint32_t max_participants_per_host = 32;
   uint32_t shm_segment_bytes = 2u * 1024u * 1024u;  ///< per-participant SHM segment (MpcPlan fits unfragmented)
+  /// Fast DDS Discovery Server(s) for networks without multicast: "IP:port[;IP:port...]" (server i has the GUID
+  /// prefix of `fastdds discovery -i i`). Empty: unicast discovery through `peers`. docs/deploy.md "Multi-host".
+  std::string discovery_server;
+  /// Opt-in DDS Security (authentication, access control, encryption); off by default. docs/security.md.
+  SecurityConfig security;
 };
 
-/// Default transport: domain from ALMA_DOMAIN_ID (if set), loopback + SHM.
+/// Default transport: domain from ALMA_DOMAIN_ID (if set), loopback + SHM; security from ALMA_SECURITY_DIR and
+/// ALMA_SECURITY_IDENTITY (if set).
 TransportConfig DefaultTransportConfig();
 
 namespace detail {
