@@ -10,6 +10,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   coinor-libipopt-dev libdart-dev
   iproute2 python3-matplotlib
+  openssl clang libclang-rt-14-dev
 )
 missing=()
 for p in "${packages[@]}"; do
