@@ -46,11 +46,18 @@ Participant& Component::participant() {
 std::string Component::TopicName(const std::string& name) const { return ExpandTopicName(name, Name()); }
 
 std::string Component::LastError() const {
+  if (const char* fault = fault_text_.load(std::memory_order_acquire)) return fault;
   std::lock_guard<std::mutex> lock(error_mutex_);
   return last_error_;
 }
 
+void Component::ReportFault(int code, const char* text) {
+  fault_text_.store(code == 0 ? nullptr : (text ? text : ""), std::memory_order_release);
+  last_error_code_.store(code);
+}
+
 bool Component::HandleError(int code, const std::string& what) {
+  fault_text_.store(nullptr, std::memory_order_release);
   {
     std::lock_guard<std::mutex> lock(error_mutex_);
     last_error_ = what;

@@ -78,6 +78,12 @@ class Component {
   std::string LastError() const;
   int LastErrorCode() const { return last_error_code_.load(); }
 
+  /// Reports a fault that does not stop the component (e.g. a driver that put its joints in damping) on
+  /// ComponentStatus (error_code, last_error) while it keeps running; code 0 clears it. Real-time safe (no copy):
+  /// `text` must stay valid until the fault is cleared or replaced (a literal, or a string owned by the component
+  /// that the component clears before freeing). An error that stops the component replaces it.
+  void ReportFault(int code, const char* text);
+
  protected:
   virtual void DeclareParams(ParamSchema& schema) {}
   virtual void OnConfigure(const Params& params) {}
@@ -108,6 +114,7 @@ class Component {
   mutable std::mutex error_mutex_;
   std::string last_error_;
   std::atomic<int> last_error_code_{0};
+  std::atomic<const char*> fault_text_{nullptr};
 };
 
 }  // namespace alma::runtime
