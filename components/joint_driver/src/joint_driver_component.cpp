@@ -3,6 +3,8 @@
 #include <filesystem>
 #include <stdexcept>
 
+#include "alma/can/config.hpp"
+#include "alma/joint_driver/can_backend.hpp"
 #include "alma/joint_driver/limits.hpp"
 #include "alma/joint_driver/sim_backend.hpp"
 
@@ -25,6 +27,16 @@ void JointDriverComponent::DeclareParams(runtime::ParamSchema& s) {
   s.String("sim.encoders_topic").Default("/alma/sim/joint_encoders");
   s.String("sim.imu_topic").Default("/alma/sim/imu");
   s.String("sim.torque_topic").Default("/alma/sim/motor_torque");
+  s.String("can.config").Default("").Doc("backend can: bus/actuator config (config/hw/alma_c_can.yaml), relative to this file");
+  s.String("can.cycle").Default("driver").OneOf({"driver", "status"})
+      .Doc("driver: COMMANDs at rate_hz, STATUS replies; status: law on every complete STATUS set (emulator with the sim)");
+  s.String("can.user_prefix").Default("").Doc("namespace prefix of user-space buses (tests)");
+  s.String("can.imu_topic").Default("/alma/sim/imu").Doc("Imu source (the IMU is not on CAN); empty: none");
+  s.Double("can.status_timeout_s").Default(0.02).Range(1e-5, 10.0)
+      .Doc("cycle status: close an incomplete STATUS set this long after its first frame");
+  s.Int("can.max_missed").Default(2).Range(1, 100).Doc("cycles without STATUS before an actuator counts as silent");
+  s.Double("can.connect_timeout_s").Default(5.0).Range(0.01, 120.0).Doc("configure/activate: time for actuators to answer");
+  s.Int("can.deactivate_damping_cycles").Default(20).Range(0, 10000).Doc("deactivate: damping cycles before DISABLE");
 }
 
 void JointDriverComponent::OnConfigure(const runtime::Params& p) {
@@ -49,10 +61,6 @@ void JointDriverComponent::OnConfigure(const runtime::Params& p) {
   idle_mode_ = p.Get<std::string>("idle_mode") == "disabled" ? JointMode::kDisabled : JointMode::kDamping;
   timeout_ns_ = static_cast<std::uint64_t>(p.Get<double>("command_timeout_s") * 1e9);
   const std::string backend = p.Get<std::string>("backend");
-  if (backend == "can") {
-    throw std::runtime_error(p.Source() + ": key 'backend': 'can' is not built into this joint driver yet (hw/ "
-                             "provides it); use 'sim'");
-  }
   SimTopics topics;
   topics.encoders = TopicName(p.Get<std::string>("sim.encoders_topic"));
   topics.imu = TopicName(p.Get<std::string>("sim.imu_topic"));
@@ -63,7 +71,33 @@ void JointDriverComponent::OnConfigure(const runtime::Params& p) {
       participant(), TopicName(p.Get<std::string>("state_topic")), runtime::QosProfile::kSensor);
   imu_pub_ = std::make_unique<runtime::Publisher<msg::Imu>>(participant(), TopicName(p.Get<std::string>("imu_topic")),
                                                            runtime::QosProfile::kSensor);
-  backend_ = std::make_unique<SimBackend>(participant(), topics);
+  can_ = nullptr;
+  reported_fault_ = 0;
+  if (backend == "can") {
+    std::string path = p.Get<std::string>("can.config");
+    if (path.empty())
+      throw std::runtime_error(p.Source() + ": key 'can.config' is required with backend: can (e.g. config/hw/alma_c_can.yaml)");
+    if (std::filesystem::path(path).is_relative() && !std::filesystem::exists(path)) {
+      const auto alt = std::filesystem::path(p.Source()).parent_path() / path;
+      if (std::filesystem::exists(alt)) path = alt.string();
+    }
+    CanBackendOptions o;
+    o.user_prefix = p.Get<std::string>("can.user_prefix");
+    o.master = p.Get<std::string>("can.cycle") == "driver";
+    o.status_timeout_s = p.Get<double>("can.status_timeout_s");
+    o.max_missed = p.Get<int>("can.max_missed");
+    o.connect_timeout_s = p.Get<double>("can.connect_timeout_s");
+    o.deactivate_damping_cycles = p.Get<int>("can.deactivate_damping_cycles");
+    o.cycle_hz = p.Get<double>("rate_hz");
+    const std::string imu = p.Get<std::string>("can.imu_topic");
+    o.imu_topic = imu.empty() ? imu : TopicName(imu);
+    auto can = std::make_unique<CanBackend>(can::LoadCanConfig(path), o, AlmaJointNames(), law_->Config(), &participant());
+    can->Connect();  // every actuator answers, or a clear error naming the missing ones
+    can_ = can.get();
+    backend_ = std::move(can);
+  } else {
+    backend_ = std::make_unique<SimBackend>(participant(), topics);
+  }
   if (backend_->EventDriven()) {
     SetRate(0.0);
     backend_->SetListener(&JointDriverComponent::OnMeasurement, this);
@@ -76,11 +110,22 @@ void JointDriverComponent::OnConfigure(const runtime::Params& p) {
   last_seq_ = ~0ull;
 }
 
-void JointDriverComponent::OnActivate() { active_.store(true); }
-void JointDriverComponent::OnDeactivate() { active_.store(false); }
+void JointDriverComponent::OnActivate() {
+  if (can_) can_->Enable();  // every actuator ENABLED, or a clear error
+  reported_fault_ = 0;
+  ReportFault(0, nullptr);
+  active_.store(true);
+}
+
+void JointDriverComponent::OnDeactivate() {
+  active_.store(false);
+  if (can_) can_->Disable();  // damping, then DISABLE
+}
 
 void JointDriverComponent::OnCleanup() {
   active_.store(false);
+  ReportFault(0, nullptr);  // the text may belong to the backend
+  can_ = nullptr;
   if (backend_) backend_->SetListener(nullptr, nullptr);
   backend_.reset();
   command_sub_.reset();
@@ -124,6 +169,24 @@ void JointDriverComponent::Process(const Measurement& m) {
     target_.SetMode(timed_out ? JointMode::kDamping : idle_mode_);
   }
   law_->Compute(target_, m.q, m.qd, tau_, faults_);
+  if (can_) {
+    can_->PrepareTargets(target_, m.q, faults_);  // impedance commands, checked; adds the backend's fault bits
+    int code = can_->FaultCode();
+    const char* text = can_->FaultText();
+    if (code == 0) {
+      for (size_t j = 0; j < msg::NUM_JOINTS && code == 0; ++j) {
+        if (faults_[j] & kFaultCommandRejected) {
+          code = kCanFaultRejected;
+          text = "JointCommand rejected (non-finite, negative gain or beyond the actuator or joint limits): "
+                 "those joints in damping, nothing of it sent";
+        }
+      }
+    }
+    if (code != reported_fault_) {
+      reported_fault_ = code;
+      ReportFault(code, text);
+    }
+  }
   // JointState and Imu, stamped with the measurement time (sim time with backend: sim).
   runtime::FillHeader(state_.header(), m.stamp_ns, published_, "base");
   for (size_t j = 0; j < msg::NUM_JOINTS; ++j) {
@@ -141,7 +204,11 @@ void JointDriverComponent::Process(const Measurement& m) {
   imu_.orientation_valid(m.imu_valid);
   imu_pub_->Publish(imu_);
   state_pub_->Publish(state_);
-  backend_->Write(tau_, m.seq);  // last: in lockstep this answer lets the simulator take its next step
+  if (can_) {
+    can_->SendPrepared();  // the COMMANDs; with the emulator in the loop they complete the simulator's step
+  } else {
+    backend_->Write(tau_, m.seq);  // last: in lockstep this answer lets the simulator take its next step
+  }
   ++published_;
   processed_.fetch_add(1, std::memory_order_relaxed);
 }

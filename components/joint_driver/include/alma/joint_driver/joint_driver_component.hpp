@@ -2,7 +2,10 @@
 // Joint driver component (thesis (2.19)): JointCommand -> motor torques through a backend; publishes JointState
 // and Imu. Inputs: /alma/joint_command (JointCommand, command QoS). Outputs: /alma/joint_state (JointState,
 // sensor QoS) and /alma/imu (Imu, sensor QoS), one sample per backend measurement (1 kHz in the sim).
-// Parameters: docs/sim.md ("joint driver"). Event driven with `backend: sim` (runs on every simulator step).
+// Parameters: docs/sim.md ("joint driver") and docs/can-protocol.md (`can.*`). Event driven with `backend: sim`
+// (runs on every simulator step); with `backend: can` at rate_hz (can.cycle: driver) or on every complete set of
+// actuator STATUS frames (can.cycle: status, the hardware-in-the-loop emulator). CAN faults (silent actuator,
+// actuator fault, bus-off, rejected commands) are reported on ComponentStatus while the joints are in damping.
 #include "alma/joint_driver/backend.hpp"
 #include "alma/joint_driver/joint_law.hpp"
 #include "alma/runtime/component.hpp"
@@ -15,11 +18,15 @@
 
 namespace alma::joint_driver {
 
+class CanBackend;
+
 class JointDriverComponent : public runtime::Component {
  public:
   explicit JointDriverComponent(const runtime::ComponentContext& context) : Component(context) {}
   /// Measurements processed while Active (tests).
   std::uint64_t Processed() const { return processed_.load(); }
+  /// The CAN backend (null with backend: sim); tests read its statistics.
+  const CanBackend* Can() const { return can_; }
   /// JointCommand samples received (tests).
   std::uint64_t CommandsReceived() const { return command_sub_ ? command_sub_->Count() : 0; }
 
@@ -36,6 +43,8 @@ class JointDriverComponent : public runtime::Component {
   void Process(const Measurement& m);
   std::unique_ptr<JointLaw> law_;
   std::unique_ptr<Backend> backend_;
+  CanBackend* can_ = nullptr;  // backend_ when `backend: can` (impedance commands instead of torques)
+  int reported_fault_ = 0;
   std::unique_ptr<runtime::Subscription<msg::JointCommand>> command_sub_;
   std::unique_ptr<runtime::Publisher<msg::JointState>> state_pub_;
   std::unique_ptr<runtime::Publisher<msg::Imu>> imu_pub_;

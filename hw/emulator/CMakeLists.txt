@@ -1,0 +1,13 @@
+# Actuator emulator: answers on the CAN buses as the ALMA C actuators would (standalone, or with the Bullet sim in
+# the loop through the component `can_emulator`).
+alma_add_library(alma_can_emulator
+  SOURCES src/emulator.cpp
+  PUBLIC_LIBS alma_can)
+
+if(TARGET alma_runtime)
+  alma_add_library(alma_can_emulator_component
+    SOURCES src/emulator_component.cpp
+    PUBLIC_LIBS alma_can_emulator alma_runtime
+    PRIVATE_LIBS alma_joint_driver)
+  alma_add_cli_sources(SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/cli/register_can_emulator.cpp LIBS alma_can_emulator_component)
+endif()
