@@ -11,3 +11,12 @@ if(TARGET alma_runtime)
     PRIVATE_LIBS alma_joint_driver)
   alma_add_cli_sources(SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/cli/register_can_emulator.cpp LIBS alma_can_emulator_component)
 endif()
+
+# Sim + emulator + CAN joint driver in lockstep: the robot stands under a fixed PD command.
+if(TARGET alma_can_emulator_component AND TARGET alma_sim_component AND TARGET alma_joint_driver_component)
+  alma_add_gtest(test_can_hil
+    SOURCES test/test_can_hil.cpp
+    LIBS alma_can_emulator_component alma_sim_component alma_joint_driver_component alma_runtime_testing
+    LABELS can
+    TIMEOUT 600)
+endif()

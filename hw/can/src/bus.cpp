@@ -1,4 +1,5 @@
 #include <cstdio>
+#include <cstdlib>
 #include <stdexcept>
 
 #include "alma/can/bus.hpp"
@@ -6,11 +7,17 @@
 
 namespace alma::can {
 
+std::string DefaultUserPrefix() {
+  if (const char* p = std::getenv("ALMA_CAN_PREFIX")) return p;
+  if (const char* d = std::getenv("ALMA_DOMAIN_ID")) return std::string("domain") + d + "/";
+  return "";
+}
+
 std::unique_ptr<Bus> OpenBus(const std::string& spec, const std::string& user_prefix) {
   const auto colon = spec.find(':');
   const std::string kind = colon == std::string::npos ? "user" : spec.substr(0, colon);
   const std::string rest = colon == std::string::npos ? spec : spec.substr(colon + 1);
-  if (kind == "user") return OpenUserBus(rest, user_prefix);
+  if (kind == "user") return OpenUserBus(rest, user_prefix.empty() ? DefaultUserPrefix() : user_prefix);
   if (kind == "socketcan") return OpenSocketCanBus(rest);
   throw std::runtime_error("CAN bus '" + spec + "': unknown backend '" + kind + "' (expected socketcan:<ifname> or user:<channel>)");
 }

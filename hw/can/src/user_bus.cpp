@@ -383,7 +383,7 @@ std::unique_ptr<Bus> OpenUserBus(const std::string& channel, const std::string& 
 }
 
 bool InjectUserBusOff(const std::string& channel, int duration_ms, const std::string& user_prefix) {
-  UserBus bus(channel, user_prefix);
+  UserBus bus(channel, user_prefix.empty() ? DefaultUserPrefix() : user_prefix);
   return bus.SendBusOff(static_cast<std::uint32_t>(duration_ms < 0 ? 0 : duration_ms));
 }
 

@@ -52,8 +52,12 @@ class Bus {
 };
 
 /// Opens "socketcan:<ifname>" or "user:<channel>" (a bare name means user:<name>). `user_prefix` is prepended to
-/// user channels (keeps test runs apart). Throws std::runtime_error naming the bus and the reason.
+/// user channels (keeps test runs apart); empty: DefaultUserPrefix(). Throws std::runtime_error naming the bus and
+/// the reason.
 std::unique_ptr<Bus> OpenBus(const std::string& spec, const std::string& user_prefix = "");
+/// $ALMA_CAN_PREFIX, else "domain<ALMA_DOMAIN_ID>/" when ALMA_DOMAIN_ID is set (so every process of one isolated
+/// DDS domain shares its buses and no other), else "".
+std::string DefaultUserPrefix();
 
 /// True when this kernel has PF_CAN sockets (false here and in CI: EAFNOSUPPORT).
 bool SocketCanAvailable(std::string* why = nullptr);
