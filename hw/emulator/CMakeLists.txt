@@ -20,3 +20,9 @@ if(TARGET alma_can_emulator_component AND TARGET alma_sim_component AND TARGET a
     LABELS can
     TIMEOUT 600)
 endif()
+
+# `alma bench can`.
+if(TARGET alma_joint_driver_component)
+  alma_add_cli_sources(SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/cli/bench_can.cpp
+                       LIBS alma_can_emulator alma_joint_driver_component nlohmann_json::nlohmann_json)
+endif()
