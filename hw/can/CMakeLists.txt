@@ -23,3 +23,11 @@ alma_add_fuzzer(fuzz_can_decode
 
 # `alma can dump`, `alma can send`.
 alma_add_cli_sources(SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/cli/can_command.cpp LIBS alma_can)
+
+if(TARGET alma_runtime_testing)
+  alma_add_gtest(test_can_cli
+    SOURCES test/test_can_cli.cpp
+    LIBS alma_runtime_testing
+    LABELS can
+    TIMEOUT 120)
+endif()

@@ -1,0 +1,41 @@
+// `alma can dump` / `alma can send` on the user-space bus (the same commands work on socketcan:<if>).
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <fstream>
+#include <sstream>
+#include <thread>
+
+#include "alma/runtime/testing.hpp"
+
+namespace {
+
+namespace tk = alma::runtime::testkit;
+
+TEST(CanCli, DumpSeesWhatSendSends) {
+  const std::string alma = tk::AlmaExecutable();
+  const std::string prefix = "cli" + std::to_string(::getpid()) + "/";
+  const std::string out = std::string(ALMA_BINARY_DIR) + "/test_can_cli_" + std::to_string(::getpid()) + ".txt";
+  tk::ChildProcess dump({alma, "can", "dump", "user:cli", "--decode", "-n", "2", "--prefix", prefix, "--duration", "20"}, out);
+  // Send until dump (which may still be starting) has printed both frames.
+  auto contents = [&] {
+    std::ifstream f(out);
+    std::stringstream ss;
+    ss << f.rdbuf();
+    return ss.str();
+  };
+  ASSERT_TRUE(tk::WaitUntil([&] {
+    tk::RunCommand({alma, "can", "send", "user:cli", "201#8000800000000800", "--prefix", prefix});
+    tk::RunCommand({alma, "can", "send", "cli", "605#01", "--prefix", prefix});
+    return !dump.Running();
+  }, std::chrono::seconds(30), std::chrono::milliseconds(200)));
+  const std::string text = contents();
+  EXPECT_NE(text.find("201   [8]  80 00 80 00 00 00 08 00   COMMAND node 1"), std::string::npos) << text;
+  // A malformed frame is a clear error (exit code 2).
+  std::string err;
+  EXPECT_EQ(tk::RunCommand({alma, "can", "send", "user:cli", "12G#00", "--prefix", prefix}, &err), 2);
+  EXPECT_NE(err.find("hexadecimal"), std::string::npos) << err;
+  std::remove(out.c_str());
+}
+
+}  // namespace
