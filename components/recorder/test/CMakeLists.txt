@@ -1,3 +1,13 @@
 alma_add_gtest(recorder_mcap_test SOURCES mcap_test.cpp LIBS alma_recorder LABELS recorder TIMEOUT 120)
 alma_add_fuzzer(fuzz_mcap_reader SOURCES fuzz_mcap_reader.cpp LIBS alma_recorder
   CORPUS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_corpus SECONDS 30)
+
+# DDS tests run the `alma` executable (record, recover, info, play, export, plot).
+alma_add_gtest(recorder_dds_test SOURCES recorder_dds_test.cpp
+  LIBS alma_recorder_dds alma_runtime_testing nlohmann_json::nlohmann_json LABELS recorder TIMEOUT 300)
+add_dependencies(recorder_dds_test alma)
+
+add_executable(recorder_synthetic_stack synthetic_stack_main.cpp)
+target_link_libraries(recorder_synthetic_stack PRIVATE alma_runtime)
+alma_warnings(recorder_synthetic_stack)
+set_target_properties(recorder_synthetic_stack PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)

@@ -1,0 +1,37 @@
+// recorder_synthetic_stack SECONDS COUNTS_JSON: publishes the synthetic stack traffic (synthetic_stack.hpp) once
+// every topic has a subscriber (the recorder), then writes {"topic": sent, ...} to COUNTS_JSON.
+#include "synthetic_stack.hpp"
+
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <iostream>
+
+int main(int argc, char** argv) {
+  if (argc != 3) {
+    std::cerr << "usage: recorder_synthetic_stack SECONDS COUNTS_JSON\n";
+    return 2;
+  }
+  const double seconds = std::atof(argv[1]);
+  alma::runtime::Participant p("synthetic_stack");
+  alma::recorder::testing::SyntheticStack stack(p);
+  const uint64_t end = alma::runtime::SteadyNowNs() + 30'000'000'000ull;
+  while (!stack.Matched()) {
+    if (alma::runtime::SteadyNowNs() > end) {
+      std::cerr << "recorder_synthetic_stack: no subscriber on every topic after 30 s\n";
+      return 1;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  stack.Run(seconds);
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));  // reliable writers deliver the last samples
+  std::ofstream out(argv[2]);
+  out << "{";
+  bool first = true;
+  for (const auto& [topic, n] : stack.sent) {
+    out << (first ? "" : ", ") << "\"" << topic << "\": " << n;
+    first = false;
+  }
+  out << "}\n";
+  return out ? 0 : 1;
+}
