@@ -356,6 +356,66 @@ TEST(CanDriver, BusOffDampsAllJoints) {
   EXPECT_NE(rig.driver().LastError().find("leg_rf"), std::string::npos) << rig.driver().LastError();
 }
 
+// Hosted like in a launch file: the latched fault reaches /alma/component_status (error_code, last_error) while the
+// component stays active.
+TEST(CanDriver, FaultIsPublishedOnComponentStatus) {
+  tk::ShmGuard shm;
+  const std::string prefix = Prefix("status");
+  emulator::EmulatorOptions o;
+  o.user_prefix = prefix;
+  o.external = true;
+  emulator::Emulator emu(can::LoadCanConfig(kConfig), o);
+  std::mutex m;
+  std::condition_variable cv;
+  std::uint64_t answered = 0;
+  emu.SetTorqueCallback([&](std::uint64_t step, const double*, int) {
+    std::lock_guard<std::mutex> lock(m);
+    answered = step + 1;
+    cv.notify_all();
+  });
+  emu.Start();
+  rt::Participant p("test_can_status", tk::IsolatedTransport());
+  std::mutex sm;
+  msg::ComponentStatus last{};
+  rt::Subscription<msg::ComponentStatus> status(p, rt::kComponentStatusTopic, rt::QosProfile::kStatus,
+                                                [&](const msg::ComponentStatus& s) {
+                                                  if (s.name() != "joint_driver") return;
+                                                  std::lock_guard<std::mutex> lock(sm);
+                                                  last = s;
+                                                });
+  auto latest = [&] {
+    std::lock_guard<std::mutex> lock(sm);
+    return last;
+  };
+  rt::ComponentHost host(p);
+  YAML::Node params = DriverParams(prefix, "status");
+  params["command_timeout_s"] = 0.0;
+  host.Add(std::make_unique<JointDriverComponent>(rt::ComponentContext{"joint_driver", "joint_driver", &p}), params, "<test>");
+  host.Start();
+  ASSERT_TRUE(tk::WaitUntil([&] { return latest().state() == msg::LIFECYCLE_ACTIVE; }));
+  std::vector<double> z(static_cast<size_t>(emu.NumActuators()), 0.0);
+  auto step = [&](std::uint64_t k) {
+    emu.SetStates(k, k * 1000000ull, z.data(), z.data(), z.data());
+    std::unique_lock<std::mutex> lock(m);
+    return cv.wait_for(lock, std::chrono::seconds(20), [&] { return answered > k; });
+  };
+  std::uint64_t k = 0;
+  for (; k < 10; ++k) ASSERT_TRUE(step(k));
+  EXPECT_EQ(latest().error_code(), 0);
+  emu.SetSilent(emu.IndexOf("RH_HAA"), true);
+  ASSERT_TRUE(tk::WaitUntil([&] {
+    if (k < 2000) step(k++);
+    return latest().error_code() == kCanFaultSilent;
+  }));
+  const msg::ComponentStatus s = latest();
+  EXPECT_EQ(s.state(), msg::LIFECYCLE_ACTIVE);
+  EXPECT_NE(std::string(s.last_error().c_str()).find("RH_HAA (bus leg_rh user:leg_rh, node 1) stopped answering"), std::string::npos)
+      << s.last_error();
+  host.RequestStop();
+  host.Join();
+  emu.Stop();
+}
+
 // The driver's CAN cycle (close the STATUS set, check and encode 18 commands, send) allocates nothing.
 TEST(CanDriver, CycleDoesNotAllocate) {
   tk::ShmGuard shm;
