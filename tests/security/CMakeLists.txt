@@ -6,3 +6,9 @@ endif()
 add_test(NAME security_launch_test
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/launch_secure_test.sh $<TARGET_FILE:alma> ${PROJECT_SOURCE_DIR})
 set_tests_properties(security_launch_test PROPERTIES TIMEOUT 300 LABELS security)
+# The secured stack closes the door-push loop (simulator + joint driver | estimator + planner + WBC).
+if(EXISTS ${PROJECT_SOURCE_DIR}/config/launch/closed_loop_door_secure.yaml)
+  add_test(NAME security_closed_loop_test
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/closed_loop_secure_test.sh $<TARGET_FILE:alma> ${PROJECT_SOURCE_DIR})
+  set_tests_properties(security_closed_loop_test PROPERTIES TIMEOUT 300 LABELS security)
+endif()
