@@ -11,3 +11,10 @@ add_executable(recorder_synthetic_stack synthetic_stack_main.cpp)
 target_link_libraries(recorder_synthetic_stack PRIVATE alma_runtime)
 alma_warnings(recorder_synthetic_stack)
 set_target_properties(recorder_synthetic_stack PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
+
+# Component replay: the estimator's recorded inputs played into a fresh estimator (issue 7, item 4).
+if(TARGET alma_estimator_component)
+  alma_add_gtest(recorder_component_replay_test SOURCES component_replay_test.cpp
+    LIBS alma_recorder_dds alma_estimator_component alma_runtime_testing nlohmann_json::nlohmann_json
+    LABELS recorder TIMEOUT 300)
+endif()

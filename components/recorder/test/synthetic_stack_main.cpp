@@ -8,12 +8,14 @@
 #include <iostream>
 
 int main(int argc, char** argv) {
-  if (argc != 3) {
-    std::cerr << "usage: recorder_synthetic_stack SECONDS COUNTS_JSON\n";
+  if (argc != 3 && argc != 4) {
+    std::cerr << "usage: recorder_synthetic_stack SECONDS COUNTS_JSON [SHM_SEGMENT_MB]\n";
     return 2;
   }
   const double seconds = std::atof(argv[1]);
-  alma::runtime::Participant p("synthetic_stack");
+  alma::runtime::TransportConfig transport = alma::runtime::DefaultTransportConfig();
+  if (argc == 4) transport.shm_segment_bytes = static_cast<uint32_t>(std::atof(argv[3]) * 1024 * 1024);
+  alma::runtime::Participant p("synthetic_stack", transport);
   alma::recorder::testing::SyntheticStack stack(p);
   const uint64_t end = alma::runtime::SteadyNowNs() + 30'000'000'000ull;
   while (!stack.Matched()) {

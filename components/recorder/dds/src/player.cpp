@@ -126,6 +126,9 @@ PlayResult Play(const PlayOptions& options, const std::atomic<bool>* stop) {
     if (all || (stop != nullptr && stop->load())) break;
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
+  // A writer matches a reader before that reader has matched the writer (discovery is not symmetric in
+  // time); samples sent in between are dropped by the reader. Give the readers' side a moment.
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
 
   detail::RawSample sample;
   do {

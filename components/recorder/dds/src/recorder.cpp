@@ -14,6 +14,8 @@
 #include <fastdds/dds/subscriber/DataReaderListener.hpp>
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+#include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
 
 #include <algorithm>
 #include <chrono>
@@ -283,9 +285,18 @@ Recorder::Recorder(const RecorderOptions& options) : impl_(std::make_unique<Impl
   d.writer.Open(options.path, options.writer);  // throws naming the path
   auto* factory = dds::DomainParticipantFactory::get_instance();
   const runtime::TransportConfig transport = runtime::DefaultTransportConfig();
-  d.participant = factory->create_participant(static_cast<dds::DomainId_t>(transport.domain_id),
-                                              runtime::MakeParticipantQos(options.participant_name, transport),
-                                              &d, dds::StatusMask::none());
+  dds::DomainParticipantQos qos = runtime::MakeParticipantQos(options.participant_name, transport);
+  // Deeper receive queues than a component's: bursts (a descheduled receive thread, a large MpcPlan) must not
+  // overflow the recorder's shared-memory port or UDP socket.
+  for (auto& t : qos.transport().user_transports) {
+    if (auto shm = std::dynamic_pointer_cast<eprosima::fastdds::rtps::SharedMemTransportDescriptor>(t)) {
+      shm->port_queue_capacity(8192);
+    } else if (auto udp = std::dynamic_pointer_cast<eprosima::fastdds::rtps::UDPv4TransportDescriptor>(t)) {
+      udp->receiveBufferSize = 8u << 20;
+    }
+  }
+  d.participant = factory->create_participant(static_cast<dds::DomainId_t>(transport.domain_id), qos, &d,
+                                              dds::StatusMask::none());
   if (d.participant == nullptr) throw std::runtime_error("DDS: could not create the recorder's participant");
   d.own_prefix = d.participant->guid().guidPrefix;
   d.subscriber = d.participant->create_subscriber(dds::SUBSCRIBER_QOS_DEFAULT);
