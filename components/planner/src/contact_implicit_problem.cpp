@@ -41,6 +41,9 @@ struct ContactImplicitProblem::Workspace {
     tmp3x.setZero(3, nx);
     tmp3x2.setZero(3, nx);
     tmpnx.setZero(PairQuantities::kMaxDof, nx);
+    res_x.setZero(18, nx);
+    res_u.setZero(18, nu);
+    res.setZero();
     row_x.setZero(nx);
     row_u.setZero(nu);
     fx.setZero(nx, nx);
@@ -64,6 +67,8 @@ struct ContactImplicitProblem::Workspace {
   std::vector<Vector3d> frame_velocity;
   std::vector<MatrixXd> dr_dx, dvf_dx, dvf_du;
   MatrixXd dcom_dx, tmp3x, tmp3x2, tmpnx;
+  MatrixXd res_x, res_u;  ///< point-mass contact residual Jacobians (18 x nx, 18 x nu)
+  Eigen::Matrix<double, 18, 1> res;
   Eigen::RowVectorXd row_x, row_u;
   MatrixXd fx, fu;
   VectorXd f;
@@ -73,6 +78,9 @@ struct ContactImplicitProblem::Workspace {
 };
 
 namespace {
+
+/// Relative weight of the slack inputs of point-mass pairs (their penalty is the vector residual cost).
+constexpr double kPointMassSlackRegularization = 1e-3;
 
 /// Maps a derivative w.r.t. the model's tangent coordinates dq (nv) to the planner's state x:
 /// dq = [d r_IB, T(e) d e, d q_j]. Writes the q_b and q_j columns of `out` (other columns untouched).
@@ -168,7 +176,8 @@ ContactImplicitProblem::ContactImplicitProblem(std::shared_ptr<const model::Mode
   max_equalities_ = 4 * kNumFeet + 7 * npairs;
   max_inequalities_ = kNumFeet + 4 * npairs;
 
-  gait_ = Gait::FromName(config_.gait);
+  gait_ = Gait::FromName(config_.gait, config_.paw_height);
+  gait_.SetLeadIn(config_.gait_lead_in);
   targets_.alpha = config_.weights.alpha;
   targets_.base_position = config_.base_target_position;
   targets_.base_euler_zyx = config_.base_target_euler_zyx;
@@ -314,6 +323,7 @@ bool ContactImplicitProblem::LinearizeTerminal(const VectorXd& x, int worker, oc
 bool ContactImplicitProblem::RobotKinematics(const VectorXd& x, const Eigen::Ref<const VectorXd>& vj, Workspace& ws,
                                              bool derivatives) const {
   const int na = layout_.NumJoints();
+  if (!x.allFinite() || !vj.allFinite()) return false;  // (a diverged plant or iterate: report, never index with NaN)
   const Vector3d e = x.segment<3>(Layout::kBaseEuler);
   const Eigen::Quaterniond quat(RotationZyx<double>(e));
   ws.q.head<3>() = x.segment<3>(Layout::kBasePosition);
@@ -364,6 +374,7 @@ bool ContactImplicitProblem::Evaluate(double t, const VectorXd& x, const VectorX
                                       ocp::StageValues& out, ocp::StageApproximation* ap, bool) const {
   const int na = layout_.NumJoints();
   const double dt = config_.dt;
+  if (!u.allFinite()) return false;
   if (!RobotKinematics(x, u.segment(layout_.JointVelocity(), na), ws, deriv)) return false;
   const auto& kd = ws.kd;
   const Vector3d com = kd.com;
@@ -615,6 +626,9 @@ bool ContactImplicitProblem::Evaluate(double t, const VectorXd& x, const VectorX
   double cost = 0.0;
   AddCost(t, x, u, ws, deriv, dt, false, cost, deriv ? &ap->q : nullptr, deriv ? &ap->r : nullptr,
           deriv ? &ap->Q : nullptr, deriv ? &ap->R : nullptr);
+  if (config_.contact_model == ContactModel::kComplementarity)
+    for (int k = 0; k < layout_.NumPairs(); ++k)
+      if (!objects_[layout_.PairObject(k)]->IsGeometric()) AddPointMassContactCost(k, x, u, ws, deriv, dt, cost, ap);
   out.cost = cost;
   return std::isfinite(cost) && out.g.head(ne).allFinite() && out.h.head(ni).allFinite();
 }
@@ -687,6 +701,12 @@ void ContactImplicitProblem::AddCost(double t, const VectorXd& x, const VectorXd
       }
     }
   }
+  if (!state_only && alpha[2] != 0.0)  // running landing-point term of thrown objects
+    for (int j = 0; j < layout_.NumObjects(); ++j) {
+      const auto& oc = config_.objects[j];
+      if (oc.kind == ObjectKind::kBall && oc.landing_weight > 0.0 && t >= oc.landing_time - 1e-9)
+        AddBallLandingCost(j, x, scale * alpha[2] * oc.landing_weight, deriv, cost, gq, Hq);
+    }
   if (state_only && alpha[2] != 0.0) {
     // Terminal cost on where each object comes to rest if left alone after the horizon (the value of the free
     // motion beyond T): a door without spring coasts to theta + I v / d. Without this term a 1 s horizon is shorter
@@ -694,7 +714,7 @@ void ContactImplicitProblem::AddCost(double t, const VectorXd& x, const VectorXd
     for (int j = 0; j < layout_.NumObjects(); ++j) {
       const auto& oc = config_.objects[j];
       if (oc.kind == ObjectKind::kBall) {
-        AddBallLandingCost(j, x, scale * alpha[2] * oc.RestWeight(), deriv, cost, gq, Hq);
+        if (t >= oc.landing_time - 1e-9) AddBallLandingCost(j, x, scale * alpha[2] * oc.RestWeight(), deriv, cost, gq, Hq);
         continue;
       }
       if (oc.kind != ObjectKind::kDoor || oc.door.stiffness > 0.0 || !(oc.door.damping > 0.0)) continue;
@@ -762,7 +782,11 @@ void ContactImplicitProblem::AddCost(double t, const VectorXd& x, const VectorXd
   for (int k = 0; k < layout_.NumPairs(); ++k)
     for (int i = 0; i < 2; ++i) {
       const int is = layout_.Slack(k) + i;
-      diagonal_input(is, w.slack, u[is]);
+      // Point-mass pairs: the slack penalty is carried by AddPointMassContactCost (same value, full-rank
+      // Gauss-Newton Hessian); a small weight keeps the slack itself regularised.
+      const bool point_mass = !objects_[layout_.PairObject(k)]->IsGeometric() &&
+                              config_.contact_model == ContactModel::kComplementarity;
+      diagonal_input(is, point_mass ? kPointMassSlackRegularization * w.slack : w.slack, u[is]);
       // Smoothed l1 penalty on the slack: an exact penalty, so a small force at a distance (small p) is not cheap
       // the way it is under the quadratic term alone. w1 (sqrt(p^2 + e^2) - e).
       if (w.slack_l1 > 0.0) {
@@ -774,6 +798,53 @@ void ContactImplicitProblem::AddCost(double t, const VectorXd& x, const VectorXd
         }
       }
     }
+}
+
+void ContactImplicitProblem::AddPointMassContactCost(int k, const VectorXd& x, const VectorXd& u, Workspace& ws,
+                                                     bool deriv, double scale, double& cost,
+                                                     ocp::StageApproximation* ap) const {
+  // Slack penalty of a point-mass pair (2.11) with the gap (2.14) phi = |r_eo| and lambda = |f| (pulling allowed):
+  // w (p1^2 + p2^2) with p1 = phi lambda, p2 = phidot lambda. Written as the squared Frobenius norms of
+  //   E1 = r_eo f^T,  E2 = rdot_eo f^T      (|E1| = |r_eo| |f| = |p1|; |E2| = |rdot_eo| |f| >= |p2|)
+  // whose Gauss-Newton Hessian is full rank in r_eo while the ball is held (f != 0) and in f once it is released
+  // (r_eo != 0). The norms' linearisations vanish at r_eo = 0 and at f = 0: with w p1^2 alone the LQ model sees a
+  // separating ball, and a force at a distance, as free, and the solver pushes the ball from afar.
+  const int j = layout_.PairObject(k), fr = manipulation_frame_[layout_.PairPoint(k)];
+  const int iq = layout_.ObjectPosition(j), iv = layout_.ObjectVelocity(j), fk = layout_.ManipulationForce(k);
+  const Vector3d F = u.segment<3>(fk);
+  const Vector3d d = ws.kd.frame_position[fr] - x.segment<3>(iq);
+  // Relative velocity against the ball's velocity at the end of the step, v_o + dt vdot_o: an impulsive force
+  // at a node where ball and hand coincide would otherwise go unpenalised (the ball leaves only at the next node),
+  // and the ball could be "thrown" by force alone with the hand at rest (no impulsive acceleration in contact).
+  const double h = config_.dt;
+  const Vector3d dd = ws.frame_velocity[fr] - x.segment<3>(iv) - h * ws.f.segment<3>(iv);
+  for (int b = 0; b < 3; ++b) {
+    ws.res.segment<3>(3 * b) = d * F[b];
+    ws.res.segment<3>(9 + 3 * b) = dd * F[b];
+  }
+  const double w = scale * config_.weights.slack;
+  cost += w * ws.res.squaredNorm();
+  if (!deriv) return;
+  ws.res_x.setZero();
+  ws.res_u.setZero();
+  for (int b = 0; b < 3; ++b) {
+    auto rx1 = ws.res_x.middleRows<3>(3 * b);
+    rx1 = F[b] * ws.dr_dx[fr];
+    rx1.middleCols<3>(iq) -= F[b] * Matrix3d::Identity();
+    auto rx2 = ws.res_x.middleRows<3>(9 + 3 * b);
+    rx2 = F[b] * ws.dvf_dx[fr];
+    rx2.middleCols<3>(iv) -= F[b] * Matrix3d::Identity();
+    rx2.noalias() -= (h * F[b]) * ws.fx.middleRows<3>(iv);
+    ws.res_u.block<3, 1>(3 * b, fk + b) = d;
+    ws.res_u.middleRows<3>(9 + 3 * b) = F[b] * ws.dvf_du[fr];
+    ws.res_u.middleRows<3>(9 + 3 * b).noalias() -= (h * F[b]) * ws.fu.middleRows<3>(iv);
+    ws.res_u.block<3, 1>(9 + 3 * b, fk + b) += dd;
+  }
+  ap->q.noalias() += (2.0 * w) * ws.res_x.transpose() * ws.res;
+  ap->r.noalias() += (2.0 * w) * ws.res_u.transpose() * ws.res;
+  ap->Q.noalias() += (2.0 * w) * ws.res_x.transpose() * ws.res_x;
+  ap->R.noalias() += (2.0 * w) * ws.res_u.transpose() * ws.res_u;
+  ap->P.noalias() += (2.0 * w) * ws.res_u.transpose() * ws.res_x;
 }
 
 void ContactImplicitProblem::AddBallLandingCost(int j, const VectorXd& x, double w, bool deriv, double& cost,

@@ -24,20 +24,24 @@ Gait Gait::Trot(double swing_duration, double swing_height) {
               swing_height);
 }
 
-Gait Gait::PawUp(int foot) {
+Gait Gait::PawUp(int foot, double height, double lift_duration) {
   if (foot < 0 || foot >= kNumFeet) throw std::invalid_argument("paw-up gait: foot index out of range");
+  if (height < 0.0 || !(lift_duration > 0.0))
+    throw std::invalid_argument("paw-up gait: height must be >= 0 and lift_duration > 0");
   StanceFlags flags{true, true, true, true};
   flags[foot] = false;
   static const char* names[kNumFeet] = {"paw_up_lf", "paw_up_rf", "paw_up_lh", "paw_up_rh"};
-  return Gait(names[foot], {GaitPhase{flags, 1.0}}, 0.0);
+  Gait gait(names[foot], {GaitPhase{flags, 1.0}}, height);
+  gait.lift_duration_ = lift_duration;
+  return gait;
 }
 
-Gait Gait::FromName(const std::string& name) {
+Gait Gait::FromName(const std::string& name, double paw_height) {
   if (name == "stance") return Stance();
   if (name == "trot") return Trot();
   static const char* paw[kNumFeet] = {"paw_up_lf", "paw_up_rf", "paw_up_lh", "paw_up_rh"};
   for (int i = 0; i < kNumFeet; ++i)
-    if (name == paw[i]) return PawUp(i);
+    if (name == paw[i]) return PawUp(i, paw_height);
   throw std::invalid_argument("unknown gait '" + name + "' (known: stance, trot, paw_up_lf, paw_up_rf, paw_up_lh, paw_up_rh)");
 }
 
@@ -56,14 +60,23 @@ int Gait::PhaseAt(double t, double* time_in_phase) const {
 }
 
 StanceFlags Gait::Stance(double t) const {
+  if (t < start_time_ + lead_in_) return StanceFlags{true, true, true, true};
   double tau = 0.0;
-  return phases_[PhaseAt(t, &tau)].stance;
+  return phases_[PhaseAt(t - lead_in_, &tau)].stance;
 }
 
 double Gait::SwingNormalVelocity(int foot, double t) const {
+  if (t < start_time_ + lead_in_) return 0.0;
   double tau = 0.0;
-  const GaitPhase& phase = phases_[PhaseAt(t, &tau)];
-  if (phase.stance[foot] || phases_.size() == 1) return 0.0;  // permanently lifted feet hold their height
+  const GaitPhase& phase = phases_[PhaseAt(t - lead_in_, &tau)];
+  if (phase.stance[foot]) return 0.0;
+  if (phases_.size() == 1) {
+    // A permanently lifted foot: raised to the height h over the lift duration T (z = h (3 s^2 - 2 s^3)), then held.
+    const double since = t - start_time_ - lead_in_, T = lift_duration_;
+    if (since >= T) return 0.0;
+    const double s = since / T;
+    return swing_height_ * 6.0 * s * (1.0 - s) / T;
+  }
   // z(s) = h 64 s^3 (1-s)^3, s = tau / T: zero height and velocity at lift-off and touch-down, peak h at s = 1/2.
   const double T = phase.duration;
   const double s = tau / T;

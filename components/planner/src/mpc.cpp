@@ -9,7 +9,13 @@ namespace alma::planner {
 void Plan::Input(double t, const Eigen::VectorXd& x_measured, Eigen::VectorXd& u_out) const {
   const int k = std::clamp(static_cast<int>(std::floor((t - t0) / dt + 1e-9)), 0, Nodes() - 1);
   u_out = u[k];
-  if (!K.empty() && K[k].size() > 0) u_out.noalias() += K[k] * (x_measured - x[k]);
+  if (K.empty() || K[k].size() == 0) return;
+  // Feedback about the planned state at t (linear between the nodes), not about x_k: within a node the state
+  // moves under the held input, and gains times that motion would change, e.g., the impulse of a throw.
+  const double a = std::clamp((t - t0) / dt - k, 0.0, 1.0);
+  u_out.noalias() += K[k] * x_measured;
+  u_out.noalias() -= (1.0 - a) * (K[k] * x[k]);
+  u_out.noalias() -= a * (K[k] * x[k + 1]);
 }
 
 void Plan::State(double t, Eigen::VectorXd& x_out) const {
@@ -42,8 +48,12 @@ bool Mpc::Update(double t, const Eigen::VectorXd& x) {
     s.real_time_iteration = false;
     s.max_iterations = settings_.initial_iterations;
   } else {
-    const int shift = static_cast<int>(std::lround((t - last_t0_) / dt));
-    if (shift > 0) solver_->ShiftSolution(std::min(shift, N));
+    // The solver's stored solution starts at solver_t0_ (shifted on every update, also after a failure).
+    const int shift = static_cast<int>(std::lround((t - solver_t0_) / dt));
+    if (shift > 0) {
+      solver_->ShiftSolution(std::min(shift, N));
+      solver_t0_ += shift * dt;
+    }
     s.real_time_iteration = true;
     s.rti_iterations = settings_.iterations_per_update;
   }
@@ -53,18 +63,24 @@ bool Mpc::Update(double t, const Eigen::VectorXd& x) {
   stats_.solve_ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
   stats_.updates++;
   stats_.last_status = result.status;
-  const bool failed = result.status == ocp::SolveStatus::kNumericalFailure ||
-                      result.status == ocp::SolveStatus::kInvalidInput;
+  bool failed = result.status == ocp::SolveStatus::kNumericalFailure ||
+                result.status == ocp::SolveStatus::kInvalidInput || !std::isfinite(result.cost);
+  // A real-time iteration from an infeasible (shifted) nominal takes its best trial even when every rollout
+  // diverged; a cost that jumps by orders of magnitude over the last good plan's is such a step, not a plan.
+  if (started_ && !failed && std::abs(result.cost) > kCostBlowUp * std::max(std::abs(last_good_cost_), kCostFloor))
+    failed = true;
   const ocp::Trajectory& sol = solver_->Solution();
   bool finite = true;
   for (const auto& v : sol.u) finite = finite && v.allFinite();
   for (const auto& v : sol.x) finite = finite && v.allFinite();
   if (failed || !finite) {
     stats_.failures++;
+    if (plan_.valid) RestoreWarmStart(t);  // the next update starts from the last good plan, not the bad step
     return false;  // keep publishing the last good plan
   }
   started_ = true;
-  last_t0_ = t;
+  solver_t0_ = t;
+  last_good_cost_ = result.cost;
   plan_.t0 = t;
   plan_.dt = dt;
   plan_.x = sol.x;
@@ -74,6 +90,17 @@ bool Mpc::Update(double t, const Eigen::VectorXd& x) {
   for (int k = 0; k <= N; ++k) plan_.modes[k] = problem_->ModesAt(t + k * dt);
   plan_.valid = true;
   return true;
+}
+
+void Mpc::RestoreWarmStart(double t) {
+  const int N = plan_.Nodes();
+  const int shift = std::clamp(static_cast<int>(std::lround((t - plan_.t0) / plan_.dt)), 0, N);
+  guess_x_.resize(N + 1);
+  guess_u_.resize(N);
+  for (int k = 0; k <= N; ++k) guess_x_[k] = plan_.x[std::min(k + shift, N)];
+  for (int k = 0; k < N; ++k) guess_u_[k] = plan_.u[std::min(k + shift, N - 1)];
+  solver_->SetInitialGuess(guess_x_, guess_u_);
+  solver_t0_ = plan_.t0 + shift * plan_.dt;
 }
 
 }  // namespace alma::planner

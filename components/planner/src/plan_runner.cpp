@@ -14,6 +14,7 @@
 #include <fstream>
 #include <iostream>
 #include <limits>
+#include <stdexcept>
 
 #ifndef ALMA_PLOT_SCRIPT
 #define ALMA_PLOT_SCRIPT ""
@@ -168,6 +169,9 @@ double Metric(const Criterion& c, const Scenario& s, const ContactImplicitProble
 
 PlannerConfig ResolveRobotDefaults(const model::Model& model, PlannerConfig config) {
   if (config.nominal_joints.size() == 0) config.nominal_joints = DefaultStandingPose(model);
+  if (config.nominal_joints.size() != model.nj())  // checked here too: the standing height below indexes by it
+    throw std::invalid_argument("planner: nominal_joints has " + std::to_string(config.nominal_joints.size()) +
+                                " entries, the robot has " + std::to_string(model.nj()) + " joints");
   if (config.base_position.z() <= 0.0) {
     config.base_position.z() = StandingHeight(model, config, 0.03);
     config.base_target_position.z() = config.base_position.z();
@@ -215,6 +219,10 @@ PlanRunResult RunPlan(const Scenario& scenario, bool verbose) {
     }
     if (!mpc.plan().valid) throw std::runtime_error("planner: the first MPC solve failed");
     mpc.plan().Input(t, x, u);
+    if (!u.allFinite()) {  // the feedback policy blew up: a failed run, not a crash
+      result.diverged_at = t;
+      break;
+    }
     if (i % log_every == 0 || i == steps) {
       PlanSample sample;
       sample.t = t;

@@ -190,6 +190,8 @@ ObjectConfig ReadObject(MapReader r) {
   o.rest_weight = r.Number("rest_weight", o.rest_weight, -1, 1e8);
   o.landing_weight = r.Number("landing_weight", o.landing_weight, 0, 1e8);
   if (o.landing_weight > 0 && o.kind != ObjectKind::kBall) r.Fail("landing_weight", "only balls have a landing point");
+  o.landing_time = r.Number("landing_time", o.landing_time, 0, 1e4);
+  if (o.landing_time > 0 && o.kind != ObjectKind::kBall) r.Fail("landing_time", "only balls have a landing point");
   o.attached_to = r.String("attached_to", "");
   if (!o.attached_to.empty() && o.kind != ObjectKind::kBall) r.Fail("attached_to", "only balls can start attached to a contact frame");
   r.Finish();
@@ -355,6 +357,8 @@ Scenario LoadScenario(const std::string& name_or_file, const std::vector<std::st
   p.dt = planner.Number("dt", p.dt, 1e-3, 0.2);
   if (p.Nodes() < 2) planner.Fail("dt", "the horizon must hold at least 2 nodes");
   p.gait = planner.String("gait", p.gait);
+  p.gait_lead_in = planner.Number("gait_lead_in", p.gait_lead_in, 0, 100);
+  p.paw_height = planner.Number("paw_height", p.paw_height, 0, 0.5);
   try {
     Gait::FromName(p.gait);
   } catch (const std::invalid_argument& e) {

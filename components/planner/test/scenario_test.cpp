@@ -1,6 +1,10 @@
 // Scenario files: the built-ins load, overrides apply, bad files and bad overrides are clear errors.
 #include "alma/planner/scenario.hpp"
 
+#include "alma/model/model.hpp"
+#include "alma/planner/contact_implicit_problem.hpp"
+#include "alma/planner/plan_runner.hpp"
+
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -61,6 +65,62 @@ TEST(Scenario, BadValuesNameFileKeyAndExpectation) {
   ExpectError(file, {"robot.urdf=missing.urdf"}, "robot.urdf: file 'missing.urdf' does not exist");
   ExpectError(file, {"planner.gait=gallop"}, "unknown gait 'gallop'");
   ExpectError("no_such_scenario", {}, "no built-in scenario of that name");
+}
+
+// Issue #4 acceptance: bad config (unknown contact frame, object without mass, inconsistent dimensions) is a clear
+// error naming what and where: at load time when the file alone shows it, when the problem is built otherwise.
+TEST(Scenario, ObjectWithoutMassIsAClearError) {
+  const std::string file = Write("no_mass", R"(
+name: no_mass
+objects:
+  - {id: door, kind: door, hinge_position: [0.9, -0.45, 0], target: [0.5]}
+planner: {contacts: [ARM_EE]}
+)");
+  ExpectError(file, {}, "objects[0].mass: missing required key");
+  const std::string ball = Write("ball_no_mass", R"(
+name: ball_no_mass
+objects:
+  - {id: ball, kind: ball, radius: 0.05, target: [1, 0, 0.05]}
+)");
+  ExpectError(ball, {}, "objects[0].mass: missing required key");
+  ExpectError(Write("ok2", kDoor), {"objects.door.mass=0"}, "objects[0].mass: must be > 0");
+}
+
+TEST(Scenario, InconsistentDimensionsAreClearErrors) {
+  const std::string file = Write("dims", kDoor);
+  ExpectError(file, {"objects.door.target=[0.5,0.2]"}, "objects[0].target: expected 1 numbers, got 2");
+  ExpectError(file, {"objects.door.initial=[0,0,0]"}, "objects[0].initial: expected 1 numbers, got 3");
+  ExpectError(file, {"robot.base_position=[0,0]"}, "robot.base_position: expected 3 numbers, got 2");
+  ExpectError(file, {"planner.contact_radii=[0.02,0.03]"},
+              "planner.contact_radii: expected one radius per entry of planner.contacts (1)");
+  const std::string ball = Write("ball_dims", R"(
+name: ball_dims
+objects:
+  - {id: ball, kind: ball, mass: 0.5, target: [1.6, 0.05]}
+)");
+  ExpectError(ball, {}, "objects[0].target: expected 3 numbers, got 2");
+}
+
+TEST(Scenario, UnknownContactFrameIsAClearErrorWhenTheProblemIsBuilt) {
+  const Scenario s = LoadScenario(Write("frame", kDoor), {"planner.contacts=[ARM_EE,LF_TOE]"});
+  auto model = std::make_shared<const model::Model>(
+      model::Model::FromUrdfFile(s.planner.urdf_path, model::ModelOptions::AlmaC()));
+  try {
+    ContactImplicitProblem problem(model, ResolveRobotDefaults(*model, s.planner));
+    FAIL() << "expected an error naming LF_TOE";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("manipulation contact frame 'LF_TOE' does not exist"), std::string::npos)
+        << e.what();
+  }
+  // The robot's joint list must match the model.
+  const Scenario j = LoadScenario(Write("joints", kDoor), {"robot.joints=[0,0,0]"});
+  try {
+    ContactImplicitProblem problem(model, ResolveRobotDefaults(*model, j.planner));
+    FAIL() << "expected an error about the joint count";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("nominal_joints has 3 entries, the robot has 18 joints"), std::string::npos)
+        << e.what();
+  }
 }
 
 TEST(Scenario, BuiltinsLoad) {

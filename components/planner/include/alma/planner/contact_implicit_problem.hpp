@@ -117,6 +117,9 @@ class ContactImplicitProblem final : public ocp::Problem {
   double ManipulationRadius(int point) const {
     return config_.manipulation_radii.empty() ? 0.0 : config_.manipulation_radii[point];
   }
+  /// Slack penalty of a point-mass pair as the residuals r_eo f^T, rdot_eo f^T (see the .cpp).
+  void AddPointMassContactCost(int pair, const Eigen::VectorXd& x, const Eigen::VectorXd& u, Workspace& ws,
+                               bool derivatives, double scale, double& cost, ocp::StageApproximation* approx) const;
   void AddBallLandingCost(int object, const Eigen::VectorXd& x, double weight, bool derivatives, double& cost,
                           Eigen::VectorXd* gq, Eigen::MatrixXd* Hq) const;
 

@@ -27,10 +27,11 @@ class Gait {
   static Gait Stance();
   /// Diagonal pairs (LF+RH, RF+LH) alternate; each swing lasts `swing_duration`.
   static Gait Trot(double swing_duration = 0.35, double swing_height = 0.08);
-  /// One leg held up (e.g. LF paw-up for foot manipulation); `foot` index in LF, RF, LH, RH order.
-  static Gait PawUp(int foot);
+  /// One leg held up (e.g. LF paw-up for foot manipulation); `foot` index in LF, RF, LH, RH order. The foot is
+  /// raised to `height` over the first `lift_duration` of the paw-up (then held there: v*(t) = 0).
+  static Gait PawUp(int foot, double height = 0.0, double lift_duration = 0.3);
   /// "stance", "trot", "paw_up_lf" ... "paw_up_rh"; throws std::invalid_argument with the known names otherwise.
-  static Gait FromName(const std::string& name);
+  static Gait FromName(const std::string& name, double paw_height = 0.0);
 
   const std::string& Name() const { return name_; }
   StanceFlags Stance(double t) const;
@@ -39,6 +40,10 @@ class Gait {
   double SwingNormalVelocity(int foot, double t) const;
   /// Time shift (e.g. to start a gait at the current MPC time).
   void SetStartTime(double t0) { start_time_ = t0; }
+  /// All four feet stand for `seconds` after the start time before the schedule begins (e.g. time to move the
+  /// CoM over the support triangle before a paw-up).
+  void SetLeadIn(double seconds) { lead_in_ = seconds; }
+  double LeadIn() const { return lead_in_; }
   double Period() const { return period_; }
 
  private:
@@ -49,7 +54,9 @@ class Gait {
   std::vector<GaitPhase> phases_{GaitPhase{}};
   double period_ = 1.0;
   double swing_height_ = 0.0;
+  double lift_duration_ = 0.3;  ///< single-phase (paw-up) gaits: time to raise the lifted foot
   double start_time_ = 0.0;
+  double lead_in_ = 0.0;
 };
 
 }  // namespace alma::planner

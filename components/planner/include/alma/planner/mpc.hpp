@@ -20,7 +20,8 @@ struct Plan {
   bool valid = false;
   int Nodes() const { return static_cast<int>(u.size()); }
   /// Input at time t for the measured state x: zero-order hold of node k = floor((t - t0) / dt) with its
-  /// feedback law; clamped to the horizon. Writes into `u_out` (pre-sized, no allocation).
+  /// feedback law about the planned state at t, u_k + K_k (x - x*(t)), x*(t) linear between x_k and x_k+1;
+  /// clamped to the horizon. Writes into `u_out` (pre-sized, no allocation).
   void Input(double t, const Eigen::VectorXd& x_measured, Eigen::VectorXd& u_out) const;
   /// State reference at time t (linear interpolation).
   void State(double t, Eigen::VectorXd& x_out) const;
@@ -43,8 +44,9 @@ class Mpc {
  public:
   Mpc(std::shared_ptr<ContactImplicitProblem> problem, MpcSettings settings);
   ~Mpc();
-  /// Re-plans from state x at time t (shift + warm start + RTI). On failure (solver status or non-finite values)
-  /// keeps the last good plan and returns false.
+  /// Re-plans from state x at time t (shift + warm start + RTI). On failure (solver status, non-finite values, or
+  /// a cost blown up by orders of magnitude over the last good plan's) keeps the last good plan, warm starts the
+  /// next update from it, and returns false.
   bool Update(double t, const Eigen::VectorXd& x);
   const Plan& plan() const { return plan_; }
   const ocp::SolveResult& LastResult() const;
@@ -58,8 +60,13 @@ class Mpc {
   std::unique_ptr<ocp::SlqSolver> solver_;
   Plan plan_;
   MpcStatistics stats_;
+  /// After a failed update: warm start the solver from the last good plan shifted to t.
+  void RestoreWarmStart(double t);
+  static constexpr double kCostBlowUp = 1e4, kCostFloor = 1e2;
   bool started_ = false;
-  double last_t0_ = 0.0;
+  double solver_t0_ = 0.0;       ///< start time of the solver's stored solution
+  double last_good_cost_ = 0.0;
+  std::vector<Eigen::VectorXd> guess_x_, guess_u_;
 };
 
 }  // namespace alma::planner

@@ -27,6 +27,14 @@ struct ObjectConfig {
   /// Terminal weight on where the object comes to rest if released after the horizon (door without spring: coast
   /// angle; ball: ballistic landing point on the ground); < 0 means position_weight.
   double rest_weight = -1.0;
+  /// Ball only: running weight on the ballistic landing point (where the ball would land if it flew freely from
+  /// the node's state). The landing point is invariant in free flight, so this term is constant once the ball is
+  /// thrown and rewards reaching a good throw early (no procrastination of the release to the horizon's end).
+  double landing_weight = 0.0;
+  /// Ball only: task time [s, absolute] from which the landing point is scored (running and terminal terms): the
+  /// ball must be on its way by then. Absolute, so the receding horizon cannot postpone the throw (a terminal
+  /// landing term alone credits a held ball as if released at the horizon's end, and the release never comes).
+  double landing_time = 0.0;
   /// Ball only: start held at this contact frame (initial position = the frame's position), e.g. ARM_EE.
   std::string attached_to;
   double RestWeight() const { return rest_weight < 0 ? position_weight : rest_weight; }
@@ -86,6 +94,8 @@ struct PlannerConfig {
   double horizon = 1.0;  ///< T [s]
   double dt = 1.0 / 60;  ///< node spacing [s]; N = round(T / dt)
   std::string gait = "stance";
+  double gait_lead_in = 0.0;  ///< [s] all feet stand this long before the gait starts (Gait::SetLeadIn)
+  double paw_height = 0.0;    ///< [m] paw-up gaits: height the lifted foot is raised to
 
   CostWeights weights;
   ConstraintSettings constraints;
