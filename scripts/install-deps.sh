@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Installs the Debian 12 packages alma needs. Idempotent: does nothing when all are present.
+# Installs the Debian 12 packages alma needs and the npm test tools of tests/bag. Idempotent.
 set -euo pipefail
 packages=(
   build-essential cmake ccache pkg-config git
@@ -11,7 +11,10 @@ packages=(
   coinor-libipopt-dev libdart-dev
   iproute2 python3-matplotlib
   openssl clang libclang-rt-14-dev
+  libzstd-dev liblz4-dev
 )
+# node + npm for the test-only MCAP validators (tests/bag); keep a node that is already installed.
+if ! command -v node > /dev/null || ! command -v npm > /dev/null; then packages+=(nodejs npm); fi
 missing=()
 for p in "${packages[@]}"; do
   if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
@@ -20,10 +23,17 @@ for p in "${packages[@]}"; do
 done
 if [ ${#missing[@]} -eq 0 ]; then
   echo "install-deps: all ${#packages[@]} packages present"
-  exit 0
+else
+  sudo_cmd=()
+  if [ "$(id -u)" -ne 0 ]; then sudo_cmd=(sudo); fi
+  echo "install-deps: installing ${missing[*]}"
+  "${sudo_cmd[@]}" apt-get update -q
+  DEBIAN_FRONTEND=noninteractive "${sudo_cmd[@]}" apt-get install -y -q --no-install-recommends "${missing[@]}"
 fi
-sudo_cmd=()
-if [ "$(id -u)" -ne 0 ]; then sudo_cmd=(sudo); fi
-echo "install-deps: installing ${missing[*]}"
-"${sudo_cmd[@]}" apt-get update -q
-DEBIAN_FRONTEND=noninteractive "${sudo_cmd[@]}" apt-get install -y -q --no-install-recommends "${missing[@]}"
+# npm test tools, pinned by tests/bag/package-lock.json (again only when the lock file changed).
+bag_dir="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)/tests/bag"
+if [ -f "$bag_dir/package-lock.json" ] && { [ ! -f "$bag_dir/node_modules/.package-lock.json" ] ||
+    [ "$bag_dir/package-lock.json" -nt "$bag_dir/node_modules/.package-lock.json" ]; }; then
+  echo "install-deps: npm ci in tests/bag"
+  npm ci --prefix "$bag_dir" --no-audit --no-fund
+fi
