@@ -5,6 +5,7 @@
 #include "alma/runtime/host.hpp"
 #include "alma/runtime/launch.hpp"
 #include "alma/runtime/messages.hpp"
+#include "alma/runtime/publisher.hpp"
 #include "alma/runtime/subscription.hpp"
 #include "alma/runtime/testing.hpp"
 
@@ -104,6 +105,44 @@ TEST(RealtimeTest, OneThreadStepsInLaunchOrderAtEachRate) {
   EXPECT_LE(counts[1], counts[0]);
   EXPECT_GE(counts[1] + 1, counts[0]);
   EXPECT_NEAR(static_cast<double>(counts[2]), counts[0] / 2.0, 2.0) << "joint driver at half the rate";
+}
+
+// Subscription::Latest() hand-over (triple buffer): a reader polling while the DDS thread delivers never sees a
+// torn sample (all fields of one sample agree) and never goes back in time.
+TEST(RealtimeTest, LatestHandOverIsConsistentAndMonotonic) {
+  testkit::ShmGuard shm;
+  Participant writer_side("rt_handover_w", testkit::IsolatedTransport());
+  Participant reader_side("rt_handover_r", testkit::IsolatedTransport());
+  Publisher<alma::msg::JointState> pub(writer_side, "/alma/rt_handover", QosProfile::kState);
+  Subscription<alma::msg::JointState> sub(reader_side, "/alma/rt_handover", QosProfile::kState);
+  ASSERT_TRUE(testkit::WaitUntil([&] { return pub.MatchedSubscriptions() == 1 && sub.MatchedPublishers() == 1; }));
+  std::atomic<bool> done{false};
+  std::thread writer([&] {
+    alma::msg::JointState js{};
+    for (uint64_t k = 1; k <= 3000; ++k) {
+      js.header().seq(k);
+      for (auto& q : js.q()) q = static_cast<double>(k);
+      pub.Publish(js);
+      if (k % 64 == 0) std::this_thread::sleep_for(std::chrono::microseconds(200));
+    }
+    done = true;
+  });
+  alma::msg::JointState got{};
+  uint64_t last = 0, reads = 0;
+  bool torn = false, backwards = false;
+  const auto deadline = std::chrono::steady_clock::now() + testkit::kGenerousTimeout;
+  while (std::chrono::steady_clock::now() < deadline && !(done && last == 3000)) {
+    if (!sub.Latest(got)) continue;
+    ++reads;
+    for (double q : got.q()) torn = torn || q != static_cast<double>(got.header().seq());
+    backwards = backwards || got.header().seq() < last;
+    last = got.header().seq();
+  }
+  writer.join();
+  EXPECT_FALSE(torn) << "a sample mixed two publications";
+  EXPECT_FALSE(backwards) << "Latest() returned an older sample after a newer one";
+  EXPECT_GT(reads, 0u);
+  EXPECT_EQ(last, 3000u) << "the newest sample was not handed over";
 }
 
 const ComponentRegistry& DemoRegistry() {
