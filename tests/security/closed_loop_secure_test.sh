@@ -2,12 +2,13 @@
 # The secured stack still closes the door-push loop: config/launch/closed_loop_door_secure.yaml (simulator process
 # as `joint_driver`, control process as `wbc`) with a fresh security directory; the door (read by an `operator`
 # identity from the simulator's truth) must have opened by at least MIN_ANGLE rad; the launch exits cleanly.
-#   usage: closed_loop_secure_test.sh <alma executable> <source dir> [seconds] [min angle]
+#   usage: closed_loop_secure_test.sh <alma executable> <source dir> [simulated seconds] [min angle] [timeout s]
 set -euo pipefail
 alma="$1"
 src="$2"
-seconds="${3:-20}"
+sim_seconds="${3:-5}"
 min_angle="${4:-0.15}"
+timeout_s="${5:-200}"
 work="$(mktemp -d /tmp/alma_closed_loop_secure.XXXXXX)"
 launch_pid=""
 cleanup() {
@@ -18,15 +19,25 @@ trap cleanup EXIT
 export ALMA_DOMAIN_ID=$((20 + $$ % 200))
 "$alma" security init --out "$work/security" > /dev/null
 export ALMA_SECURITY_DIR="$work/security"
-"$alma" launch "$src/config/launch/closed_loop_door_secure.yaml" --duration "$seconds" > "$work/launch.log" 2>&1 &
+"$alma" launch "$src/config/launch/closed_loop_door_secure.yaml" > "$work/launch.log" 2>&1 &
 launch_pid=$!
-sleep $((seconds - 4))
-ALMA_SECURITY_IDENTITY=operator "$alma" topic echo /alma/sim/truth/objects -n 1 --timeout 10 --json-lines \
-  > "$work/door.json" 2> "$work/echo.log" || { echo "FAIL: no ObjectState from the secured simulator"; cat "$work/echo.log" "$work/launch.log"; exit 1; }
+# Lockstep: simulated time advances as fast as the controllers answer; wait for SIM_TIME simulated seconds.
+deadline=$((SECONDS + timeout_s))
+sim_time=0
+while [ "$SECONDS" -lt "$deadline" ]; do
+  kill -0 "$launch_pid" 2>/dev/null || { echo "FAIL: the secured closed loop stopped"; tail -20 "$work/launch.log"; exit 1; }
+  if ALMA_SECURITY_IDENTITY=operator "$alma" topic echo /alma/sim/truth/objects -n 1 --timeout 10 --json-lines       > "$work/door.json" 2> "$work/echo.log"; then
+    sim_time=$(python3 -c 'import json,sys; print(json.loads(open(sys.argv[1]).readline())["header"]["stamp_ns"] // 1000000000)' "$work/door.json")
+    [ "$sim_time" -ge "$sim_seconds" ] && break
+  fi
+  sleep 2
+done
+[ "$sim_time" -ge "$sim_seconds" ] || { echo "FAIL: simulated time $sim_time s < $sim_seconds s after ${timeout_s} s"; cat "$work/echo.log"; tail -20 "$work/launch.log"; exit 1; }
+kill -TERM "$launch_pid"
 rc=0
 wait "$launch_pid" || rc=$?
 launch_pid=""
-[ "$rc" -eq 0 ] || { echo "FAIL: secured closed loop exited $rc"; tail -20 "$work/launch.log"; exit 1; }
+[ "$rc" -eq 0 ] || { echo "FAIL: secured closed loop exited $rc on SIGTERM"; tail -20 "$work/launch.log"; exit 1; }
 python3 - "$work/door.json" "$min_angle" <<'PY'
 import json, sys
 m = json.loads(open(sys.argv[1]).readline())
