@@ -118,13 +118,30 @@ struct SlqSolver::Impl {
   std::vector<VectorXd> kff;
   double dV1 = 0, dV2 = 0;
 
+  // Equality condensation per stage (computed in the parallel LQ phase, independent of S and reg):
+  // Gauss-Jordan elimination with complete pivoting of e + C dx + D du = 0 picks m pivot inputs P and
+  // leaves p = nu - m free inputs F = z: du_P = Yx dx + y - M z, du_F = z, i.e. du = T dx + t + Nt z with
+  // Nt = [-M; I] (a non-orthonormal null-space basis of D). The stage becomes an unconstrained LQ stage
+  // in (dx, z): Ab = A + B_P Yx, Bb = B Nt, cb = d + B_P y, Qb, Rb = Nt^T R Nt, Pb, qb, rb.
+  struct Condensed {
+    int m = 0, dropped = 0;
+    std::vector<int> perm;  // nu: pivot inputs first, then the free ones
+    MatrixXd M, Yx, Ab, Bb, Qb, Rb, Pb, NtN;
+    MatrixXd MtYx, Gx;  // M'Yx (p x nx) and T'P_null T = (M'Yx)'(Nt'Nt)^{-1}(M'Yx) for the regularisation
+    VectorXd y, qb, rb, cb, Mty;
+  };
+  std::vector<Condensed> cond;
+  struct CondenseScratch {
+    MatrixXd Gt;           // (nu + nx + 1) x me: [D C e]^T, one equality per column
+    MatrixXd Bp, Rp, Pp, Z, W, E, X, L;
+    VectorXd rp, zy;
+    std::vector<int> rows, pivot_row, is_pivot, dropped;
+  };
+  std::vector<CondenseScratch> cscratch;
+
   // Backward-pass workspace.
-  MatrixXd S, SA, SB, Qxx, Quu, Qux, W, St;
-  VectorXd s, sd, qx, qu, tu;
-  MatrixXd Dt, V, Twy, Y, Qh, Qxh, Kh, Qzz, Wy1, Wy1b, Wy2, Wy2b;
-  VectorXd tau, wrow, wcol, y, quh, kh, tcol, tcol2;
-  std::vector<int> eq_rows, eq_dropped;
-  int dropped_rows = 0;
+  MatrixXd S, SA, SB, Qxx, Qzx, Qzz, St, Kz, KP, Wz;
+  VectorXd s, sd, sd0, qx, qz, kz, kP, Bk, tu, tz;
 
   // Line search.
   std::vector<Trial> trials;
@@ -160,17 +177,10 @@ struct SlqSolver::Impl {
   }
   bool CheckStage(const StageValues& v) const;
   int Backward();  // 0 ok, 1 indefinite, 2 numerical
-  int Project(const StageApproximation& a, int m);
-  /// M <- Q^T M (transpose = true) or M <- Q M, Q = H_0 ... H_{m-1}; 2 nu m cols flops instead of nu^2 cols.
-  template <class M>
-  void ApplyQLeft(M&& mat, int m, bool transpose);
-  /// M <- M Q.
-  template <class M>
-  void ApplyQRight(M&& mat, int m);
-  /// Level-3 versions for matrices with the compact WY form: Q^T M = M - V T^T V^T M, Q M = M - V T V^T M.
-  void ApplyQLeftWy(MatrixXd& mat, int m, bool transpose);
-  /// M Q = M - (M V) T V^T.
-  void ApplyQRightWy(MatrixXd& mat, int m);
+  /// Equality condensation of stage k (called from the LQ phase on `worker`); adds the penalty of
+  /// dependent rows to the stage cost. No allocation.
+  void Condense(int k, int worker);
+  int dropped_rows = 0;
   void RunTrial(Trial& t, int worker, bool feedforward);
   int LineSearch();  // index of the accepted trial or -1
   int rollouts = 0;  // of the last line search
@@ -222,17 +232,46 @@ void SlqSolver::Impl::Allocate() {
   K.assign(N, MatrixXd::Zero(nu, nx));
   kff.assign(N, VectorXd::Zero(nu));
 
-  S.setZero(nx, nx); SA.setZero(nx, nx); SB.setZero(nx, nu); Qxx.setZero(nx, nx); Quu.setZero(nu, nu);
-  Qux.setZero(nu, nx); W.setZero(nu, nx); St.setZero(nx, nx);
-  s.setZero(nx); sd.setZero(nx); qx.setZero(nx); qu.setZero(nu); tu.setZero(nu);
-  const int m = std::max(me, 1);
-  Dt.setZero(nu, m); V.setZero(nu, m); Twy.setZero(m, m); Wy1.setZero(m, std::max(nu, nx));
-  Wy1b.setZero(m, std::max(nu, nx)); Wy2.setZero(std::max(nu, nx), m); Wy2b.setZero(std::max(nu, nx), m); tcol.setZero(m); tcol2.setZero(m); Y.setZero(m, nx); Qh.setZero(nu, nu); Qxh.setZero(nu, nx);
-  Kh.setZero(nu, nx); Qzz.setZero(nu, nu);
-  eq_rows.assign(m, 0);
-  eq_dropped.assign(m, 0);
-  tau.setZero(m); wrow.setZero(std::max(nu, nx)); wcol.setZero(nu); y.setZero(m); quh.setZero(nu);
-  kh.setZero(nu);
+  S.setZero(nx, nx); SA.setZero(nx, nx); SB.setZero(nx, nu); Qxx.setZero(nx, nx); Qzx.setZero(nu, nx);
+  Qzz.setZero(nu, nu); St.setZero(nx, nx); Kz.setZero(nu, nx); Wz.setZero(nu, nx); KP.setZero(std::max(me, 1), nx);
+  s.setZero(nx); sd.setZero(nx); sd0.setZero(nx); qx.setZero(nx); qz.setZero(nu); kz.setZero(nu);
+  kP.setZero(std::max(me, 1)); Bk.setZero(nx); tu.setZero(nu); tz.setZero(nu);
+  Condensed c;
+  c.perm.assign(nu, 0);
+  c.M.setZero(me, nu);
+  c.Yx.setZero(me, nx);
+  c.y.setZero(me);
+  c.Ab.setZero(nx, nx);
+  c.Bb.setZero(nx, nu);
+  c.Qb.setZero(nx, nx);
+  c.Rb.setZero(nu, nu);
+  c.Pb.setZero(nu, nx);
+  c.NtN.setZero(nu, nu);
+  c.MtYx.setZero(nu, nx);
+  c.Gx.setZero(nx, nx);
+  c.Mty.setZero(nu);
+  c.qb.setZero(nx);
+  c.rb.setZero(nu);
+  c.cb.setZero(nx);
+  cond.assign(N, c);
+  cscratch.resize(T);
+  for (auto& w : cscratch) {
+    w.Gt.setZero(nu + nx + 1, std::max(me, 1));
+    w.Bp.setZero(nx, nu);
+    w.Rp.setZero(nu, nu);
+    w.Pp.setZero(nu, nx);
+    w.Z.setZero(nu, nx);
+    w.W.setZero(nu, nu);
+    w.E.setZero(std::max(me, 1), nx);
+    w.X.setZero(nx, nx);
+    w.L.setZero(nu, nu);
+    w.rp.setZero(nu);
+    w.zy.setZero(nu);
+    w.rows.assign(std::max(me, 1), 0);
+    w.pivot_row.assign(std::max(me, 1), 0);
+    w.is_pivot.assign(nu, 0);
+    w.dropped.assign(std::max(me, 1), 0);
+  }
 
   StageValues v;
   v.x_next = VectorXd::Zero(nx);
@@ -405,12 +444,15 @@ bool SlqSolver::Impl::RunLq() {
     defect[k] = a.x_next - x_nom[k + 1];
     node_merit[k] = StageMerit(a, k);
     AddPenalty(ni, a.h, lambda[k].data(), a.Hx, &a.Hu, a.q, &a.r, a.Q, &a.R, &a.P, ws);
+    Condense(k, worker);
     node_status[k] = kNodeOk;
   };
   pool.Run(N + 1, task);
   for (int k = 0; k <= N; ++k) {
     if (node_status[k] != kNodeOk) return false;
   }
+  dropped_rows = 0;
+  for (int k = 0; k < N; ++k) dropped_rows += cond[k].dropped;
   nominal_parts = NodeMerit{};
   nominal_defect_l1 = (x_nom[0] - x0).lpNorm<1>();
   for (int k = 0; k <= N; ++k) nominal_parts.Add(node_merit[k]);
@@ -420,259 +462,284 @@ bool SlqSolver::Impl::RunLq() {
   return std::isfinite(nominal_merit);
 }
 
-// Equality projection at one stage: Householder QR of D^T = Q [R1; 0], Q = [Q1 Q2] = H_0 ... H_{m-1}
-// (reflectors kept in V, tau), so D^+ = Q1 R1^{-T} and the null-space basis is N = Q2. Fills
-// Yw = -R1^{-T} C, yw = -R1^{-T} e: the range-space part of du in rotated coordinates.
-// Rows of D that are (numerically) linear combinations of the kept rows, e.g. a zero row of a pure state
-// constraint, are not projected: they enter the stage model as the quadratic penalty
-// (rho_eq / 2) |e_i + C_i dx + D_i du|^2 instead. Returns the number of projected rows.
-int SlqSolver::Impl::Project(const StageApproximation& a, int m) {
-  for (int i = 0; i < m; ++i) eq_rows[i] = i;
-  Dt.leftCols(m) = a.D.topRows(m).transpose();
-  const double scale = std::max(1.0, Dt.leftCols(m).cwiseAbs().maxCoeff());
-  int kept = m, dropped = 0, j = 0;
-  while (j < kept) {
-    const int len = nu - j;
-    auto x = Dt.col(j).tail(len);
-    const double norm = x.norm();
-    if (!(norm > 1e-8 * scale)) {  // dependent row: swap in the last candidate and retry column j
-      eq_dropped[dropped++] = eq_rows[j];
-      --kept;
-      if (j < kept) {
-        Dt.col(j) = Dt.col(kept);
-        eq_rows[j] = eq_rows[kept];
+// Equality condensation at one stage (parallel LQ phase). Gauss-Jordan elimination with complete pivoting
+// on [D C e]: m pivot inputs P (pivots of D), p = nu - m free inputs z = du_F, and
+//   du_P = Yx dx + y - M z,   i.e.  du = T dx + t + Nt z,  T = [Yx; 0], t = [y; 0], Nt = [-M; I].
+// Substituting into the stage model gives an unconstrained LQ stage in (dx, z):
+//   dx' = Ab dx + Bb z + cb,  Ab = A + B_P Yx,  Bb = B_F - B_P M,  cb = d + B_P y,
+//   Qb = Q + T'R T + T'P + P'T,  Rb = Nt'R Nt,  Pb = Nt'(R T + P),  qb = q + T'(R t + r) + P't,  rb = Nt'(R t + r).
+// Nt is not orthonormal: the Levenberg-Marquardt term reg Nt'Nt in z equals reg I on the null space of D,
+// i.e. the same regularisation as with an orthonormal basis. Rows of D that are (numerically) linear
+// combinations of the pivoted rows, e.g. a zero row of a pure state constraint, are not projected: they
+// enter the stage cost as the quadratic penalty (rho_eq / 2) |e_i + C_i dx + D_i du|^2 instead.
+void SlqSolver::Impl::Condense(int k, int worker) {
+  StageApproximation& a = approx[k];
+  Condensed& c = cond[k];
+  CondenseScratch& w = cscratch[worker];
+  const int ne = a.num_equalities;
+  c.m = 0;
+  c.dropped = 0;
+  if (ne == 0) return;
+  auto G = w.Gt.leftCols(ne);  // one equality [D_i C_i e_i]^T per column
+  G.topRows(nu) = a.D.topRows(ne).transpose();
+  G.middleRows(nu, nx) = a.C.topRows(ne).transpose();
+  G.row(nu + nx) = a.g.head(ne).transpose();
+  const double tol = 1e-8 * std::max(1.0, G.topRows(nu).cwiseAbs().maxCoeff());
+  std::fill(w.is_pivot.begin(), w.is_pivot.end(), 0);
+  int active = ne;
+  for (int i = 0; i < ne; ++i) w.rows[i] = i;
+  int m = 0;
+  while (active > 0) {
+    // Complete pivoting. Pivoted inputs are exactly zero in the unpivoted rows (below), so no mask is needed.
+    double best = 0.0;
+    int bi = -1, bc = -1;
+    for (int ii = 0; ii < active; ++ii) {
+      Eigen::Index j = 0;
+      const double v = G.col(w.rows[ii]).head(nu).cwiseAbs().maxCoeff(&j);
+      if (v > best) {
+        best = v;
+        bi = ii;
+        bc = static_cast<int>(j);
       }
-      continue;
     }
-    const double alpha = x[0] > 0 ? -norm : norm;
-    V.col(j).head(j).setZero();
-    auto v = V.col(j).tail(len);
-    v = x;
-    v[0] -= alpha;
-    const double vv = v.squaredNorm();
-    tau[j] = vv > 0.0 ? 2.0 / vv : 0.0;
-    if (j + 1 < kept) {
-      auto rest = Dt.block(j, j + 1, len, kept - j - 1);
-      auto w = wrow.head(kept - j - 1);
-      w.noalias() = rest.transpose() * v;
-      rest.noalias() -= (tau[j] * v) * w.transpose();
+    if (!(best > tol)) break;  // the remaining rows depend on the pivoted ones
+    const int i = w.rows[bi];
+    w.rows[bi] = w.rows[--active];
+    G.col(i) *= 1.0 / G(bc, i);
+    G(bc, i) = 1.0;
+    for (int r = 0; r < ne; ++r) {
+      if (r == i) continue;
+      const double f = G(bc, r);
+      if (f != 0.0) {
+        G.col(r) -= f * G.col(i);
+        G(bc, r) = 0.0;
+      }
     }
-    x.setZero();
-    x[0] = alpha;
-    ++j;
+    w.is_pivot[bc] = 1;
+    c.perm[m] = bc;
+    w.pivot_row[m] = i;
+    ++m;
   }
-  dropped_rows += dropped;
-  const double w = settings.equality_merit_penalty;
-  for (int d = 0; d < dropped; ++d) {
-    const int i = eq_dropped[d];
+  // Dependent rows: quadratic penalty on the original rows, added to the stage cost.
+  const double rho_eq = settings.equality_merit_penalty;
+  for (int d = 0; d < active; ++d) {
+    const int i = w.rows[d];
     const double e = a.g[i];
-    Qxx.noalias() += w * a.C.row(i).transpose() * a.C.row(i);
-    Quu.noalias() += w * a.D.row(i).transpose() * a.D.row(i);
-    Qux.noalias() += w * a.D.row(i).transpose() * a.C.row(i);
-    qx.noalias() += (w * e) * a.C.row(i).transpose();
-    qu.noalias() += (w * e) * a.D.row(i).transpose();
+    a.Q.noalias() += rho_eq * a.C.row(i).transpose() * a.C.row(i);
+    a.R.noalias() += rho_eq * a.D.row(i).transpose() * a.D.row(i);
+    a.P.noalias() += rho_eq * a.D.row(i).transpose() * a.C.row(i);
+    a.q.noalias() += (rho_eq * e) * a.C.row(i).transpose();
+    a.r.noalias() += (rho_eq * e) * a.D.row(i).transpose();
   }
-  if (kept == 0) return 0;
-  // Compact WY form Q = I - V T V^T (T upper triangular) for level-3 application to matrices.
-  auto Tm = Twy.topLeftCorner(kept, kept);
-  Tm.setZero();
-  for (int c = 0; c < kept; ++c) {
-    Twy(c, c) = tau[c];
-    if (c > 0) {
-      auto t = tcol.head(c);
-      t.noalias() = V.leftCols(c).transpose() * V.col(c);
-      auto t2 = tcol2.head(c);
-      t2.noalias() = Twy.topLeftCorner(c, c) * t;
-      Twy.col(c).head(c) = -tau[c] * t2;
-    }
+  c.dropped = active;
+  c.m = m;
+  if (m == 0) return;
+  const int p = nu - m;
+  for (int j = 0, f = m; j < nu; ++j) {
+    if (!w.is_pivot[j]) c.perm[f++] = j;
   }
-  // w = Q1^T du = -R1^{-T} (e + C dx) =: Yw dx + yw (kept rows).
-  auto R1t = Dt.topLeftCorner(kept, kept).transpose().triangularView<Eigen::Lower>();
-  auto Ym = Y.topRows(kept);
-  auto ym = y.head(kept);
-  for (int i = 0; i < kept; ++i) {
-    Ym.row(i) = -a.C.row(eq_rows[i]);
-    ym[i] = -a.g[eq_rows[i]];
-  }
-  R1t.solveInPlace(Ym);
-  R1t.solveInPlace(ym);
-  return kept;
-}
-
-template <class M>
-void SlqSolver::Impl::ApplyQLeft(M&& mat, int m, bool transpose) {
-  const int cols = static_cast<int>(mat.cols());
-  for (int step = 0; step < m; ++step) {
-    const int j = transpose ? step : m - 1 - step;
-    const int len = nu - j;
-    auto v = V.col(j).tail(len);
-    auto rows = mat.bottomRows(len);
-    auto w = wrow.head(cols);
-    w.noalias() = rows.transpose() * v;
-    rows.noalias() -= (tau[j] * v) * w.transpose();
-  }
-}
-
-template <class M>
-void SlqSolver::Impl::ApplyQRight(M&& mat, int m) {
-  const int rows_count = static_cast<int>(mat.rows());
+  auto M = c.M.topLeftCorner(m, p);
+  auto Yx = c.Yx.topRows(m);
+  auto y = c.y.head(m);
   for (int j = 0; j < m; ++j) {
-    const int len = nu - j;
-    auto v = V.col(j).tail(len);
-    auto cols = mat.rightCols(len);
-    auto w = wcol.head(rows_count);
-    w.noalias() = cols * v;
-    cols.noalias() -= w * (tau[j] * v).transpose();
+    const auto col = G.col(w.pivot_row[j]);
+    for (int f = 0; f < p; ++f) M(j, f) = col[c.perm[m + f]];
+    Yx.row(j) = -col.segment(nu, nx).transpose();
+    y[j] = -col[nu + nx];
   }
-}
-
-void SlqSolver::Impl::ApplyQLeftWy(MatrixXd& mat, int m, bool transpose) {
-  const int cols = static_cast<int>(mat.cols());
-  auto Vm = V.leftCols(m);
-  auto X = Wy1.topLeftCorner(m, cols);
-  X.noalias() = Vm.transpose() * mat;
-  auto Z = Wy1b.topLeftCorner(m, cols);
-  if (transpose) {
-    Z.noalias() = Twy.topLeftCorner(m, m).transpose() * X;
-  } else {
-    Z.noalias() = Twy.topLeftCorner(m, m) * X;
+  // Inputs permuted to [P F].
+  for (int j = 0; j < nu; ++j) {
+    const int pj = c.perm[j];
+    w.Bp.col(j) = a.B.col(pj);
+    w.Pp.row(j) = a.P.row(pj);
+    w.rp[j] = a.r[pj];
+    for (int i = 0; i < nu; ++i) w.Rp(i, j) = a.R(c.perm[i], pj);
   }
-  mat.noalias() -= Vm * Z;
+  const auto BP = w.Bp.leftCols(m);
+  const auto RxP = w.Rp.leftCols(m);  // R(:, P)
+  c.Ab = a.A;
+  c.Ab.noalias() += BP * Yx;
+  c.cb = defect[k];
+  c.cb.noalias() += BP * y;
+  // Z = R T + P, zy = R t + r (permuted rows).
+  w.Z = w.Pp;
+  w.Z.noalias() += RxP * Yx;
+  w.zy = w.rp;
+  w.zy.noalias() += RxP * y;
+  // Qb = Q + Yx' E + E' Yx with E = (Z_P + P_P) / 2 = R_PP Yx / 2 + P_P.
+  auto E = w.E.topRows(m);
+  E = 0.5 * (w.Z.topRows(m) + w.Pp.topRows(m));
+  w.X.noalias() = Yx.transpose() * E;
+  c.Qb = a.Q + w.X + w.X.transpose();
+  c.qb = a.q;
+  c.qb.noalias() += Yx.transpose() * w.zy.head(m);
+  c.qb.noalias() += w.Pp.topRows(m).transpose() * y;
+  if (p == 0) return;
+  auto Bb = c.Bb.leftCols(p);
+  Bb = w.Bp.rightCols(p);
+  Bb.noalias() -= BP * M;
+  auto Pb = c.Pb.topRows(p);
+  Pb = w.Z.bottomRows(p);
+  Pb.noalias() -= M.transpose() * w.Z.topRows(m);
+  auto rb = c.rb.head(p);
+  rb = w.zy.tail(p);
+  rb.noalias() -= M.transpose() * w.zy.head(m);
+  auto W = w.W.leftCols(p);  // R Nt
+  W = w.Rp.rightCols(p);
+  W.noalias() -= RxP * M;
+  auto Rb = c.Rb.topLeftCorner(p, p);
+  Rb = W.bottomRows(p);
+  Rb.noalias() -= M.transpose() * W.topRows(m);
+  auto NtN = c.NtN.topLeftCorner(p, p);
+  NtN.setIdentity();
+  NtN.noalias() += M.transpose() * M;
+  // The particular solution T dx + t is not orthogonal to the null space: regularising |P_null du|^2 (as an
+  // orthonormal basis does) adds reg (Nt'Nt z - M'(Yx dx + y)) to the z gradient and reg T'P_null T to the
+  // value function.
+  auto MtYx = c.MtYx.topRows(p);
+  MtYx.noalias() = M.transpose() * Yx;
+  c.Mty.head(p).noalias() = M.transpose() * y;
+  auto L = w.L.topLeftCorner(p, p);
+  L = NtN;
+  Eigen::Ref<MatrixXd> l_ref(L);
+  Eigen::LLT<Eigen::Ref<MatrixXd>> llt(l_ref);  // I + M'M is SPD
+  auto G1 = w.Z.topRows(p);
+  G1 = MtYx;
+  llt.matrixL().solveInPlace(G1);
+  c.Gx.noalias() = G1.transpose() * G1;
 }
 
-void SlqSolver::Impl::ApplyQRightWy(MatrixXd& mat, int m) {
-  const int rows = static_cast<int>(mat.rows());
-  auto Vm = V.leftCols(m);
-  auto X = Wy2.topLeftCorner(rows, m);
-  X.noalias() = mat * Vm;
-  auto Z = Wy2b.topLeftCorner(rows, m);
-  Z.noalias() = X * Twy.topLeftCorner(m, m);
-  mat.noalias() -= Z * Vm.transpose();
-}
-
-// Backward Riccati pass (discrete-time, with defects d_k = f(x_k, u_k) - x_{k+1}):
-//   Qxx = Q + A^T S A, Quu = R + B^T S B, Qux = P + B^T S A, qx = q + A^T (s + S d), qu = r + B^T (s + S d)
-//   du = K dx + k,  S <- Qxx + K^T Quu K + K^T Qux + Qux^T K,  s <- qx + K^T (Quu k + qu) + Qux^T k.
+// Backward Riccati pass (discrete-time, with defects d_k = f(x_k, u_k) - x_{k+1}) on the condensed stages
+// (in (dx, z), z = du without equalities):
+//   Qxx = Qb + Ab'S Ab, Qzz = Rb + Bb'S Bb + reg Nt'Nt, Qzx = Pb + Bb'S Ab, qx = qb + Ab'(s + S cb),
+//   qz = rb + Bb'(s + S cb); z = Kz dx + kz = -Qzz^{-1}(Qzx dx + qz);
+//   S <- Qxx + Qzx'Kz - reg Kz'Nt'Nt Kz,  s <- qx + Qzx'kz - reg Kz'Nt'Nt kz  (value of the regularised policy).
+// The O(reg) terms are dropped while reg is small (always for s at nodes without equalities, as before).
 int SlqSolver::Impl::Backward() {
-  dropped_rows = 0;
   S = terminal.Q;
   s = terminal.q;
   dV1 = 0;
   dV2 = 0;
   for (int k = N - 1; k >= 0; --k) {
     const StageApproximation& a = approx[k];
-    sd = s;
-    sd.noalias() += S * defect[k];
-    SA.noalias() = S * a.A;
-    SB.noalias() = S * a.B;
-    Qxx = a.Q;
-    Qxx.noalias() += a.A.transpose() * SA;
-    Quu = a.R;
-    Quu.noalias() += a.B.transpose() * SB;
-    Qux = a.P;
-    Qux.noalias() += SB.transpose() * a.A;
-    qx = a.q;
-    qx.noalias() += a.A.transpose() * sd;
-    qu = a.r;
-    qu.noalias() += a.B.transpose() * sd;
-
-    const int m = a.num_equalities > 0 ? Project(a, a.num_equalities) : 0;
+    const Condensed& c = cond[k];
+    const bool eq = c.m > 0;
+    const int m = c.m, p = nu - m;
+    const MatrixXd& Ab = eq ? c.Ab : a.A;
+    const MatrixXd& Qb = eq ? c.Qb : a.Q;
+    const VectorXd& qb = eq ? c.qb : a.q;
     MatrixXd& Kk = K[k];
     VectorXd& kk = kff[k];
-    if (m == 0) {
-      Qzz = Quu;
-      Qzz.diagonal().array() += reg;
-      Eigen::LLT<Eigen::Ref<MatrixXd>> llt(Qzz);
-      if (llt.info() != Eigen::Success) return 1;
-      Kk = -Qux;
-      llt.solveInPlace(Kk);
-      kk = -qu;
-      llt.solveInPlace(kk);
+    sd0 = s;  // s + S d: the original qu = r + B'(s + S d) for the model decrease
+    sd0.noalias() += S * defect[k];
+    if (eq) {
+      sd = s;
+      sd.noalias() += S * c.cb;
     } else {
-      // Rotated input coordinates du = Q [w; z]: w = Yw dx + yw fixed by the equalities, z free.
-      // Quu^ = Q^T Quu Q, Qux^ = Q^T Qux, qu^ = Q^T qu via the m reflectors (cheap for small m).
-      const int p = nu - m;
-      Qh = Quu;
-      ApplyQLeftWy(Qh, m, true);
-      ApplyQRightWy(Qh, m);
-      Qxh = Qux;
-      ApplyQLeftWy(Qxh, m, true);
-      quh = qu;
-      ApplyQLeft(quh, m, true);
-      auto Yw = Y.topRows(m);
-      auto yw = y.head(m);
-      auto Kh_w = Kh.topRows(m);
-      Kh_w = Yw;
-      kh.head(m) = yw;
-      if (p > 0) {
-        auto H21 = Qh.bottomLeftCorner(p, m);
-        auto qzz = Qzz.topLeftCorner(p, p);
-        qzz = Qh.bottomRightCorner(p, p);
-        qzz.diagonal().array() += reg;
-        auto qzx = Kh.bottomRows(p);  // -(Qux^_z + H21 Yw), then Kz in place
-        qzx = -Qxh.bottomRows(p);
-        qzx.noalias() -= H21 * Yw;
-        auto qzv = kh.tail(p);
-        qzv = -quh.tail(p);
-        qzv.noalias() -= H21 * yw;
-        Eigen::Ref<MatrixXd> qzz_ref(qzz);
-        Eigen::LLT<Eigen::Ref<MatrixXd>> llt(qzz_ref);
-        if (llt.info() != Eigen::Success) return 1;
-        llt.solveInPlace(qzx);  // Kz
-        llt.solveInPlace(qzv);  // kz
-      }
-      // Value function in rotated coordinates (the z rows of Quu^ K^ + Qux^ vanish up to -reg Kz):
-      //   S = Qxx + Qux^T K^ + Yw^T (Quu^_w K^ + Qux^_w),  s = qx + Qux^T k^ + K^T (Quu^ k^ + qu^).
-      auto W1 = W.topRows(m);
-      W1 = Qxh.topRows(m);
-      W1.noalias() += Qh.topRows(m) * Kh;
-      tu = quh;
-      tu.noalias() += Qh * kh;
-      S = Qxx;
-      S.noalias() += Qxh.transpose() * Kh;
-      S.noalias() += Yw.transpose() * W1;
-      s = qx;
-      s.noalias() += Qxh.transpose() * kh;
-      s.noalias() += Kh.transpose() * tu;
-      if (p > 0 && reg > 1e-6 * (1.0 + Qzz.diagonal().head(p).cwiseAbs().maxCoeff())) {
-        auto Kz = Kh.bottomRows(p);
-        S.noalias() -= reg * (Kz.transpose() * Kz);
-      }
-      const double kq = kh.dot(quh);
-      dV1 += kq;
-      dV2 += kh.dot(tu) - kq;
-      // Back to the original coordinates: K = Q K^, k = Q k^.
-      Kk = Kh;
-      ApplyQLeftWy(Kk, m, false);
-      kk = kh;
-      ApplyQLeft(kk, m, false);
-      St = S.transpose();
-      S += St;
-      S *= 0.5;
-      if (!(std::isfinite(dV1) && std::isfinite(dV2) && Kk.allFinite())) return 2;
-      continue;
+      sd = sd0;
     }
-    // Value function of the affine policy du = K dx + k:
-    //   S = Qxx + K^T Quu K + K^T Qux + Qux^T K,  s = qx + K^T (Quu k + qu) + Qux^T k.
-    // Without equalities K = -(Quu + reg I)^{-1} Qux, so K^T (Quu K + Qux) = -reg K^T K: the textbook
-    // S = Qxx + Qux^T K (dropping the O(reg) term while reg is small) saves two of the five nx-nu products.
-    tu = qu;
-    tu.noalias() += Quu * kk;
+    SA.noalias() = S * Ab;
+    Qxx = Qb;
+    Qxx.noalias() += Ab.transpose() * SA;
+    qx = qb;
+    qx.noalias() += Ab.transpose() * sd;
+    auto Kzm = Kz.topRows(p);
+    auto kzv = kz.head(p);
+    auto Qzxm = Qzx.topRows(p);
+    bool large_reg = false;
+    if (p > 0) {
+      const auto Bb = eq ? c.Bb.leftCols(p) : a.B.leftCols(p);
+      auto SBm = SB.leftCols(p);
+      SBm.noalias() = S * Bb;
+      auto Qzzm = Qzz.topLeftCorner(p, p);
+      Qzzm = eq ? c.Rb.topLeftCorner(p, p) : a.R.topLeftCorner(p, p);
+      Qzzm.noalias() += Bb.transpose() * SBm;
+      Qzxm = eq ? c.Pb.topRows(p) : a.P.topRows(p);
+      Qzxm.noalias() += SBm.transpose() * Ab;
+      auto qzv = qz.head(p);
+      qzv = eq ? c.rb.head(p) : a.r.head(p);
+      qzv.noalias() += Bb.transpose() * sd;
+      if (!eq) large_reg = reg > 1e-6 * (1.0 + Qzzm.diagonal().cwiseAbs().maxCoeff());
+      if (eq) {  // regularised model: Qzz + reg Nt'Nt, Qzx - reg M'Yx, qz - reg M'y (Qzx, qz regularised in place)
+        Qzzm.noalias() += reg * c.NtN.topLeftCorner(p, p);
+        Qzxm.noalias() -= reg * c.MtYx.topRows(p);
+        qzv.noalias() -= reg * c.Mty.head(p);
+      } else {
+        Qzzm.diagonal().array() += reg;
+      }
+      Eigen::Ref<MatrixXd> qzz_ref(Qzzm);
+      Eigen::LLT<Eigen::Ref<MatrixXd>> llt(qzz_ref);
+      if (llt.info() != Eigen::Success) return 1;
+      // (as before: with equalities the test uses the diagonal of the Cholesky factor)
+      if (eq) large_reg = reg > 1e-6 * (1.0 + Qzzm.diagonal().cwiseAbs().maxCoeff());
+      Kzm = -Qzxm;
+      llt.solveInPlace(Kzm);
+      kzv = -qzv;
+      llt.solveInPlace(kzv);
+    }
+    // Policy in the original coordinates: du_P = Yx dx + y - M (Kz dx + kz), du_F = Kz dx + kz.
+    if (eq) {
+      auto KPm = KP.topRows(m);
+      auto kPm = kP.head(m);
+      KPm = c.Yx.topRows(m);
+      kPm = c.y.head(m);
+      if (p > 0) {
+        KPm.noalias() -= c.M.topLeftCorner(m, p) * Kzm;
+        kPm.noalias() -= c.M.topLeftCorner(m, p) * kzv;
+      }
+      for (int j = 0; j < m; ++j) {
+        Kk.row(c.perm[j]) = KPm.row(j);
+        kk[c.perm[j]] = kPm[j];
+      }
+      for (int f = 0; f < p; ++f) {
+        Kk.row(c.perm[m + f]) = Kzm.row(f);
+        kk[c.perm[m + f]] = kzv[f];
+      }
+    } else {
+      Kk = Kzm;
+      kk = kzv;
+    }
+    // LQ model decrease in the original coordinates: dV1 += k'qu, dV2 += k'Quu k (Quu without reg).
+    Bk.noalias() = a.B * kk;
+    tu.noalias() = a.R * kk;
+    sd.noalias() = S * Bk;
+    const double kq = kk.dot(a.r) + Bk.dot(sd0);
+    dV1 += kq;
+    dV2 += kk.dot(tu) + Bk.dot(sd);
+    // Value function (Qzx, qz regularised here). Without equalities as before: textbook S = Qxx + Qzx'Kz,
+    // s = qx + Qzx'kz, exact value of the unregularised model (- reg K'K, - reg K'k) when reg is large.
+    // With equalities: s exact, s = qx + Qzx'kz + reg (Yx'M kz + Kz'(M'y - Nt'Nt kz)); S textbook for the
+    // regularised model, Qxx + reg T'P_null T + Qzx'Kz, or exact when reg is large:
+    // S = Qxx + Qzx'Kz + reg (Yx'M Kz + Kz'(M'Yx - Nt'Nt Kz)).
     S = Qxx;
-    S.noalias() += Qux.transpose() * Kk;
     s = qx;
-    s.noalias() += Qux.transpose() * kk;
-    if (reg > 1e-6 * (1.0 + Quu.diagonal().cwiseAbs().maxCoeff())) {
-      // Large Levenberg-Marquardt shift (indefinite Quu): keep the exact value of the regularised policy.
-      S.noalias() -= reg * (Kk.transpose() * Kk);
-      s.noalias() -= reg * (Kk.transpose() * kk);
+    if (p > 0) {
+      s.noalias() += Qzxm.transpose() * kzv;
+      if (eq) {
+        auto tzv = tz.head(p);
+        tzv = c.Mty.head(p);
+        tzv.noalias() -= c.NtN.topLeftCorner(p, p) * kzv;
+        s.noalias() += reg * (Kzm.transpose() * tzv);
+        s.noalias() += reg * (c.MtYx.topRows(p).transpose() * kzv);
+      } else if (large_reg) {
+        s.noalias() -= reg * (Kzm.transpose() * kzv);
+      }
+      S.noalias() += Qzxm.transpose() * Kzm;
+      if (eq && !large_reg) {
+        S.noalias() += reg * c.Gx;
+      } else if (eq) {
+        auto W2 = Wz.topRows(p);
+        W2 = c.MtYx.topRows(p);
+        W2.noalias() -= c.NtN.topLeftCorner(p, p) * Kzm;
+        S.noalias() += reg * (Kzm.transpose() * W2);
+        S.noalias() += reg * (c.MtYx.topRows(p).transpose() * Kzm);
+      } else if (large_reg) {
+        S.noalias() -= reg * (Kzm.transpose() * Kzm);
+      }
     }
     St = S.transpose();
     S += St;
     S *= 0.5;
-    const double kq = kk.dot(qu);
-    dV1 += kq;
-    dV2 += kk.dot(tu) - kq;
     if (!(std::isfinite(dV1) && std::isfinite(dV2) && Kk.allFinite())) return 2;
   }
   return S.allFinite() && s.allFinite() ? 0 : 2;
