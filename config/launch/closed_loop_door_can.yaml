@@ -21,7 +21,8 @@ processes:
         params:
           backend: can
           urdf: ../robot/alma_c.urdf
-          can: {config: ../hw/alma_c_can.yaml, cycle: status, imu_topic: /alma/sim/imu, status_timeout_s: 0.5}
+          can: {config: ../hw/alma_c_can.yaml, cycle: status, imu_topic: /alma/sim/imu, status_timeout_s: 0.5,
+                connect_timeout_s: 20}
   - name: control
     components:
       - name: estimator

@@ -15,7 +15,8 @@ processes:
         params:
           backend: can
           urdf: ../robot/alma_c.urdf
-          can: {config: ../hw/alma_c_can.yaml, cycle: status, imu_topic: /alma/sim/imu, status_timeout_s: 0.5}
+          can: {config: ../hw/alma_c_can.yaml, cycle: status, imu_topic: /alma/sim/imu, status_timeout_s: 0.5,
+                connect_timeout_s: 20}
       - name: sim
         type: sim
         params: {world: ../worlds/alma_c_stand.yaml, mode: lockstep, lockstep_timeout_s: 0.2}

@@ -255,7 +255,9 @@ void CanBackend::PrepareTargets(const JointTarget& t, const Eigen::Ref<const Eig
     } else if (mode == JointMode::kActive && !law_says_damp) {
       const can::ImpedanceCommand want{t.q_des[j], t.qd_des[j], t.kp[j], t.kd[j], t.tau_ff[j]};
       can_frame probe;
-      const bool within = std::abs(want.tau) <= limits_.tau_max[j] && std::abs(want.qd) <= limits_.qd_max[j];
+      // tau_ff within the joint's torque limit (a WBC that saturates exactly at the limit is fine); q*, qd*, kp, kd
+      // within the actuator's ranges (EncodeCommand). The measured velocity is limited by the law's brake above.
+      const bool within = std::abs(want.tau) <= limits_.tau_max[j] * (1.0 + 1e-9);
       if (within && can::EncodeCommand(a.node, a.scaling, want, probe) == can::CodecStatus::kOk) {
         c = want;
       } else {
@@ -296,13 +298,13 @@ void CanBackend::SendControlAll(can::ControlOp op) {
 }
 
 void CanBackend::WaitAll(const char* what, can::ControlOp op, const std::function<bool(const Act&)>& ok,
-                         bool throw_on_timeout) {
+                         bool throw_on_timeout, double timeout_s) {
   std::vector<std::uint64_t> before;
   {
     std::lock_guard<std::mutex> lock(mutex_);
     before = replies_;
   }
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(options_.connect_timeout_s);
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
   auto last_send = std::chrono::steady_clock::now() - std::chrono::seconds(1);
   std::vector<size_t> missing;
   for (;;) {
@@ -321,7 +323,7 @@ void CanBackend::WaitAll(const char* what, can::ControlOp op, const std::functio
     if (std::chrono::steady_clock::now() > deadline) break;
   }
   std::ostringstream msg;
-  msg << config_.source << ": backend can: " << what << ": no valid answer within " << options_.connect_timeout_s
+  msg << config_.source << ": backend can: " << what << ": no valid answer within " << timeout_s
       << " s from " << missing.size() << " actuator(s):";
   for (size_t j : missing) {
     const Act& a = acts_[j];
@@ -334,7 +336,8 @@ void CanBackend::WaitAll(const char* what, can::ControlOp op, const std::functio
 }
 
 void CanBackend::Connect() {
-  WaitAll("configure (QUERY)", can::ControlOp::kQuery, [](const Act&) { return true; }, true);
+  WaitAll("configure (QUERY)", can::ControlOp::kQuery, [](const Act&) { return true; }, true,
+          options_.connect_timeout_s);
 }
 
 void CanBackend::Enable() {
@@ -346,9 +349,11 @@ void CanBackend::Enable() {
     for (Act& a : acts_) a.missed = 0;
   }
   WaitAll("activate (CLEAR_FAULTS)", can::ControlOp::kClearFaults,
-          [](const Act& a) { return a.status.state != can::ActuatorState::kFault; }, true);
+          [](const Act& a) { return a.status.state != can::ActuatorState::kFault; }, true,
+          options_.connect_timeout_s);
   WaitAll("activate (ENABLE)", can::ControlOp::kEnable,
-          [](const Act& a) { return a.status.state == can::ActuatorState::kEnabled; }, true);
+          [](const Act& a) { return a.status.state == can::ActuatorState::kEnabled; }, true,
+          options_.connect_timeout_s);
   std::lock_guard<std::mutex> lock(mutex_);
   for (Act& a : acts_) a.fresh = true;  // the ENABLE replies are the first set (master: first Read)
   fresh_count_ = static_cast<int>(acts_.size());
@@ -380,7 +385,8 @@ void CanBackend::Disable() {
   cycling_.store(false);
   enabled_.store(false);
   WaitAll("deactivate (DISABLE)", can::ControlOp::kDisable,
-          [](const Act& a) { return a.status.state != can::ActuatorState::kEnabled; }, false);
+          [](const Act& a) { return a.status.state != can::ActuatorState::kEnabled; }, false,
+          std::min(0.5, options_.connect_timeout_s));  // best effort: their watchdogs damp anyway
 }
 
 void CanBackend::RxLoop() {

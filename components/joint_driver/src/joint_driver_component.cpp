@@ -1,5 +1,6 @@
 #include "alma/joint_driver/joint_driver_component.hpp"
 
+#include <cstdio>
 #include <filesystem>
 #include <stdexcept>
 
@@ -182,7 +183,8 @@ void JointDriverComponent::Process(const Measurement& m) {
         }
       }
     }
-    if (code != reported_fault_) {
+    if (code != reported_fault_) {  // one line per change (unbuffered stderr, no allocation)
+      if (code == kCanFaultRejected) std::fprintf(stderr, "[%s] %s\n", Name().c_str(), text);
       reported_fault_ = code;
       ReportFault(code, text);
     }

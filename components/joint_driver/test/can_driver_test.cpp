@@ -95,7 +95,8 @@ class SteppedRig {
     ASSERT_TRUE(tk::WaitUntil([&] {
       cmd_pub_->Publish(c);
       return driver_->CommandsReceived() > before;
-    }, tk::kGenerousTimeout, std::chrono::milliseconds(2)));
+    }, tk::kGenerousTimeout, std::chrono::milliseconds(2)))
+        << "state " << static_cast<int>(driver_->State()) << " " << driver_->LastError() << " " << driver_->CommandsReceived();
   }
   // One simulator step: every joint at q, qd; returns when the emulator answered.
   bool Step(double q = 0.1, double qd = 0.5) {

@@ -30,7 +30,12 @@ void EmulatorComponent::OnConfigure(const runtime::Params& p) {
   o.command_timeout_s = p.Get<double>("command_timeout_s");
   emulator_ = std::make_unique<Emulator>(config, o);
   SetRate(0.0);
-  if (!o.external) return;
+  // The actuators are powered from configure on (they answer QUERY/ENABLE, so a joint driver configured in
+  // parallel finds them); activate only connects the simulator (hil).
+  if (!o.external) {
+    emulator_->Start();
+    return;
+  }
   const auto& names = joint_driver::AlmaJointNames();
   joint_of_actuator_.assign(static_cast<size_t>(emulator_->NumActuators()), -1);
   for (int i = 0; i < emulator_->NumActuators(); ++i) {
@@ -57,6 +62,7 @@ void EmulatorComponent::OnConfigure(const runtime::Params& p) {
   enc_sub_ = std::make_unique<runtime::Subscription<msg::JointState>>(
       participant(), TopicName(p.Get<std::string>("sim.encoders_topic")), runtime::QosProfile::kState,
       [this](const msg::JointState& m) { OnEncoders(m); });
+  emulator_->Start();
 }
 
 void EmulatorComponent::OnEncoders(const msg::JointState& m) {
@@ -70,15 +76,9 @@ void EmulatorComponent::OnEncoders(const msg::JointState& m) {
   emulator_->SetStates(m.header().seq(), m.header().stamp_ns(), q_.data(), qd_.data(), tau_.data());
 }
 
-void EmulatorComponent::OnActivate() {
-  emulator_->Start();
-  active_.store(true);
-}
+void EmulatorComponent::OnActivate() { active_.store(true); }
 
-void EmulatorComponent::OnDeactivate() {
-  active_.store(false);
-  emulator_->Stop();
-}
+void EmulatorComponent::OnDeactivate() { active_.store(false); }
 
 void EmulatorComponent::OnCleanup() {
   active_.store(false);

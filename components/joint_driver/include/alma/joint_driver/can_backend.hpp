@@ -7,8 +7,8 @@
 //              answered by one STATUS. master: the driver paces the cycle (Read() at rate_hz closes the set of
 //              replies); otherwise (hardware in the loop) event driven: the law runs on every complete STATUS set.
 //   deactivate Disable(): damping (kp = 0, kd > 0) for a few cycles, then DISABLE.
-// Safety: a command that is non-finite, has negative gains or lies outside the actuator's ranges or the driver's
-// limits is never sent: that joint gets damping and kFaultCommandRejected. An actuator that misses max_missed
+// Safety: a command that is non-finite, has negative gains, a tau_ff beyond the joint's torque limit or a value
+// outside the actuator's ranges is never sent: that joint gets damping and kFaultCommandRejected. An actuator that misses max_missed
 // cycles in a row, reports a latching fault or the FAULT state, or a bus that goes bus-off, latches a fault: every
 // joint goes to damping and FaultText() names the cause (reported on ComponentStatus) until the next Enable().
 // The IMU is not on CAN: the backend reads an Imu topic (/alma/sim/imu with the simulator).
@@ -111,7 +111,8 @@ class CanBackend final : public Backend {
   void SendDampingAll();
   void SendControlAll(can::ControlOp op);
   void Latch(int code, const char* text);
-  void WaitAll(const char* what, can::ControlOp op, const std::function<bool(const Act&)>& ok, bool throw_on_timeout);
+  void WaitAll(const char* what, can::ControlOp op, const std::function<bool(const Act&)>& ok, bool throw_on_timeout,
+               double timeout_s);
   std::uint64_t NowNs() const;
 
   can::CanConfig config_;

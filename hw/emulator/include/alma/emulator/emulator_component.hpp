@@ -6,6 +6,7 @@
 //                    actuator has its COMMAND it publishes the torques on /alma/sim/motor_torque (JointCommand
 //                    tau_ff, header.seq = k), which is the lockstep answer of step k. The IMU is not on CAN: the
 //                    CAN joint driver reads /alma/sim/imu itself (can.imu_topic).
+// The emulated actuators answer on the buses from configure on (powered); activate connects the simulator.
 // Parameters: config (CAN config YAML, required), mode, user_prefix, command_timeout_s, sim.encoders_topic,
 // sim.torque_topic.
 #include <memory>
