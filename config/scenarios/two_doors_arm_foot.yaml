@@ -1,5 +1,7 @@
 # Two doors, arm end-effector and left-front foot as manipulation points (thesis 3.3, fig. 3.8, (2.18)).
 # n_obj = 2, n_mp = 2, n_cio = 4: nx = 34, nu = 50. Used by `alma bench mpc` case (c).
+# Door 1 (tall, behind) is in the arm's reach when open to its target; door 2 (low, in front) is pushed by the LF
+# foot in paw-up. The arm reaches door 1 over door 2: no-penetration holds on a panel, not beyond its edges.
 name: two_doors_arm_foot
 description: Push two doors to their targets with the arm end-effector and the left-front foot
 robot:
@@ -8,7 +10,7 @@ robot:
 objects:
   - id: door1
     kind: door
-    hinge_position: [0.82, -0.45, 0.0]
+    hinge_position: [0.76, -0.45, 0.0]
     yaw: 1.5707963
     width: 0.6
     height: 2.0
@@ -35,8 +37,12 @@ planner:
   dt: 0.0166666667
   mpc_rate: 60
   gait: paw_up_lf
+  gait_lead_in: 0.5        # stand on four feet first: time to move the CoM over the three-foot support
+  paw_height: 0.15         # the lifted LF foot is raised to 15 cm (door 2's panel spans 0 to 0.6 m)
   contacts: [ARM_EE, LF_FOOT]
-  weights: {alpha: [0, 1, 1], arm_joint: 0.1, slack: 3000}
+  iterations_per_update: 3
+  # manipulation_force: force is not free, so the planner pushes where the lever arm is long (not by the hinge)
+  weights: {alpha: [0, 1, 1], arm_joint: 0.1, slack: 3000, manipulation_force: 0.1}
 run:
   duration: 4.0
 criteria:

@@ -81,6 +81,8 @@ namespace {
 
 /// Relative weight of the slack inputs of point-mass pairs (their penalty is the vector residual cost).
 constexpr double kPointMassSlackRegularization = 1e-3;
+/// No-penetration beyond a door panel's edges: softplus smoothing [m] and relaxation slope (phi + k o >= 0).
+constexpr double kPanelEdgeSmoothing = 0.01, kPanelEdgeRelaxation = 10.0;
 
 /// Maps a derivative w.r.t. the model's tangent coordinates dq (nv) to the planner's state x:
 /// dq = [d r_IB, T(e) d e, d q_j]. Writes the q_b and q_j columns of `out` (other columns untouched).
@@ -166,6 +168,11 @@ ContactImplicitProblem::ContactImplicitProblem(std::shared_ptr<const model::Mode
                                 " entries, the robot has " + std::to_string(na) + " joints");
   for (int i = 0; i < na; ++i)
     if (model_->joint_names()[i].rfind("ARM_", 0) == 0) arm_joints_.push_back(i);
+  joint_leg_.assign(na, -1);  // leg joints by the {LF,RF,LH,RH}_ prefix of the foot frames' legs
+  static const char* legs[kNumFeet] = {"LF_", "RF_", "LH_", "RH_"};
+  for (int i = 0; i < na; ++i)
+    for (int leg = 0; leg < kNumFeet; ++leg)
+      if (model_->joint_names()[i].rfind(legs[leg], 0) == 0) joint_leg_[i] = leg;
   const double margin = config_.constraints.joint_limit_margin;
   joint_lower_ = model_->lower_position_limit().array() + margin;
   joint_upper_ = model_->upper_position_limit().array() - margin;
@@ -595,6 +602,27 @@ bool ContactImplicitProblem::Evaluate(double t, const VectorXd& x, const VectorX
       ap->Hx.row(ni + 1).segment(iq, n) = pq.dlambda_dq;
       ap->Hu.block<1, 3>(ni + 1, fk) = pq.dlambda_df;
     }
+    if (objects_[j]->HasContactFrame()) {
+      // The panel is finite: outside its frame the contact point may pass the panel's plane (e.g. the arm above a
+      // low door reaching a door behind it). phi + k o >= 0, o = smoothed distance outside the frame (softplus of
+      // each edge distance), so the constraint is phi >= 0 on the panel and relaxes beyond its edges.
+      const Eigen::Vector2d size = objects_[j]->ContactFrameSize();
+      const double m = objects_[j]->FrameMargin();
+      const double edge[4] = {m - pq.frame_coordinates[0], pq.frame_coordinates[0] - (size[0] - m),
+                              -pq.frame_coordinates[2], pq.frame_coordinates[2] - size[1]};
+      const int coordinate[4] = {0, 0, 2, 2};
+      const double sign[4] = {-1.0, 1.0, -1.0, 1.0};
+      for (int e = 0; e < 4; ++e) {
+        const double a = edge[e] / kPanelEdgeSmoothing;
+        const double softplus = a > 30 ? edge[e] : kPanelEdgeSmoothing * std::log1p(std::exp(a));
+        out.h[ni] += kPanelEdgeRelaxation * softplus;
+        if (!deriv) continue;
+        const double slope = kPanelEdgeRelaxation * sign[e] / (1.0 + std::exp(-a));
+        const int c = coordinate[e];
+        ap->Hx.row(ni).segment(iq, n) += slope * pq.dframe_dq.row(c);
+        ap->Hx.row(ni).noalias() += (slope * pq.dframe_dr.row(c)) * ws.dr_dx[f];
+      }
+    }
     ni += 2;
     if (cs.door_frame && objects_[j]->HasContactFrame()) {
       // Door-frame constraint (2.10): lambda * (s - m)(w - m - s) / w >= 0 and the same for the height, so a
@@ -683,9 +711,12 @@ void ContactImplicitProblem::AddCost(double t, const VectorXd& x, const VectorXd
       diagonal_state(Layout::kBasePosition + i, a * w.base[i], x[Layout::kBasePosition + i] - targets_.base_position[i]);
       diagonal_state(Layout::kBaseEuler + i, a * w.base[3 + i], x[Layout::kBaseEuler + i] - targets_.base_euler_zyx[i]);
     }
+    const StanceFlags stance_now = gait_.Stance(t);
     for (int i = 0; i < na; ++i) {
       const bool arm = std::find(arm_joints_.begin(), arm_joints_.end(), i) != arm_joints_.end();
-      diagonal_state(Layout::kJoints + i, a * (arm ? w.arm_joint : w.leg_joint),
+      // A lifted leg is a manipulator (paw-up): its posture is regularised like the arm's, not held at stance.
+      const bool lifted = joint_leg_[i] >= 0 && !stance_now[joint_leg_[i]];
+      diagonal_state(Layout::kJoints + i, a * (arm ? w.arm_joint : (lifted ? w.lifted_leg_joint : w.leg_joint)),
                      x[Layout::kJoints + i] - nominal_joints_[i]);
     }
   }

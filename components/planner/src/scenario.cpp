@@ -213,6 +213,7 @@ void ReadWeights(MapReader r, CostWeights& w) {
     r.Fail("", "weights must be >= 0");
   w.leg_joint = r.Number("leg_joint", w.leg_joint, 0, 1e8);
   w.arm_joint = r.Number("arm_joint", w.arm_joint, 0, 1e8);
+  w.lifted_leg_joint = r.Number("lifted_leg_joint", w.lifted_leg_joint, 0, 1e8);
   w.gait_force = r.Number("gait_force", w.gait_force, 0, 1e8);
   w.manipulation_force = r.Number("manipulation_force", w.manipulation_force, 0, 1e8);
   w.leg_joint_velocity = r.Number("leg_joint_velocity", w.leg_joint_velocity, 0, 1e8);

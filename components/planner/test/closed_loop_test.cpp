@@ -40,8 +40,11 @@ TEST(PlannerClosedLoop, DoorPushYawedBaseOtherTarget) {
 }
 TEST(PlannerClosedLoop, DoorPushArmStiffness5) { ExpectScenarioSucceeds("door_push_arm", {"objects.door.stiffness=5"}); }
 
-// The ball throw (config/scenarios/ball_throw.yaml) is not in the suite yet: the planner releases the ball at once
-// and the plant then violates the complementarity under the feedback policy (docs/planner.md, status).
+// Two doors, arm end-effector and left-front foot in paw-up (thesis 3.3): both within 0.05 rad of their targets.
+TEST(PlannerClosedLoop, TwoDoorsArmAndFoot) { ExpectScenarioSucceeds("two_doors_arm_foot"); }
+TEST(PlannerClosedLoop, TwoDoorsOtherTargetsAndStiffness) {
+  ExpectScenarioSucceeds("two_doors_arm_foot", {"objects.door1.target=[0.35]", "objects.door2.stiffness=4"});
+}
 
 }  // namespace
 }  // namespace alma::planner

@@ -137,6 +137,7 @@ class ContactImplicitProblem final : public ocp::Problem {
   std::vector<int> foot_frame_, manipulation_frame_;
   int ee_frame_ = 0;
   std::vector<int> arm_joints_;  ///< indices into q_j of the arm joints (velocity limits)
+  std::vector<int> joint_leg_;   ///< per joint: leg index (LF, RF, LH, RH) or -1
   Eigen::VectorXd joint_lower_, joint_upper_, joint_velocity_limit_;
   Eigen::VectorXd nominal_joints_;
   double mass_ = 0.0;

@@ -56,6 +56,7 @@ struct CostWeights {
   Eigen::Matrix<double, 6, 1> base = (Eigen::Matrix<double, 6, 1>() << 50, 50, 200, 50, 100, 100).finished(); ///< Q_r on q_b
   double leg_joint = 5.0;   ///< Q_r on leg joints
   double arm_joint = 0.5;   ///< Q_r on arm joints
+  double lifted_leg_joint = 0.5;  ///< Q_r on the joints of a leg whose foot is not in stance (paw-up, swing)
   double gait_force = 1e-3;         ///< R on f_g
   double manipulation_force = 1e-3; ///< R on f_m
   double leg_joint_velocity = 0.1;  ///< R on v_j (legs)
