@@ -7,6 +7,7 @@ set_tests_properties(deploy_install_test PROPERTIES TIMEOUT 900 LABELS deploy)
 # Real-time execution: one SCHED_FIFO thread for several components, launch-file syntax.
 if(TARGET alma_runtime_testing)
   alma_add_gtest(deploy_realtime_test SOURCES realtime_test.cpp LIBS alma_runtime_testing LABELS deploy TIMEOUT 120)
+  add_dependencies(deploy_realtime_test alma)
 endif()
 
 # Systemd readiness check (alma component wait-active) and clean stop on SIGTERM.

@@ -205,4 +205,17 @@ TEST(RealtimeTest, LaunchFileRealtimeErrorsNameTheKey) {
   std::filesystem::remove(path);
 }
 
+TEST(RealtimeTest, RealtimeDemoLaunchRuns) {
+  // config/launch/realtime_demo.yaml: one SCHED_FIFO thread for talker + listener (the listeners fail the launch
+  // if fewer than 200 samples/s arrive), a lower-priority monitor process.
+  testkit::ShmGuard shm;
+  testkit::IsolatedDomainId();
+  std::string output;
+  const int rc = testkit::RunCommand({testkit::AlmaExecutable(), "launch",
+                                      std::string(ALMA_SOURCE_DIR) + "/config/launch/realtime_demo.yaml",
+                                      "--duration", "5"}, &output);
+  EXPECT_EQ(rc, 0) << output;
+  if (geteuid() == 0) EXPECT_EQ(output.find("not permitted"), std::string::npos) << output;
+}
+
 }  // namespace
