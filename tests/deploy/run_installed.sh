@@ -14,6 +14,10 @@ echo "== alma model info config/robot/alma_c.urdf (relative: resolved in share/a
 echo "== alma model check (default URDF, 20 samples)"
 "$alma" model check config/robot/alma_c.urdf --samples 20
 
+echo "== alma launch --check: every installed launch file (its params, worlds, URDFs resolve in share/alma)"
+for f in "$prefix"/share/alma/config/launch/*.yaml "$prefix"/share/alma/config/dds/*.yaml; do
+  "$alma" launch "$f" --check > "$work/check.log" 2>&1 || { echo "FAIL: $f"; cat "$work/check.log"; exit 1; }
+done
 echo "== alma launch config/launch/demo_talker_listener.yaml --duration 3"
 "$alma" launch config/launch/demo_talker_listener.yaml --duration 3
 
