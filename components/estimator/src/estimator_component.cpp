@@ -1,6 +1,7 @@
 // EstimatorComponent: adapts Imu/JointState to the DDS-free StateEstimator and ObjectEstimator, publishes
 // RobotState/ObjectState (or republishes the simulator's truth with use_ground_truth).
 #include "alma/estimator/estimator_component.hpp"
+#include "alma/runtime/param_paths.hpp"
 
 #include "alma/paths/data_dir.hpp"
 #include "alma/runtime/params.hpp"
@@ -137,7 +138,7 @@ void EstimatorComponent::OnConfigure(const runtime::Params& p) {
   use_ground_truth_ = p.Get<bool>("use_ground_truth");
   max_rejected_ = p.Get<int>("max_rejected_samples");
 
-  std::string urdf = p.Get<std::string>("urdf");
+  std::string urdf = runtime::ResolveParamPath(p.Get<std::string>("urdf"), p);
   if (urdf.empty()) urdf = DefaultUrdf();
   if (!std::ifstream(urdf).good()) {
     throw std::invalid_argument("estimator parameter 'urdf': cannot read '" + urdf + "'");
@@ -175,7 +176,7 @@ void EstimatorComponent::OnConfigure(const runtime::Params& p) {
   double initial_angle = p.Get<double>("door.initial_angle");
   door_name_ = p.Get<std::string>("door.name");
   bool door_enabled = p.Get<bool>("door.enabled");
-  const std::string world = p.Get<std::string>("world");
+  const std::string world = runtime::ResolveParamPath(p.Get<std::string>("world"), p);
   bool from_world = false;
   if (!world.empty()) {
     from_world = LoadWorldDoor(world, door_name_, d, initial_angle, door_name_);
@@ -183,7 +184,8 @@ void EstimatorComponent::OnConfigure(const runtime::Params& p) {
     door_enabled = true;
     // The simulator's door turns about +z (docs/sim.md), the planner's about -z (R_IO = Rz(yaw - theta)): with the
     // same hinge and yaw, theta_planner = -theta_sim gives the same panel and the same dynamics (Q = (d x f)_z),
-    // with the robot on the -y_O side. Published angles are in the simulator's convention (as the truth).
+    // with the robot on the -y_O side. Published angles are in the planner's convention (/alma/object_state is what
+    // the planner consumes; compare with the truth as -theta_sim).
     d.rest_angle = -d.rest_angle;
     initial_angle = -initial_angle;
   }
@@ -254,6 +256,13 @@ runtime::StepStatus EstimatorComponent::StepTruth(const runtime::StepContext&) {
   }
   if (truth_objects_sub_->Latest(objects_) && objects_.header().seq() != last_truth_objects_seq_) {
     last_truth_objects_seq_ = objects_.header().seq();
+    // Simulated doors turn about +z, the planner's about -z: republish them in the planner's convention.
+    for (uint32_t i = 0; door_sign_ < 0 && i < std::min<uint32_t>(objects_.count(), msg::MAX_OBJECTS); ++i) {
+      auto& e = objects_.objects()[i];
+      if (e.kind() != msg::OBJECT_KIND_DOOR) continue;
+      e.q()[0] = -e.q()[0];
+      e.v()[0] = -e.v()[0];
+    }
     if (!object_pub_->Publish(objects_)) return runtime::StepStatus::Error(3, "ObjectState publish refused");
   }
   return runtime::StepStatus::Ok();
@@ -351,8 +360,8 @@ void EstimatorComponent::FillObjectState(uint64_t stamp_ns) {
   e.nv(1);
   e.q().fill(0.0);
   e.v().fill(0.0);
-  e.q()[0] = door_sign_ * door_->q()[0];
-  e.v()[0] = door_sign_ * door_->v()[0];
+  e.q()[0] = door_->q()[0];  // the planner's convention (what the planner consumes), for world doors too
+  e.v()[0] = door_->v()[0];
   e.estimated(true);
 }
 

@@ -202,9 +202,10 @@ TEST(EstimatorComponent, DoorFromTheSimWorldFile) {
   }, std::chrono::seconds(60), std::chrono::milliseconds(2)));
   std::remove(world.c_str());
   EXPECT_STREQ(os.objects()[0].name().data(), "front");
-  EXPECT_LT(os.objects()[0].q()[0], 0.299);  // the spring (k = 50) closes the door
-  EXPECT_GT(os.objects()[0].q()[0], -0.3);
-  EXPECT_LT(os.objects()[0].v()[0], 0.0);
+  // Planner convention: the world's door at theta_sim = 0.3 is theta = -0.3, and the spring (k = 50) closes it.
+  EXPECT_GT(os.objects()[0].q()[0], -0.299);
+  EXPECT_LT(os.objects()[0].q()[0], 0.3);
+  EXPECT_GT(os.objects()[0].v()[0], 0.0);
   host.RequestStop();
   host.Join();
   EXPECT_FALSE(host.AnyFailed());

@@ -3,6 +3,7 @@
 #include "alma/model/model.hpp"
 #include "alma/planner/euler.hpp"
 #include "alma/planner/plan_runner.hpp"
+#include "alma/runtime/param_paths.hpp"
 
 #include <algorithm>
 
@@ -22,7 +23,8 @@ void PlannerComponent::DeclareParams(runtime::ParamSchema& s) {
 }
 
 void PlannerComponent::OnConfigure(const runtime::Params& p) {
-  scenario_ = LoadScenario(p.Get<std::string>("scenario"), p.Get<std::vector<std::string>>("set"));
+  scenario_ = LoadScenario(runtime::ResolveParamPath(p.Get<std::string>("scenario"), p),
+                           p.Get<std::vector<std::string>>("set"));
   auto model = std::make_shared<const model::Model>(
       model::Model::FromUrdfFile(scenario_.planner.urdf_path, model::ModelOptions::AlmaC()));
   const PlannerConfig config = ResolveRobotDefaults(*model, scenario_.planner);

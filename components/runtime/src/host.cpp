@@ -171,7 +171,10 @@ void ComponentHost::Start() {
   }
 }
 
-void ComponentHost::RequestStop() { stop_.store(true, std::memory_order_release); }
+void ComponentHost::RequestStop() {
+  stop_.store(true, std::memory_order_release);
+  barrier_cv_.notify_all();
+}
 
 void ComponentHost::Join() {
   for (auto& entry : entries_) {
@@ -406,6 +409,14 @@ void ComponentHost::RunComponent(Entry& e) {
   publish_status(SteadyNowNs());
   bool ok = c.Configure(e.params, e.source, e.key_prefix);
   if (!ok) fail("configure failed");
+  {
+    // Activate only when every component of the process has configured (all its readers and writers exist), so
+    // that no component starts publishing while another one is still creating its DDS entities.
+    std::unique_lock<std::mutex> lock(barrier_mutex_);
+    ++configured_;
+    barrier_cv_.notify_all();
+    barrier_cv_.wait(lock, [&] { return configured_ >= entries_.size() || stop_.load(std::memory_order_acquire); });
+  }
   if (ok) {
     publish_status(SteadyNowNs());
     ok = c.Activate();

@@ -95,6 +95,9 @@ void WbcComponent::DeclareParams(runtime::ParamSchema& s) {
   s.DoubleList("joint_kp").Size(msg::NUM_JOINTS).Range(0.0, 1e4).Doc("output kp of (2.19), N m / rad (default 0)");
   s.DoubleList("joint_kd").Size(msg::NUM_JOINTS).Range(0.0, 1e3).Doc("output kd of (2.19), N m s / rad (default 2)");
   s.Double("damping_kd").Default(5.0).Range(0.01, 1e3).Doc("kd of the damping command, N m s / rad");
+  s.Double("startup_hold_kp").Default(200.0).Range(0.0, 1e4)
+      .Doc("before the first active command: hold the first measured joint positions with this kp (0: damping)");
+  s.Double("startup_hold_kd").Default(4.0).Range(0.0, 1e3).Doc("kd of the start-up hold, N m s / rad");
   s.Int("max_consecutive_failures").Default(3).Range(1, 1000);
   s.String("plan_topic").Default("/alma/mpc_plan");
   s.String("robot_state_topic").Default("/alma/robot_state");
@@ -123,6 +126,8 @@ void WbcComponent::OnConfigure(const runtime::Params& p) {
   if (p.Has("joint_kd"))
     c.joint_kd = Eigen::Map<const Eigen::VectorXd>(p.Get<std::vector<double>>("joint_kd").data(), kNumJoints);
   damping_kd_ = p.Get<double>("damping_kd");
+  hold_kp_ = p.Get<double>("startup_hold_kp");
+  hold_kd_ = p.Get<double>("startup_hold_kd");
   c.damping_kd = damping_kd_;
   c.max_consecutive_failures = p.Get<int>("max_consecutive_failures");
   c.mode = p.Get<std::string>("mode") == "weighted" ? HqpMode::Weighted : HqpMode::Hierarchical;
@@ -170,6 +175,8 @@ void WbcComponent::OnActivate() {
   last_plan_count_ = 0;
   plan_status_ = PlanStatus::NoPlan;
   reported_fault_ = -1;
+  ever_active_ = false;
+  hold_set_ = false;
 }
 
 void WbcComponent::OnCleanup() {
@@ -205,7 +212,25 @@ void WbcComponent::FillDamping(bool have_q) {
   damping_cycles_.fetch_add(1, std::memory_order_relaxed);
 }
 
+void WbcComponent::FillStartupHold() {
+  if (ever_active_ || hold_kp_ <= 0.0) return FillDamping(true);
+  if (!hold_set_) {  // the joints where the robot stands when the WBC starts
+    hold_q_ = q_.tail(kNumJoints);
+    hold_set_ = true;
+  }
+  for (int j = 0; j < kNumJoints; ++j) {
+    out_.mode()[j] = msg::JOINT_MODE_ACTIVE;
+    out_.q_des()[j] = hold_q_(j);
+    out_.qd_des()[j] = 0.0;
+    out_.tau_ff()[j] = 0.0;
+    out_.kp()[j] = hold_kp_;
+    out_.kd()[j] = hold_kd_;
+  }
+  damping_cycles_.fetch_add(1, std::memory_order_relaxed);
+}
+
 void WbcComponent::FillActive() {
+  ever_active_ = true;
   for (int j = 0; j < kNumJoints; ++j) {
     out_.mode()[j] = msg::JOINT_MODE_ACTIVE;
     out_.q_des()[j] = cmd_.q_des(j);
@@ -253,7 +278,8 @@ runtime::StepStatus WbcComponent::Step(const runtime::StepContext& step) {
   }
   if (!r.valid() || !finite) {
     SetFault(WbcFault::kInvalidState, !r.valid() ? "RobotState.valid is false" : "RobotState has a non-finite value");
-    FillDamping(finite);
+    if (finite) FillStartupHold();  // the estimator converging at start-up (damping once the WBC has been active)
+    else FillDamping(false);
     return publish();
   }
   if (step.now_ns > last_state_ns_ + state_timeout_ns_) {
@@ -270,7 +296,7 @@ runtime::StepStatus WbcComponent::Step(const runtime::StepContext& step) {
   }
   if (plan_status_ == PlanStatus::NoPlan) {
     SetFault(WbcFault::kNoPlan, "no MpcPlan received yet");
-    FillDamping(true);
+    FillStartupHold();
     return publish();
   }
   if (plan_status_ != PlanStatus::Ok) {

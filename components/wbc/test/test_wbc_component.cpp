@@ -1,7 +1,7 @@
 // The WBC component over DDS: a standing RobotState and a standing MpcPlan (four feet in stance, weight on the
-// feet) give an active JointCommand with finite, gravity-compensating knee torques; no plan, a NaN plan, a stale
-// plan, a RobotState the WBC rejects (joint beyond its limit) and an invalid RobotState give the damping command
-// with a reported fault; Step() allocates nothing; bad parameters fail configure.
+// feet) give an active JointCommand with finite, gravity-compensating knee torques; before the first active command
+// the start-up hold holds the measured joints; a NaN plan, a stale plan, a RobotState the WBC rejects (joint beyond
+// its limit) and an invalid RobotState give the damping command with a reported fault; Step() allocates nothing; bad parameters fail configure.
 #include "alma/model/algorithms.hpp"
 #include "alma/planner/layout.hpp"
 #include "alma/runtime/host.hpp"
@@ -155,21 +155,23 @@ TEST(WbcComponent, StandingPlanGivesGravityCompensatingActiveCommand) {
   const msg::RobotState rs = StandingState(q);
   ASSERT_TRUE(testkit::WaitUntil([&] { return rig.state_pub.MatchedSubscriptions() > 0; }));
 
-  // State but no plan yet: damping (kp 0, kd > 0) and the fault "no plan".
+  // State but no plan yet: the start-up hold (joint PD on the first measured joints, no feed-forward torque, so
+  // the robot does not sag while the stack starts) and the fault "no plan".
   ASSERT_TRUE(rig.PublishUntil(&rs, nullptr, false, [](const msg::JointCommand& c) {
-    return AllMode(c, msg::JOINT_MODE_DAMPING);
+    return AllMode(c, msg::JOINT_MODE_ACTIVE);
   }));
   ASSERT_TRUE(testkit::WaitUntil([&] { return rig.wbc->fault() == WbcFault::kNoPlan; }));
   for (int j = 0; j < 18; ++j) {
-    EXPECT_EQ(rig.cmd.kp()[j], 0.0);
+    EXPECT_DOUBLE_EQ(rig.cmd.kp()[j], 200.0);
     EXPECT_DOUBLE_EQ(rig.cmd.kd()[j], 4.0);
     EXPECT_EQ(rig.cmd.tau_ff()[j], 0.0);
+    EXPECT_NEAR(rig.cmd.q_des()[j], q(7 + j), 1e-12);
   }
 
   // Standing plan (restamped on the controller's steady clock): active command.
   msg::MpcPlan plan = StandingPlan(q, SteadyNowNs());
   ASSERT_TRUE(rig.PublishUntil(&rs, &plan, true, [](const msg::JointCommand& c) {
-    return AllMode(c, msg::JOINT_MODE_ACTIVE);
+    return AllMode(c, msg::JOINT_MODE_ACTIVE) && c.kp()[0] == 0.0;  // the WBC's command (joint_kp 0), not the hold
   })) << "fault: " << ToString(rig.wbc->fault()) << ": " << rig.wbc->fault_detail();
   EXPECT_EQ(rig.wbc->fault(), WbcFault::kNone) << rig.wbc->fault_detail();
   const Eigen::VectorXd tau_static = StaticTorques(q);
@@ -200,7 +202,7 @@ TEST(WbcComponent, NaNPlanStalePlanAndInvalidStateGiveDamping) {
   ASSERT_TRUE(testkit::WaitUntil([&] { return rig.state_pub.MatchedSubscriptions() > 0; }));
   msg::MpcPlan good = StandingPlan(q, SteadyNowNs());
   ASSERT_TRUE(rig.PublishUntil(&rs, &good, true, [](const msg::JointCommand& c) {
-    return AllMode(c, msg::JOINT_MODE_ACTIVE);
+    return AllMode(c, msg::JOINT_MODE_ACTIVE) && c.kp()[0] == 0.0;  // the WBC's command, not the start-up hold
   })) << ToString(rig.wbc->fault()) << ": " << rig.wbc->fault_detail();
 
   // A NaN in the planned state: damping, fault "invalid plan".
@@ -219,7 +221,7 @@ TEST(WbcComponent, NaNPlanStalePlanAndInvalidStateGiveDamping) {
 
   // Back to a good plan: active again.
   ASSERT_TRUE(rig.PublishUntil(&rs, &good, true, [](const msg::JointCommand& c) {
-    return AllMode(c, msg::JOINT_MODE_ACTIVE);
+    return AllMode(c, msg::JOINT_MODE_ACTIVE) && c.kp()[0] == 0.0;  // the WBC's command, not the start-up hold
   }));
   // A plan stamped 2 s ago (older than plan_timeout_s and beyond its 1 s horizon): damping, "stale plan".
   msg::MpcPlan old = good;

@@ -1,6 +1,7 @@
 #pragma once
 // ComponentHost: the executor of one process. It owns the components of the process (one or several: composition)
-// and runs each in its own thread: Configure -> Activate -> periodic Step() at the component's rate (absolute
+// and runs each in its own thread: Configure -> (once every component of the process has configured) Activate ->
+// periodic Step() at the component's rate (absolute
 // CLOCK_MONOTONIC deadlines; a late step counts as an overrun and the schedule skips ahead) -> on stop:
 // Deactivate -> Cleanup -> Shutdown. Each thread publishes the component's ComponentStatus on
 // /alma/component_status about twice a second and on every transition.
@@ -15,6 +16,8 @@
 #include "alma/runtime/registry.hpp"
 
 #include <atomic>
+#include <condition_variable>
+#include <mutex>
 #include <memory>
 #include <string>
 #include <thread>
@@ -76,7 +79,7 @@ class ComponentHost {
 
   /// Starts one thread per component (configure, activate, run).
   void Start();
-  /// Asks every component to stop (thread-safe, async-signal-safe); Join() waits for the clean shutdown.
+  /// Asks every component to stop (thread-safe); Join() waits for the clean shutdown.
   void RequestStop();
   void Join();
   /// True when every component thread has ended (finished or failed).
@@ -101,6 +104,9 @@ class ComponentHost {
   Options options_;
   std::vector<std::unique_ptr<Entry>> entries_;
   std::atomic<bool> stop_{false};
+  std::mutex barrier_mutex_;  // configure barrier: every component configures before any activates
+  std::condition_variable barrier_cv_;
+  size_t configured_ = 0;
   bool started_ = false;
   struct StatusWriter;
   std::unique_ptr<StatusWriter> status_;

@@ -72,6 +72,9 @@ class WbcComponent : public runtime::Component {
   void SetFault(WbcFault fault, const char* detail);
   void FillDamping(bool have_q);
   void FillActive();
+  /// Before the first active command (estimator converging, no plan yet): joint PD on the first measured joints,
+  /// so the robot does not sag under damping while the stack starts; damping afterwards.
+  void FillStartupHold();
 
   std::unique_ptr<model::Model> model_;
   std::unique_ptr<WholeBodyController> wbc_;
@@ -80,6 +83,9 @@ class WbcComponent : public runtime::Component {
   WbcCommand cmd_;
   Eigen::VectorXd q_, v_;
   double damping_kd_ = 5.0;
+  double hold_kp_ = 200.0, hold_kd_ = 4.0;
+  bool ever_active_ = false, hold_set_ = false;
+  Eigen::VectorXd hold_q_ = Eigen::VectorXd::Zero(msg::NUM_JOINTS);
   uint64_t state_timeout_ns_ = 0;
   msg::RobotState robot_{};
   msg::MpcPlan plan_{};

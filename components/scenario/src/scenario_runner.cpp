@@ -1,0 +1,421 @@
+// `alma scenario run`: the scenario's stack composed in this process, lockstep against Bullet, monitored and scored.
+#include "alma/scenario/scenario_runner.hpp"
+
+#include "alma/model/algorithms.hpp"
+#include "alma/model/data.hpp"
+#include "alma/model/model.hpp"
+#include "alma/runtime/host.hpp"
+#include "alma/runtime/launch.hpp"
+#include "alma/runtime/messages.hpp"
+#include "alma/runtime/subscription.hpp"
+#include "alma/scenario/stack.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <mutex>
+#include <thread>
+
+namespace alma::scenario {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr int kRecordEverySteps = 10;  // 100 Hz series
+// Contact slots of RobotState.contact / contact_force (docs/messages.md).
+const char* const kContactSlots[] = {"LF_FOOT", "RF_FOOT", "LH_FOOT", "RH_FOOT", "ARM_EE", "ARM_ELBOW"};
+constexpr int kNumSlots = 6;
+
+int SlotOf(const std::string& frame) {
+  for (int i = 0; i < kNumSlots; ++i)
+    if (frame == kContactSlots[i]) return i;
+  return -1;
+}
+
+struct Sample {
+  double t = 0;
+  Eigen::Vector3d base = Eigen::Vector3d::Zero();
+  Eigen::Vector3d base_estimate = Eigen::Vector3d::Constant(kNaN);  // the estimator's RobotState
+  double yaw = 0;
+  std::vector<double> truth, estimate;            // per object DoF, planner convention
+  std::array<double, kNumSlots> force{};          // contact force norm per slot [N]
+  std::array<bool, kNumSlots> contact{};
+  std::array<Eigen::Vector3d, 4> feet;            // foot frame positions (FK of the true state)
+};
+
+/// Records the simulator's truth and the estimator's object estimate (callbacks on the DDS/sim thread).
+class Monitor {
+ public:
+  Monitor(runtime::Participant& p, const planner::PlannerConfig& config, const model::Model& model)
+      : config_(config), model_(model), data_(model) {
+    for (const auto& o : config.objects)
+      for (int i = 0; i < o.Dofs(); ++i) coordinates_.push_back({o.kind, i});
+    for (const auto& f : config.foot_frames) foot_frames_.push_back(model.FrameIndex(f));
+    estimate_.assign(coordinates_.size(), kNaN);
+    truth_.assign(coordinates_.size(), kNaN);
+    objects_sub_ = std::make_unique<runtime::Subscription<msg::ObjectState>>(
+        p, "/alma/sim/truth/objects", runtime::QosProfile::kState, [this](const msg::ObjectState& m) { OnTruthObjects(m); });
+    estimate_sub_ = std::make_unique<runtime::Subscription<msg::ObjectState>>(
+        p, "/alma/object_state", runtime::QosProfile::kState, [this](const msg::ObjectState& m) { OnEstimate(m); });
+    robot_sub_ = std::make_unique<runtime::Subscription<msg::RobotState>>(
+        p, "/alma/sim/truth/robot", runtime::QosProfile::kState, [this](const msg::RobotState& m) { OnTruthRobot(m); });
+    clock_sub_ = std::make_unique<runtime::Subscription<msg::SimClock>>(p, "/alma/sim/clock", runtime::QosProfile::kStatus);
+    state_sub_ = std::make_unique<runtime::Subscription<msg::RobotState>>(
+        p, "/alma/robot_state", runtime::QosProfile::kState, [this](const msg::RobotState& m) {
+          std::lock_guard<std::mutex> lock(mutex_);
+          for (int i = 0; i < 3; ++i) base_estimate_[i] = m.valid() ? m.base_position()[i] : kNaN;
+        });
+    plan_sub_ = std::make_unique<runtime::Subscription<msg::MpcPlan>>(
+        p, "/alma/mpc_plan", runtime::QosProfile::kPlan, [this](const msg::MpcPlan& m) { OnPlan(m); });
+  }
+  ~Monitor() {
+    plan_sub_.reset();
+    state_sub_.reset();
+    clock_sub_.reset();
+    robot_sub_.reset();
+    estimate_sub_.reset();
+    objects_sub_.reset();
+  }
+  double SimTime() const {
+    msg::SimClock c;
+    return clock_sub_->Latest(c) ? c.sim_time_ns() * 1e-9 : 0.0;
+  }
+  std::vector<Sample> Samples() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return samples_;
+  }
+  /// One line per received plan: t0, solver status, iterations, cost, solve time, largest |x| and |u| entries.
+  std::vector<std::array<double, 7>> Plans() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return plans_;
+  }
+
+ private:
+  void Fill(const msg::ObjectState& m, std::vector<double>& out, bool sim_convention) {
+    size_t c = 0;
+    for (size_t j = 0; j < config_.objects.size(); ++j) {
+      const int dofs = config_.objects[j].Dofs();
+      for (uint32_t e = 0; e < std::min<uint32_t>(m.count(), msg::MAX_OBJECTS); ++e) {
+        const auto& entry = m.objects()[e];
+        if (entry.id() != j) continue;
+        for (int i = 0; i < dofs && i < static_cast<int>(entry.nq()); ++i)
+          out[c + i] = sim_convention ? PlannerCoordinate(config_.objects[j].kind, i, entry.q()[i]) : entry.q()[i];
+      }
+      c += dofs;
+    }
+  }
+  void OnPlan(const msg::MpcPlan& m) {
+    double xmax = 0, umax = 0;
+    for (double v : m.x()) xmax = std::max(xmax, std::abs(v));
+    for (double v : m.u()) umax = std::max(umax, std::abs(v));
+    std::lock_guard<std::mutex> lock(mutex_);
+    plans_.push_back({m.t0_ns() * 1e-9, static_cast<double>(m.solver_status()), static_cast<double>(m.iterations()),
+                      m.cost(), m.solve_time_ms(), xmax, umax});
+  }
+  void OnTruthObjects(const msg::ObjectState& m) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    Fill(m, truth_, true);
+  }
+  void OnEstimate(const msg::ObjectState& m) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    Fill(m, estimate_, false);
+  }
+  void OnTruthRobot(const msg::RobotState& m) {
+    if (m.header().seq() % kRecordEverySteps != 0) return;
+    std::lock_guard<std::mutex> lock(mutex_);
+    Sample s;
+    s.t = m.header().stamp_ns() * 1e-9;
+    for (int i = 0; i < 3; ++i) s.base[i] = m.base_position()[i];
+    const auto& o = m.base_orientation();
+    const Eigen::Quaterniond quat(o[3], o[0], o[1], o[2]);
+    const Eigen::Matrix3d R = quat.normalized().toRotationMatrix();
+    s.yaw = std::atan2(R(1, 0), R(0, 0));
+    s.truth = truth_;
+    s.estimate = estimate_;
+    s.base_estimate = base_estimate_;
+    for (int k = 0; k < kNumSlots; ++k) {
+      s.contact[k] = m.contact()[k];
+      s.force[k] = Eigen::Vector3d(m.contact_force()[3 * k], m.contact_force()[3 * k + 1], m.contact_force()[3 * k + 2]).norm();
+    }
+    Eigen::VectorXd q = model_.Neutral();
+    q.head<3>() = s.base;
+    q.segment<4>(3) = Eigen::Vector4d(o[0], o[1], o[2], o[3]).normalized();
+    for (int j = 0; j < model_.nj(); ++j) q[7 + j] = m.q()[j];
+    model::ForwardKinematics<double>(model_, data_, q);
+    for (size_t f = 0; f < foot_frames_.size() && f < 4; ++f) s.feet[f] = data_.frame_position[foot_frames_[f]];
+    samples_.push_back(std::move(s));
+  }
+
+  const planner::PlannerConfig& config_;
+  const model::Model& model_;
+  model::Data<double> data_;
+  std::vector<std::pair<planner::ObjectKind, int>> coordinates_;
+  std::vector<int> foot_frames_;
+  std::mutex mutex_;
+  std::vector<double> truth_, estimate_;
+  Eigen::Vector3d base_estimate_ = Eigen::Vector3d::Constant(kNaN);
+  std::vector<Sample> samples_;
+  std::vector<std::array<double, 7>> plans_;
+  std::unique_ptr<runtime::Subscription<msg::MpcPlan>> plan_sub_;
+  std::unique_ptr<runtime::Subscription<msg::ObjectState>> objects_sub_, estimate_sub_;
+  std::unique_ptr<runtime::Subscription<msg::RobotState>> robot_sub_, state_sub_;
+  std::unique_ptr<runtime::Subscription<msg::SimClock>> clock_sub_;
+};
+
+int ObjectIndex(const planner::PlannerConfig& c, const std::string& id) {
+  for (size_t j = 0; j < c.objects.size(); ++j)
+    if (c.objects[j].id == id) return static_cast<int>(j);
+  return -1;
+}
+int ObjectOffset(const planner::PlannerConfig& c, int j) {
+  int off = 0;
+  for (int i = 0; i < j; ++i) off += c.objects[i].Dofs();
+  return off;
+}
+
+struct ObjectSummary {
+  std::vector<double> final, target;
+  double estimate_error_max_rel = kNaN;
+};
+
+ObjectSummary Summarize(const planner::PlannerConfig& c, int j, const std::vector<Sample>& samples) {
+  ObjectSummary out;
+  const auto& o = c.objects[j];
+  const int off = ObjectOffset(c, j);
+  for (int i = 0; i < o.Dofs(); ++i) {
+    out.final.push_back(samples.empty() ? kNaN : samples.back().truth[off + i]);
+    out.target.push_back(i < o.target_position.size() ? o.target_position[i] : kNaN);
+  }
+  // Largest estimate error over the run relative to the largest motion of the object (thesis fig. 3.13).
+  double err = 0, range = 0;
+  bool any = false;
+  for (const auto& s : samples) {
+    for (int i = 0; i < o.Dofs(); ++i) {
+      const double tr = s.truth[off + i], es = s.estimate[off + i];
+      if (std::isfinite(tr) && std::isfinite(samples.front().truth[off + i]))
+        range = std::max(range, std::abs(tr - samples.front().truth[off + i]));
+      if (std::isfinite(tr) && std::isfinite(es)) {
+        err = std::max(err, std::abs(es - tr));
+        any = true;
+      }
+    }
+  }
+  if (any) out.estimate_error_max_rel = err / std::max(range, 0.05);
+  return out;
+}
+
+double FootSlipMax(const std::vector<Sample>& samples) {
+  double worst = 0;
+  for (int f = 0; f < 4; ++f) {
+    bool in_contact = false;
+    Eigen::Vector2d anchor = Eigen::Vector2d::Zero();
+    for (const auto& s : samples) {
+      if (!s.contact[f]) {
+        in_contact = false;
+        continue;
+      }
+      const Eigen::Vector2d p = s.feet[f].head<2>();
+      if (!in_contact) {
+        in_contact = true;
+        anchor = p;
+      }
+      worst = std::max(worst, (p - anchor).norm());
+    }
+  }
+  return worst;
+}
+
+double Metric(const planner::Criterion& c, const planner::PlannerConfig& config, const std::vector<Sample>& samples,
+              bool* measured) {
+  *measured = true;
+  if (samples.empty()) {
+    *measured = false;
+    return kNaN;
+  }
+  const int j = c.object.empty() ? -1 : ObjectIndex(config, c.object);
+  if (c.metric == "object_final_error" && j >= 0) {
+    const ObjectSummary o = Summarize(config, j, samples);
+    double e = 0;
+    for (size_t i = 0; i < o.final.size(); ++i) e = std::max(e, std::abs(o.final[i] - o.target[i]));
+    return e;
+  }
+  if (c.metric == "estimate_error_max_rel" && j >= 0) return Summarize(config, j, samples).estimate_error_max_rel;
+  if (c.metric == "peak_normal_force") {
+    double peak = 0;
+    std::vector<int> slots;
+    if (!c.contact.empty()) slots.push_back(SlotOf(c.contact));
+    else
+      for (const auto& f : config.manipulation_frames) slots.push_back(SlotOf(f));
+    for (const auto& s : samples)
+      for (int k : slots)
+        if (k >= 0) peak = std::max(peak, s.force[k]);
+    return peak;
+  }
+  if (c.metric == "base_height_min") {
+    double lo = std::numeric_limits<double>::infinity();
+    for (const auto& s : samples) lo = std::min(lo, s.base.z());
+    return lo;
+  }
+  if (c.metric == "base_position_error_max") {  // xy from the planner's base target, z from the settled start
+    const Eigen::Vector2d ref = config.base_target_position.head<2>();
+    const double z0 = samples.front().base.z();
+    double e = 0;
+    for (const auto& s : samples)
+      e = std::max(e, Eigen::Vector3d(s.base.x() - ref.x(), s.base.y() - ref.y(), s.base.z() - z0).norm());
+    return e;
+  }
+  if (c.metric == "goal_distance") return (samples.back().base.head<2>() - config.base_target_position.head<2>()).norm();
+  if (c.metric == "foot_slip_max") return FootSlipMax(samples);
+  *measured = false;  // a planner-model metric (penetration, pulling, ...) that Bullet does not measure
+  return kNaN;
+}
+
+void WriteSeries(const std::string& path, const planner::PlannerConfig& config, const std::vector<Sample>& samples) {
+  std::ofstream out(path);
+  out << "t,base_x,base_y,base_z,base_yaw,base_x_est,base_y_est,base_z_est";
+  for (const auto& o : config.objects)
+    for (int i = 0; i < o.Dofs(); ++i) out << "," << o.id << "_q" << i << "_true," << o.id << "_q" << i << "_est";
+  for (int k = 0; k < kNumSlots; ++k) out << "," << kContactSlots[k] << "_force";
+  out << "\n";
+  for (const auto& s : samples) {
+    out << s.t << "," << s.base.x() << "," << s.base.y() << "," << s.base.z() << "," << s.yaw << ","
+        << s.base_estimate.x() << "," << s.base_estimate.y() << "," << s.base_estimate.z();
+    for (size_t i = 0; i < s.truth.size(); ++i) out << "," << s.truth[i] << "," << s.estimate[i];
+    for (int k = 0; k < kNumSlots; ++k) out << "," << s.force[k];
+    out << "\n";
+  }
+}
+
+nlohmann::json Number(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
+
+}  // namespace
+
+void CheckScenario(const std::string& name_or_file, const std::vector<std::string>& overrides) {
+  const planner::Scenario s = planner::LoadScenario(name_or_file, overrides);
+  const StackSettings settings = ReadStackSettings(s);
+  const model::Model model = model::Model::FromUrdfFile(s.planner.urdf_path, model::ModelOptions::AlmaC());
+  (void)MakeWorld(s, ResolvedConfig(s, model), settings);
+}
+
+RunOutcome RunScenario(const std::string& name_or_file, const RunOptions& options) {
+  const auto wall_start = std::chrono::steady_clock::now();
+  const planner::Scenario s = planner::LoadScenario(name_or_file, options.overrides);
+  const StackSettings settings = ReadStackSettings(s);
+  const model::Model model = model::Model::FromUrdfFile(s.planner.urdf_path, model::ModelOptions::AlmaC());
+  const planner::PlannerConfig config = ResolvedConfig(s, model);
+
+  fs::create_directories(options.out_dir);
+  const std::string dir = fs::absolute(options.out_dir).string();
+  const std::string world_file = dir + "/world.yaml";
+  const std::string launch_file = dir + "/launch.yaml";
+  {
+    std::ofstream w(world_file);
+    w << "# Generated by alma scenario run from " << s.file << " (docs/scenarios.md)\n" << MakeWorld(s, config, settings) << "\n";
+    std::ofstream l(launch_file);
+    l << "# Generated by alma scenario run from " << s.file << ": alma launch " << launch_file << " --composed\n"
+      << MakeLaunch(s, options.overrides, world_file, settings) << "\n";
+    if (!w || !l) throw std::runtime_error("cannot write into the output directory '" + dir + "'");
+  }
+  const runtime::LaunchFile launch = runtime::LoadLaunchFile(launch_file);  // validates every parameter
+
+  RunOutcome outcome;
+  std::vector<Sample> samples;
+  std::vector<std::array<double, 7>> plans;
+  bool failed = false, timed_out = false;
+  {
+    runtime::Participant participant("alma_scenario", launch.transport);
+    runtime::ComponentHost::Options host_options;
+    host_options.lockstep_names = {"control"};
+    runtime::ComponentHost host(participant, runtime::ComponentRegistry::Global(), host_options);
+    for (const auto& p : launch.processes)
+      for (const auto& spec : p.components) host.Add(spec);
+    Monitor monitor(participant, config, model);
+    host.Start();
+    const double end = s.run.duration - 0.0015;
+    double last_report = -1.0;
+    while (true) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+      const double t = monitor.SimTime();
+      if (!options.quiet && t - last_report >= 1.0) {
+        std::fprintf(stderr, "alma scenario: %s t = %.1f / %.1f s\n", s.name.c_str(), t, s.run.duration);
+        last_report = t;
+      }
+      if (t >= end) break;
+      if (host.AnyFailed()) {
+        failed = true;
+        break;
+      }
+      if (std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count() > options.wall_timeout_s) {
+        timed_out = true;
+        break;
+      }
+    }
+    outcome.sim_time_s = monitor.SimTime();
+    host.RequestStop();
+    host.Join();
+    samples = monitor.Samples();
+    plans = monitor.Plans();
+  }
+  outcome.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+
+  nlohmann::json m;
+  m["scenario"] = s.name;
+  m["file"] = s.file;
+  m["overrides"] = options.overrides;
+  m["sim_time_s"] = outcome.sim_time_s;
+  m["wall_time_s"] = outcome.wall_time_s;
+  m["stack"] = {{"mode", settings.lockstep ? "lockstep" : "realtime"},
+                {"estimator", settings.ground_truth_estimator ? "ground_truth" : "open_loop"},
+                {"wbc_mode", settings.wbc_mode}};
+  bool success = !failed && !timed_out;
+  nlohmann::json criteria = nlohmann::json::array();
+  for (const auto& c : settings.criteria) {
+    bool measured = false;
+    const double v = Metric(c, config, samples, &measured);
+    const bool pass = measured ? (c.at_least ? v >= c.threshold : v <= c.threshold) : false;
+    if (measured) success = success && pass;
+    criteria.push_back({{"name", c.name}, {"metric", c.metric}, {"value", Number(v)}, {"threshold", c.threshold},
+                        {"at_least", c.at_least}, {"measured", measured}, {"pass", pass}});
+  }
+  if (failed) criteria.push_back({{"name", "components_ran"}, {"value", 0}, {"threshold", 1}, {"pass", false}});
+  if (timed_out) criteria.push_back({{"name", "finished_in_time"}, {"value", 0}, {"threshold", 1}, {"pass", false}});
+  m["criteria"] = criteria;
+  nlohmann::json objects = nlohmann::json::array();
+  for (size_t j = 0; j < config.objects.size(); ++j) {
+    const ObjectSummary o = Summarize(config, static_cast<int>(j), samples);
+    nlohmann::json fin = nlohmann::json::array(), tgt = nlohmann::json::array();
+    for (double v : o.final) fin.push_back(Number(v));
+    for (double v : o.target) tgt.push_back(Number(v));
+    objects.push_back({{"id", config.objects[j].id}, {"final", fin}, {"target", tgt},
+                       {"estimate_error_max_rel", Number(o.estimate_error_max_rel)}});
+  }
+  m["objects"] = objects;
+  m["success"] = success;
+  outcome.success = success;
+  outcome.metrics = m;
+  std::ofstream(dir + "/metrics.json") << m.dump(2) << "\n";
+  WriteSeries(dir + "/series.csv", config, samples);
+  {
+    std::ofstream out(dir + "/plans.csv");
+    out << "t0,solver_status,iterations,cost,solve_ms,max_abs_x,max_abs_u\n";
+    for (const auto& p : plans)
+      out << p[0] << "," << p[1] << "," << p[2] << "," << p[3] << "," << p[4] << "," << p[5] << "," << p[6] << "\n";
+  }
+  if (options.plots) {
+    const std::string script = std::string(ALMA_SCENARIO_PLOT_SCRIPT);
+    if (fs::exists(script) && fs::exists("/usr/bin/python3")) {
+      const std::string cmd = "/usr/bin/python3 '" + script + "' '" + dir + "' > '" + dir + "/plot.log' 2>&1";
+      if (std::system(cmd.c_str()) != 0 && !options.quiet)
+        std::fprintf(stderr, "alma scenario: plots not written (see %s/plot.log)\n", dir.c_str());
+    }
+  }
+  return outcome;
+}
+
+}  // namespace alma::scenario

@@ -1,0 +1,284 @@
+// World and launch files of the full stack, generated from a scenario (docs/scenarios.md).
+#include "alma/scenario/stack.hpp"
+
+#include "alma/planner/plan_runner.hpp"
+
+#include <cmath>
+#include <set>
+
+namespace alma::scenario {
+
+namespace {
+
+using planner::ScenarioError;
+
+[[noreturn]] void Fail(const planner::Scenario& s, const std::string& key, const std::string& what) {
+  throw ScenarioError(s.file + ": key 'run.sim." + key + "': " + what);
+}
+
+void CheckKeys(const planner::Scenario& s, const YAML::Node& node, const std::string& prefix,
+               const std::set<std::string>& allowed) {
+  for (auto it = node.begin(); it != node.end(); ++it) {
+    const std::string key = it->first.as<std::string>();
+    if (!allowed.count(key)) {
+      std::string list;
+      for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
+      Fail(s, prefix + key, "unknown key (expected one of: " + list + ")");
+    }
+  }
+}
+
+double Number(const planner::Scenario& s, const YAML::Node& n, const std::string& key, double lo, double hi) {
+  double v = 0;
+  try {
+    v = n.as<double>();
+  } catch (const YAML::Exception&) {
+    Fail(s, key, "expected a number, got '" + (n.IsScalar() ? n.Scalar() : std::string("a map or list")) + "'");
+  }
+  if (!(v >= lo && v <= hi)) Fail(s, key, "expected a number in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+  return v;
+}
+
+std::string OneOf(const planner::Scenario& s, const YAML::Node& n, const std::string& key,
+                  const std::set<std::string>& values) {
+  const std::string v = n.IsScalar() ? n.Scalar() : "";
+  if (!values.count(v)) {
+    std::string list;
+    for (const auto& a : values) list += (list.empty() ? "" : ", ") + a;
+    Fail(s, key, "expected one of " + list + ", got '" + v + "'");
+  }
+  return v;
+}
+
+bool Bool(const planner::Scenario& s, const YAML::Node& n, const std::string& key) {
+  return OneOf(s, n, key, {"true", "false"}) == "true";
+}
+
+YAML::Node Vec(const Eigen::Vector3d& v) {
+  YAML::Node n(YAML::NodeType::Sequence);
+  for (int i = 0; i < 3; ++i) n.push_back(v[i]);
+  n.SetStyle(YAML::EmitterStyle::Flow);
+  return n;
+}
+
+}  // namespace
+
+double PlannerCoordinate(planner::ObjectKind kind, int dof, double sim_value) {
+  return kind == planner::ObjectKind::kDoor && dof == 0 ? -sim_value : sim_value;
+}
+
+StackSettings ReadStackSettings(const planner::Scenario& s) {
+  StackSettings out;
+  YAML::Node sim;
+  if (!s.run.sim_yaml.empty()) {
+    try {
+      sim = YAML::Load(s.run.sim_yaml);
+    } catch (const YAML::Exception& e) {
+      throw ScenarioError(s.file + ": key 'run.sim': invalid YAML: " + e.what());
+    }
+  }
+  if (sim && !sim.IsNull() && !sim.IsMap()) throw ScenarioError(s.file + ": key 'run.sim': expected a map");
+  bool have_criteria = false;
+  if (sim && sim.IsMap()) {
+    CheckKeys(s, sim, "", {"mode", "estimator", "wbc", "door_coulomb", "criteria"});
+    if (sim["mode"]) out.lockstep = OneOf(s, sim["mode"], "mode", {"lockstep", "realtime"}) == "lockstep";
+    if (sim["estimator"])
+      out.ground_truth_estimator =
+          OneOf(s, sim["estimator"], "estimator", {"open_loop", "ground_truth"}) == "ground_truth";
+    if (sim["door_coulomb"]) out.door_coulomb = Number(s, sim["door_coulomb"], "door_coulomb", 0, 100);
+    if (const YAML::Node w = sim["wbc"]) {
+      if (!w.IsMap()) Fail(s, "wbc", "expected a map {rate_hz, mode, use_feedback}");
+      CheckKeys(s, w, "wbc.", {"rate_hz", "mode", "use_feedback"});
+      if (w["rate_hz"]) out.wbc_rate_hz = Number(s, w["rate_hz"], "wbc.rate_hz", 50, 1000);
+      if (w["mode"]) out.wbc_mode = OneOf(s, w["mode"], "wbc.mode", {"hierarchical", "weighted"});
+      if (w["use_feedback"]) out.wbc_feedback = Bool(s, w["use_feedback"], "wbc.use_feedback");
+    }
+    if (const YAML::Node c = sim["criteria"]) {
+      if (!c.IsSequence()) Fail(s, "criteria", "expected a list of {name, metric, object, threshold, at_least}");
+      have_criteria = true;
+      for (size_t i = 0; i < c.size(); ++i) {
+        const std::string key = "criteria[" + std::to_string(i) + "]";
+        if (!c[i].IsMap()) Fail(s, key, "expected a map");
+        CheckKeys(s, c[i], key + ".", {"name", "metric", "object", "contact", "threshold", "at_least"});
+        planner::Criterion cr;
+        if (!c[i]["metric"]) Fail(s, key + ".metric", "missing (a metric name, docs/scenarios.md)");
+        cr.metric = c[i]["metric"].as<std::string>();
+        cr.name = c[i]["name"] ? c[i]["name"].as<std::string>() : cr.metric;
+        cr.object = c[i]["object"] ? c[i]["object"].as<std::string>() : "";
+        cr.contact = c[i]["contact"] ? c[i]["contact"].as<std::string>() : "";
+        if (!c[i]["threshold"]) Fail(s, key + ".threshold", "missing (a number)");
+        cr.threshold = Number(s, c[i]["threshold"], key + ".threshold", -1e12, 1e12);
+        cr.at_least = c[i]["at_least"] ? Bool(s, c[i]["at_least"], key + ".at_least") : false;
+        if (!cr.object.empty()) {
+          bool found = false;
+          for (const auto& o : s.planner.objects) found = found || o.id == cr.object;
+          if (!found) Fail(s, key + ".object", "no object with id '" + cr.object + "'");
+        }
+        out.criteria.push_back(cr);
+      }
+    }
+  }
+  if (!have_criteria) {
+    // Defaults from the planner criteria: the final object error at the full stack's tolerance (the thesis reports
+    // 0.1 rad on the robot), the open-loop estimate within 15 % (fig. 3.13), and the robot upright. Penetration and
+    // pulling are properties of the planner's model (Bullet contacts cannot pull or stay penetrated).
+    for (const auto& c : s.criteria) {
+      if (c.metric == "object_final_error") {
+        planner::Criterion cr = c;
+        cr.threshold = std::max(c.threshold, 0.1);
+        out.criteria.push_back(cr);
+        if (!out.ground_truth_estimator)
+          out.criteria.push_back({c.object + "_estimate_error_rel", "estimate_error_max_rel", c.object, "", 0.15, false});
+      }
+    }
+    out.criteria.push_back({"base_height_min_m", "base_height_min", "", "", 0.3, true});
+  }
+  return out;
+}
+
+planner::PlannerConfig ResolvedConfig(const planner::Scenario& s, const model::Model& model) {
+  return planner::ResolveRobotDefaults(model, s.planner);
+}
+
+YAML::Node MakeWorld(const planner::Scenario& s, const planner::PlannerConfig& c, const StackSettings& settings) {
+  YAML::Node w;
+  w["world"]["dt"] = 0.001;
+  w["world"]["gravity"] = -9.81;
+  w["world"]["seed"] = 1;
+  w["world"]["solver_iterations"] = 5;
+  w["ground"]["friction"] = 0.8;
+  w["ground"]["restitution"] = 0.0;
+  YAML::Node robot;
+  robot["urdf"] = c.urdf_path;
+  robot["base_position"] = Vec(Eigen::Vector3d(c.base_position.x(), c.base_position.y(), c.base_position.z() + 0.05));
+  // base_rpy = (roll, pitch, yaw) from the planner's ZYX angles (yaw, pitch, roll).
+  robot["base_rpy"] = Vec(Eigen::Vector3d(c.base_euler_zyx[2], c.base_euler_zyx[1], c.base_euler_zyx[0]));
+  robot["place_on_ground"] = true;
+  const model::Model model = model::Model::FromUrdfFile(c.urdf_path, model::ModelOptions::AlmaC());
+  YAML::Node joints;
+  for (int i = 0; i < model.nj() && i < c.nominal_joints.size(); ++i) joints[model.joint_names()[i]] = c.nominal_joints[i];
+  joints.SetStyle(YAML::EmitterStyle::Flow);
+  robot["initial_joints"] = joints;
+  w["robot"] = robot;
+  YAML::Node objects(YAML::NodeType::Sequence);
+  for (const auto& o : c.objects) {
+    YAML::Node n;
+    n["name"] = o.id;
+    if (o.kind == planner::ObjectKind::kDoor) {
+      const auto& d = o.door;
+      n["kind"] = "door";
+      n["position"] = Vec(d.hinge_position);
+      n["yaw"] = d.yaw;
+      n["width"] = d.width;
+      n["height"] = d.height;
+      n["thickness"] = d.thickness;
+      n["mass"] = d.mass;
+      n["stiffness"] = d.stiffness;
+      n["damping"] = d.damping;
+      n["coulomb"] = settings.door_coulomb;
+      n["rest_angle"] = -d.rest_angle;
+      n["initial_angle"] = o.initial_position.size() > 0 ? -o.initial_position[0] : 0.0;
+      YAML::Node range(YAML::NodeType::Sequence);
+      range.push_back(-2.5);  // planner angles up to 2.5 rad, and 0.1 rad towards the robot
+      range.push_back(0.1);
+      range.SetStyle(YAML::EmitterStyle::Flow);
+      n["range"] = range;
+    } else if (o.kind == planner::ObjectKind::kBall) {
+      n["kind"] = "ball";
+      n["radius"] = o.ball.radius;
+      n["mass"] = o.ball.mass;
+      n["position"] = Vec(o.initial_position.head<3>());
+      n["velocity"] = Vec(o.initial_velocity.size() >= 3 ? Eigen::Vector3d(o.initial_velocity.head<3>())
+                                                          : Eigen::Vector3d::Zero());
+    } else {
+      const auto& b = o.box;
+      n["kind"] = "box";
+      n["size"] = Vec(b.size);
+      n["mass"] = b.mass;
+      n["friction"] = b.friction;
+      n["position"] = Vec(Eigen::Vector3d(o.initial_position[0], o.initial_position[1], 0.5 * b.size.z()));
+    }
+    objects.push_back(n);
+  }
+  w["objects"] = objects;
+  w["sensors"]["imu"]["angular_velocity"]["stddev"] = 0.002;
+  w["sensors"]["imu"]["linear_acceleration"]["stddev"] = 0.02;
+  w["sensors"]["encoders"]["q"]["stddev"] = 1e-4;
+  w["sensors"]["encoders"]["qd"]["stddev"] = 0.002;
+  w["sensors"]["encoders"]["tau"]["stddev"] = 0.05;
+  return w;
+}
+
+YAML::Node MakeLaunch(const planner::Scenario& s, const std::vector<std::string>& overrides,
+                      const std::string& world_file, const StackSettings& settings) {
+  auto component = [](const std::string& name, const std::string& type, YAML::Node params, bool sim_clock) {
+    YAML::Node n;
+    n["name"] = name;
+    n["type"] = type;
+    if (sim_clock) n["clock"] = "sim";
+    n["params"] = params;
+    return n;
+  };
+  YAML::Node launch;
+  YAML::Node sim_process;
+  sim_process["name"] = "sim";
+  {
+    YAML::Node p;
+    p["world"] = world_file;
+    p["mode"] = settings.lockstep ? "lockstep" : "realtime";
+    YAML::Node participants(YAML::NodeType::Sequence);
+    participants.push_back("control");
+    p["lockstep_participants"] = participants;
+    YAML::Node periods(YAML::NodeType::Sequence);
+    periods.push_back(1);
+    p["lockstep_periods"] = periods;
+    p["lockstep_timeout_s"] = 10.0;
+    p["duration_s"] = s.run.duration;
+    sim_process["components"].push_back(component("sim", "sim", p, false));
+    YAML::Node d;
+    d["backend"] = "sim";
+    d["urdf"] = s.planner.urdf_path;
+    sim_process["components"].push_back(component("joint_driver", "joint_driver", d, false));
+  }
+  YAML::Node control;
+  control["name"] = "control";
+  {
+    YAML::Node e;
+    e["rate_hz"] = 1000;
+    e["urdf"] = s.planner.urdf_path;
+    e["use_ground_truth"] = settings.ground_truth_estimator;
+    e["convergence_updates"] = 10;  // the robot starts at rest on flat ground: 10 ms are enough (start-up hold meanwhile)
+    for (const auto& o : s.planner.objects) {
+      if (o.kind != planner::ObjectKind::kDoor) continue;
+      e["world"] = world_file;  // the open-loop estimate integrates the first door (thesis 3.5)
+      e["door.enabled"] = true;
+      e["door.name"] = o.id;
+      e["manipulation_frame"] = s.planner.manipulation_frames.empty() ? "" : s.planner.manipulation_frames[0];
+      break;
+    }
+    control["components"].push_back(component("estimator", "estimator", e, true));
+    YAML::Node p;
+    p["scenario"] = s.file;
+    YAML::Node set(YAML::NodeType::Sequence);
+    for (const auto& o : overrides) set.push_back(o);
+    p["set"] = set;
+    p["threads"] = s.run.threads;
+    control["components"].push_back(component("planner", "planner", p, true));
+    YAML::Node w;
+    w["rate_hz"] = settings.wbc_rate_hz;
+    w["mode"] = settings.wbc_mode;
+    w["use_feedback"] = settings.wbc_feedback;
+    w["urdf"] = s.planner.urdf_path;
+    YAML::Node frames(YAML::NodeType::Sequence), dofs(YAML::NodeType::Sequence);
+    for (const auto& f : s.planner.manipulation_frames) frames.push_back(f);
+    for (const auto& o : s.planner.objects) dofs.push_back(o.Dofs());
+    w["manipulation_frames"] = frames;
+    w["object_dofs"] = dofs;
+    control["components"].push_back(component("wbc", "wbc", w, true));
+  }
+  launch["processes"].push_back(sim_process);
+  launch["processes"].push_back(control);
+  return launch;
+}
+
+}  // namespace alma::scenario

@@ -1,0 +1,88 @@
+// World and launch generation from scenario files (no DDS, no Bullet).
+#include "alma/scenario/stack.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+using namespace alma;
+
+namespace {
+planner::Scenario Load(const std::vector<std::string>& overrides = {}) {
+  return planner::LoadScenario("door_push_arm", overrides);
+}
+}  // namespace
+
+TEST(Stack, WorldMirrorsThePlannersDoorAndPose) {
+  const auto s = Load({"objects.door.stiffness=5", "objects.door.initial=[0.1]", "robot.base_position=[0.1,0.2,0]"});
+  const model::Model model = model::Model::FromUrdfFile(s.planner.urdf_path, model::ModelOptions::AlmaC());
+  const auto config = scenario::ResolvedConfig(s, model);
+  const auto settings = scenario::ReadStackSettings(s);
+  const YAML::Node w = scenario::MakeWorld(s, config, settings);
+  ASSERT_EQ(w["objects"].size(), 1u);
+  const YAML::Node d = w["objects"][0];
+  EXPECT_EQ(d["kind"].as<std::string>(), "door");
+  EXPECT_EQ(d["name"].as<std::string>(), "door");
+  const auto& door = s.planner.objects[0].door;
+  for (int i = 0; i < 3; ++i) EXPECT_DOUBLE_EQ(d["position"][i].as<double>(), door.hinge_position[i]);
+  EXPECT_DOUBLE_EQ(d["yaw"].as<double>(), door.yaw);
+  EXPECT_DOUBLE_EQ(d["stiffness"].as<double>(), 5.0);
+  EXPECT_DOUBLE_EQ(d["mass"].as<double>(), door.mass);
+  EXPECT_DOUBLE_EQ(d["initial_angle"].as<double>(), -0.1);  // theta_sim = -theta_planner
+  EXPECT_LT(d["range"][0].as<double>(), -1.5);                // opening is negative in the simulator
+  EXPECT_DOUBLE_EQ(w["robot"]["base_position"][0].as<double>(), 0.1);
+  EXPECT_DOUBLE_EQ(w["robot"]["base_position"][1].as<double>(), 0.2);
+  EXPECT_DOUBLE_EQ(w["robot"]["initial_joints"]["ARM_EL_FLE"].as<double>(), config.nominal_joints[14]);
+  EXPECT_DOUBLE_EQ(scenario::PlannerCoordinate(planner::ObjectKind::kDoor, 0, -0.3), 0.3);
+}
+
+TEST(Stack, LaunchRunsControlOnTheSimulationClock) {
+  const std::vector<std::string> overrides{"objects.door.target=[1.5]"};
+  const auto s = Load(overrides);
+  const auto settings = scenario::ReadStackSettings(s);
+  const YAML::Node l = scenario::MakeLaunch(s, overrides, "/tmp/world.yaml", settings);
+  ASSERT_EQ(l["processes"].size(), 2u);
+  const YAML::Node sim = l["processes"][0]["components"][0];
+  EXPECT_EQ(sim["params"]["mode"].as<std::string>(), "lockstep");
+  EXPECT_EQ(sim["params"]["lockstep_participants"][0].as<std::string>(), "control");
+  const YAML::Node control = l["processes"][1];
+  EXPECT_EQ(control["name"].as<std::string>(), "control");
+  ASSERT_EQ(control["components"].size(), 3u);
+  for (const auto& c : control["components"]) EXPECT_EQ(c["clock"].as<std::string>(), "sim");
+  const YAML::Node planner = control["components"][1]["params"];
+  EXPECT_EQ(planner["set"][0].as<std::string>(), "objects.door.target=[1.5]");
+  const YAML::Node wbc = control["components"][2]["params"];
+  EXPECT_EQ(wbc["manipulation_frames"][0].as<std::string>(), "ARM_EE");
+  EXPECT_EQ(wbc["object_dofs"][0].as<int>(), 1);
+}
+
+TEST(Stack, DefaultCriteriaUseTheFullStackTolerance) {
+  const auto settings = scenario::ReadStackSettings(Load());
+  bool angle = false, estimate = false;
+  for (const auto& c : settings.criteria) {
+    if (c.metric == "object_final_error") {
+      angle = true;
+      EXPECT_DOUBLE_EQ(c.threshold, 0.1);
+    }
+    if (c.metric == "estimate_error_max_rel") {
+      estimate = true;
+      EXPECT_DOUBLE_EQ(c.threshold, 0.15);
+    }
+  }
+  EXPECT_TRUE(angle);
+  EXPECT_TRUE(estimate);
+}
+
+TEST(Stack, BadSimSettingsNameTheKey) {
+  auto expect_error = [](const std::string& set, const std::string& key) {
+    try {
+      scenario::ReadStackSettings(Load({set}));
+      FAIL() << set;
+    } catch (const planner::ScenarioError& e) {
+      EXPECT_NE(std::string(e.what()).find(key), std::string::npos) << e.what();
+    }
+  };
+  expect_error("run.sim.mode=fast", "run.sim.mode");
+  expect_error("run.sim.wbc.rate_hz=5", "run.sim.wbc.rate_hz");
+  expect_error("run.sim.estimator=magic", "run.sim.estimator");
+}
