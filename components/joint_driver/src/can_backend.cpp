@@ -253,11 +253,15 @@ void CanBackend::PrepareTargets(const JointTarget& t, const Eigen::Ref<const Eig
     if (safety) {
       f |= kFaultSafetyDamping;
     } else if (mode == JointMode::kActive && !law_says_damp) {
-      const can::ImpedanceCommand want{t.q_des[j], t.qd_des[j], t.kp[j], t.kd[j], t.tau_ff[j]};
+      can::ImpedanceCommand want{t.q_des[j], t.qd_des[j], t.kp[j], t.kd[j], t.tau_ff[j]};
       can_frame probe;
-      // tau_ff within the joint's torque limit (a WBC that saturates exactly at the limit is fine); q*, qd*, kp, kd
-      // within the actuator's ranges (EncodeCommand). The measured velocity is limited by the law's brake above.
-      const bool within = std::abs(want.tau) <= limits_.tau_max[j] * (1.0 + 1e-9);
+      // tau_ff within the joint's torque limit, up to kTauTolerance (a QP that saturates at the limit overshoots it
+      // by its tolerance; such a value is sent as the limit); q*, qd*, kp, kd within the actuator's ranges
+      // (EncodeCommand). The measured velocity is limited by the law's brake above.
+      constexpr double kTauTolerance = 1e-3;  // N m
+      const double tmax = limits_.tau_max[j];
+      const bool within = std::abs(want.tau) <= tmax + kTauTolerance;
+      if (within) want.tau = std::clamp(want.tau, -tmax, tmax);
       if (within && can::EncodeCommand(a.node, a.scaling, want, probe) == can::CodecStatus::kOk) {
         c = want;
       } else {

@@ -247,6 +247,7 @@ TEST(CanDriver, RejectedCommandsAreNeverSent) {
   c.tau_ff()[2] = 90;           // LF_KFE: beyond the URDF effort (80)
   c.q_des()[3] = 20;            // RF_HAA: outside the actuator's position range
   c.kd()[4] = 60;               // RF_HFE: beyond kd_max (50)
+  c.tau_ff()[6] = 80.000001;    // LH_HAA: a QP output saturated at the limit: sent as 80
   rig.SendCommand(c);
   ASSERT_TRUE(rig.Step());
   ASSERT_TRUE(rig.Step());
@@ -257,6 +258,9 @@ TEST(CanDriver, RejectedCommandsAreNeverSent) {
     EXPECT_NEAR(a.command.kd, 2.0, 0.02) << j;
   }
   EXPECT_NEAR(rig.emu().Get(Index(rig.emu(), "RF_KFE")).command.kp, 100.0, 0.3);  // the others as commanded
+  const auto lh_haa = rig.emu().Get(Index(rig.emu(), "LH_HAA")).command;
+  EXPECT_NEAR(lh_haa.kp, 100.0, 0.3);
+  EXPECT_NEAR(lh_haa.tau, 80.0, 0.05);
   msg::JointState js{};
   ASSERT_TRUE(tk::WaitUntil([&] { return rig.states().Latest(js) && js.header().seq() >= 1; }));
   for (int j = 0; j < 5; ++j) EXPECT_TRUE(js.fault()[j] & kFaultCommandRejected) << j;
