@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 
@@ -39,34 +40,47 @@ msg::JointCommand StandCommand() {
   return c;
 }
 
-TEST(CanHil, StandsInLockstepThroughTheEmulator) {
-  tk::ShmGuard shm;
-  const std::string prefix = "hil" + std::to_string(::getpid()) + "/";
-  rt::Participant p("test_can_hil", tk::IsolatedTransport());
+struct StandRun {
+  std::uint64_t steps = 0, answered = 0, missing = 0;
+  int error_code = 0;
+  std::string error;
+  msg::RobotState truth{};
+  msg::JointState state{};
+  bool imu_valid = false;
+};
+
+// 2 s of lockstep standing under StandCommand(), through the CAN path (can = true) or the sim backend.
+StandRun Stand(bool can, const std::string& prefix) {
+  StandRun out;
+  rt::Participant p(can ? "test_can_hil" : "test_can_hil_sim", tk::IsolatedTransport());
   EmulatorComponent emu({"can_emulator", "can_emulator", &p});
-  YAML::Node ep;
-  ep["config"] = kSrc + "/config/hw/alma_c_can.yaml";
-  ep["mode"] = "hil";
-  ep["user_prefix"] = prefix;
-  ASSERT_TRUE(emu.Configure(ep, "<test>")) << emu.LastError();
-  ASSERT_TRUE(emu.Activate()) << emu.LastError();
+  if (can) {
+    YAML::Node ep;
+    ep["config"] = kSrc + "/config/hw/alma_c_can.yaml";
+    ep["mode"] = "hil";
+    ep["user_prefix"] = prefix;
+    EXPECT_TRUE(emu.Configure(ep, "<test>")) << emu.LastError();
+    EXPECT_TRUE(emu.Activate()) << emu.LastError();
+  }
   joint_driver::JointDriverComponent driver({"joint_driver", "joint_driver", &p});
   YAML::Node dp;
-  dp["backend"] = "can";
   dp["urdf"] = kSrc + "/config/robot/alma_c.urdf";
   dp["command_timeout_s"] = 0.0;
-  dp["can"]["config"] = kSrc + "/config/hw/alma_c_can.yaml";
-  dp["can"]["cycle"] = "status";
-  dp["can"]["user_prefix"] = prefix;
-  dp["can"]["status_timeout_s"] = 0.5;  // lockstep: time does not run while we wait
-  ASSERT_TRUE(driver.Configure(dp, "<test>")) << driver.LastError();
-  ASSERT_TRUE(driver.Activate()) << driver.LastError();
+  if (can) {
+    dp["backend"] = "can";
+    dp["can"]["config"] = kSrc + "/config/hw/alma_c_can.yaml";
+    dp["can"]["cycle"] = "status";
+    dp["can"]["user_prefix"] = prefix;
+    dp["can"]["status_timeout_s"] = 0.5;  // lockstep: time does not run while we wait
+  }
+  EXPECT_TRUE(driver.Configure(dp, "<test>")) << driver.LastError();
+  EXPECT_TRUE(driver.Activate()) << driver.LastError();
   rt::Publisher<msg::JointCommand> cmd(p, "/alma/joint_command", rt::QosProfile::kCommand);
   rt::Subscription<msg::RobotState> truth(p, "/alma/sim/truth/robot", rt::QosProfile::kState);
   rt::Subscription<msg::JointState> states(p, "/alma/joint_state", rt::QosProfile::kSensor);
   rt::Subscription<msg::Imu> imu(p, "/alma/imu", rt::QosProfile::kSensor);
   const msg::JointCommand c = StandCommand();
-  ASSERT_TRUE(tk::WaitUntil([&] {
+  EXPECT_TRUE(tk::WaitUntil([&] {
     cmd.Publish(c);
     return driver.CommandsReceived() > 0;
   }));
@@ -76,34 +90,51 @@ TEST(CanHil, StandsInLockstepThroughTheEmulator) {
   sp["mode"] = "lockstep";
   sp["duration_s"] = 2.0;
   sp["lockstep_timeout_s"] = 0.2;
-  ASSERT_TRUE(sim.Configure(sp, "<test>")) << sim.LastError();
-  ASSERT_TRUE(sim.Activate()) << sim.LastError();
-  ASSERT_TRUE(tk::WaitUntil([&] { return sim.Finished(); }, std::chrono::minutes(4)));
-  EXPECT_EQ(sim.Steps(), 2000u);
-  EXPECT_GE(emu.StepsAnswered(), 2000u);
-  msg::RobotState r{};
-  ASSERT_TRUE(tk::WaitUntil([&] { return truth.Latest(r) && r.valid(); }));
-  EXPECT_GT(r.base_position()[2], 0.4);  // standing
-  EXPECT_LT(std::abs(r.base_position()[0]), 0.05);
-  for (int f = 0; f < 4; ++f) EXPECT_TRUE(r.contact()[f]) << "foot " << f;
-  msg::JointState js{};
-  ASSERT_TRUE(states.Latest(js));
-  EXPECT_NEAR(js.q()[1], 0.6, 0.1);  // LF_HFE, from the STATUS frames
-  EXPECT_GT(js.header().stamp_ns(), 1900000000ull);  // simulation time (from the IMU topic)
-  for (size_t j = 0; j < msg::NUM_JOINTS; ++j)
-    EXPECT_EQ(js.fault()[j] & (joint_driver::kFaultActuatorSilent | joint_driver::kFaultActuatorFault |
-                               joint_driver::kFaultSafetyDamping | joint_driver::kFaultCommandRejected), 0) << j;
+  EXPECT_TRUE(sim.Configure(sp, "<test>")) << sim.LastError();
+  EXPECT_TRUE(sim.Activate()) << sim.LastError();
+  EXPECT_TRUE(tk::WaitUntil([&] { return sim.Finished(); }, std::chrono::minutes(4)));
+  out.steps = sim.Steps();
+  out.answered = emu.StepsAnswered();
+  tk::WaitUntil([&] { return truth.Latest(out.truth) && out.truth.valid() && states.Latest(out.state); });
   msg::Imu im{};
-  ASSERT_TRUE(imu.Latest(im));
-  EXPECT_TRUE(im.orientation_valid());  // the IMU reached the driver (not on CAN)
-  EXPECT_EQ(driver.LastErrorCode(), 0) << driver.LastError();
-  EXPECT_EQ(driver.Can()->Stats().missing, 0u);
+  out.imu_valid = imu.Latest(im) && im.orientation_valid();
+  out.error_code = driver.LastErrorCode();
+  out.error = driver.LastError();
+  if (can) out.missing = driver.Can()->Stats().missing;
   sim.Deactivate();
   driver.Deactivate();
-  emu.Deactivate();
   sim.Shutdown();
   driver.Shutdown();
   emu.Shutdown();
+  return out;
+}
+
+TEST(CanHil, StandsInLockstepThroughTheEmulator) {
+  tk::ShmGuard shm;
+  const StandRun r = Stand(true, "hil" + std::to_string(::getpid()) + "/");
+  EXPECT_EQ(r.steps, 2000u);
+  EXPECT_GE(r.answered, 2000u);
+  EXPECT_GT(r.truth.base_position()[2], 0.4);  // standing
+  EXPECT_LT(std::abs(r.truth.base_position()[0]), 0.05);
+  for (int f = 0; f < 4; ++f) EXPECT_TRUE(r.truth.contact()[f]) << "foot " << f;
+  EXPECT_NEAR(r.state.q()[1], 0.6, 0.1);                 // LF_HFE, from the STATUS frames
+  EXPECT_GT(r.state.header().stamp_ns(), 1900000000ull);  // simulation time (from the IMU topic)
+  for (size_t j = 0; j < msg::NUM_JOINTS; ++j)
+    EXPECT_EQ(r.state.fault()[j] & (joint_driver::kFaultActuatorSilent | joint_driver::kFaultActuatorFault |
+                                    joint_driver::kFaultSafetyDamping | joint_driver::kFaultCommandRejected), 0) << j;
+  EXPECT_TRUE(r.imu_valid);  // the IMU reached the driver (not on CAN)
+  EXPECT_EQ(r.error_code, 0) << r.error;
+  EXPECT_EQ(r.missing, 0u);
+  // The same run with backend: sim: the CAN path (fixed point, the law in the emulated actuators) ends within
+  // millimetres and milliradians of it.
+  const StandRun s = Stand(false, "");
+  EXPECT_EQ(s.steps, 2000u);
+  for (int i = 0; i < 3; ++i) EXPECT_NEAR(r.truth.base_position()[i], s.truth.base_position()[i], 0.005) << i;
+  for (size_t j = 0; j < msg::NUM_JOINTS; ++j) EXPECT_NEAR(r.state.q()[j], s.state.q()[j], 0.01) << j;
+  double dp = 0, dq = 0;
+  for (int i = 0; i < 3; ++i) dp = std::max(dp, std::abs(r.truth.base_position()[i] - s.truth.base_position()[i]));
+  for (size_t j = 0; j < msg::NUM_JOINTS; ++j) dq = std::max(dq, std::abs(r.state.q()[j] - s.state.q()[j]));
+  std::printf("CAN path vs backend sim after 2 s: base position %.2e m, joints %.2e rad (max abs difference)\n", dp, dq);
 }
 
 }  // namespace
