@@ -13,9 +13,11 @@ objects:
     radius: 0.05
     attached_to: ARM_EE
     target: [1.6, 0.0, 0.05]
-    position_weight: 0.0   # no running cost on the ball: only where it lands (terminal rest term)
+    position_weight: 0.0   # no cost on the ball's position: only on where it lands
     velocity_weight: 0.0
-    rest_weight: 300
+    landing_weight: 300    # running cost on the ballistic landing point, from landing_time on
+    landing_time: 1.0      # [s] the ball must be on its way by then (absolute: the horizon cannot postpone it)
+    rest_weight: 300       # terminal landing-point weight
 planner:
   horizon: 1.0
   dt: 0.0166666667
@@ -28,6 +30,8 @@ planner:
     slack: 3000
 run:
   duration: 2.5
+  feedback: false          # feed-forward plant input; the 60 Hz LQ gains destabilise the plant at the throw
 criteria:
   - {name: landing_error_m, metric: landing_error, object: ball, threshold: 0.1}
-  - {name: release_time_s, metric: release_time, object: ball, threshold: 0.0, at_least: true}
+  - {name: release_time_s, metric: release_time, object: ball, threshold: 0.05, at_least: true}
+  - {name: max_force_at_distance_n, metric: max_force_at_distance, object: ball, threshold: 0.5}

@@ -817,7 +817,8 @@ void ContactImplicitProblem::AddCost(double t, const VectorXd& x, const VectorXd
       // Gauss-Newton Hessian); a small weight keeps the slack itself regularised.
       const bool point_mass = !objects_[layout_.PairObject(k)]->IsGeometric() &&
                               config_.contact_model == ContactModel::kComplementarity;
-      diagonal_input(is, point_mass ? kPointMassSlackRegularization * w.slack : w.slack, u[is]);
+      const double ws_k = config_.objects[layout_.PairObject(k)].SlackWeight(w.slack);
+      diagonal_input(is, point_mass ? kPointMassSlackRegularization * ws_k : ws_k, u[is]);
       // Smoothed l1 penalty on the slack: an exact penalty, so a small force at a distance (small p) is not cheap
       // the way it is under the quadratic term alone. w1 (sqrt(p^2 + e^2) - e).
       if (w.slack_l1 > 0.0) {
@@ -853,7 +854,7 @@ void ContactImplicitProblem::AddPointMassContactCost(int k, const VectorXd& x, c
     ws.res.segment<3>(3 * b) = d * F[b];
     ws.res.segment<3>(9 + 3 * b) = dd * F[b];
   }
-  const double w = scale * config_.weights.slack;
+  const double w = scale * config_.objects[j].SlackWeight(config_.weights.slack);
   cost += w * ws.res.squaredNorm();
   if (!deriv) return;
   ws.res_x.setZero();

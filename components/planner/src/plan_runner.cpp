@@ -218,7 +218,12 @@ PlanRunResult RunPlan(const Scenario& scenario, bool verbose) {
                   << ocp::ToString(mpc.statistics().last_status) << ", cost " << mpc.LastResult().cost << "\n";
     }
     if (!mpc.plan().valid) throw std::runtime_error("planner: the first MPC solve failed");
-    mpc.plan().Input(t, x, u);
+    if (run.feedback) {
+      mpc.plan().Input(t, x, u);
+    } else {
+      const Plan& plan = mpc.plan();
+      u = plan.u[std::clamp(static_cast<int>(std::floor((t - plan.t0) / plan.dt + 1e-9)), 0, plan.Nodes() - 1)];
+    }
     if (!u.allFinite()) {  // the feedback policy blew up: a failed run, not a crash
       result.diverged_at = t;
       break;

@@ -188,6 +188,7 @@ ObjectConfig ReadObject(MapReader r) {
   o.position_weight = r.Number("position_weight", o.position_weight, 0, 1e8);
   o.velocity_weight = r.Number("velocity_weight", o.velocity_weight, 0, 1e8);
   o.rest_weight = r.Number("rest_weight", o.rest_weight, -1, 1e8);
+  o.slack_weight = r.Number("slack_weight", o.slack_weight, -1, 1e12);
   o.landing_weight = r.Number("landing_weight", o.landing_weight, 0, 1e8);
   if (o.landing_weight > 0 && o.kind != ObjectKind::kBall) r.Fail("landing_weight", "only balls have a landing point");
   o.landing_time = r.Number("landing_time", o.landing_time, 0, 1e4);
@@ -406,6 +407,7 @@ Scenario LoadScenario(const std::string& name_or_file, const std::vector<std::st
   MapReader runr = top.Child("run");
   run.duration = runr.Number("duration", run.duration, 0.01, 600);
   run.plant_step = runr.Number("plant_step", run.plant_step, 1e-4, 0.01);
+  run.feedback = runr.Bool("feedback", run.feedback);
   runr.Finish({"sim"});  // `run.sim` holds full-stack settings read by `alma scenario run`
   if (root["run"] && root["run"]["sim"]) s.run.sim_yaml = YAML::Dump(root["run"]["sim"]);
 

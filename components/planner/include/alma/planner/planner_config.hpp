@@ -37,7 +37,11 @@ struct ObjectConfig {
   double landing_time = 0.0;
   /// Ball only: start held at this contact frame (initial position = the frame's position), e.g. ARM_EE.
   std::string attached_to;
+  /// Weight of this object's complementarity slacks (2.11); < 0 means planner.weights.slack. The gap and force
+  /// scales differ between objects (a held ball against a pushed door), and so does the price of force at a distance.
+  double slack_weight = -1.0;
   double RestWeight() const { return rest_weight < 0 ? position_weight : rest_weight; }
+  double SlackWeight(double planner_slack) const { return slack_weight < 0 ? planner_slack : slack_weight; }
   int Dofs() const { return kind == ObjectKind::kDoor ? 1 : (kind == ObjectKind::kBall ? 3 : 2); }
 };
 

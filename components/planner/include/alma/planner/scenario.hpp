@@ -36,6 +36,10 @@ struct RunSettings {
   int initial_iterations = 30;     ///< iterations of the first, cold-started solve
   int threads = 1;
   double plant_step = 0.001;  ///< integration step of the planner-model plant [s]
+  /// Plant input: the plan's affine policy u_k + K_k (x - x*(t)) (true), or its feed-forward u_k only (false;
+  /// the MPC's re-planning is then the only feedback, e.g. for impulsive throws where the LQ gains of the
+  /// 60 Hz model applied at the plant rate are not a stabilising feedback).
+  bool feedback = true;
   /// `run.sim` after the overrides, as YAML text: full-stack settings read (and validated) by `alma scenario run`.
   std::string sim_yaml;
 };
