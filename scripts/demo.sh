@@ -3,7 +3,9 @@
 #  1. The contact-implicit MPC pushes a door (stiffness 5 N m/rad, target 0.5 rad) with the arm end-effector,
 #     in closed loop against the planner's own model (`alma plan`), writing CSV, metrics.json and PNG plots.
 #  2. The Bullet world with ALMA C next to the door runs for 2 s through the sim + joint-driver components.
-# The closed loop in Bullet (planner + WBC + estimator over DDS) is issue 6; see docs/planner.md for status.
+#  3. The full stack in Bullet: `alma scenario run door_push_arm` (sim + joint driver | estimator + planner + WBC
+#     over DDS, lockstep), its result table, metrics.json and plots. Its criteria do not pass yet (issue 6, see
+#     docs/scenarios.md "Status"): the demo shows the measured table either way and fails only on an error.
 set -euo pipefail
 build_dir="${1:-build}"
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -17,3 +19,14 @@ if [ -f config/worlds/alma_c_door.yaml ]; then
   echo "== alma sim config/worlds/alma_c_door.yaml --lockstep --duration 2"
   "$alma" sim config/worlds/alma_c_door.yaml --lockstep --duration 2
 fi
+echo "== alma scenario run door_push_arm --set objects.door.stiffness=5 --out ${out}_stack"
+set +e
+"$alma" scenario run door_push_arm --set objects.door.stiffness=5 --out "${out}_stack" --quiet
+rc=$?
+set -e
+if [ "$rc" -gt 1 ]; then
+  echo "alma scenario run failed (exit $rc)" >&2
+  exit "$rc"
+fi
+echo "full-stack plots: $(ls "${out}_stack"/*.png 2>/dev/null | tr '\n' ' ')"
+[ "$rc" -eq 0 ] && echo "full-stack door push: SUCCESS" || echo "full-stack door push: criteria not met (issue 6 open)"
