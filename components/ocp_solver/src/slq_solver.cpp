@@ -36,6 +36,12 @@ double Ms(Clock::time_point a, Clock::time_point b) {
   return std::chrono::duration<double, std::milli>(b - a).count();
 }
 
+/// All entries finite: 0 * x is 0 for finite x and NaN for inf/NaN (a vectorised sum, unlike allFinite()).
+template <class Derived>
+bool Finite(const Eigen::DenseBase<Derived>& m) {
+  return !std::isnan((m.derived().array() * 0.0).sum());
+}
+
 [[noreturn]] void Fail(const std::string& what) { throw std::invalid_argument("alma::ocp::SlqSolver: " + what); }
 
 void ValidateSettings(const SolverSettings& s) {
@@ -124,8 +130,8 @@ struct SlqSolver::Impl {
   // Nt = [-M; I] (a non-orthonormal null-space basis of D). The stage becomes an unconstrained LQ stage
   // in (dx, z): Ab = A + B_P Yx, Bb = B Nt, cb = d + B_P y, Qb, Rb = Nt^T R Nt, Pb, qb, rb.
   struct Condensed {
-    int m = 0, dropped = 0;
-    std::vector<int> perm;  // nu: pivot inputs first, then the free ones
+    int m = 0, dropped = 0, pc = 0;  // pc: free inputs coupled to the pivots (M columns not zero)
+    std::vector<int> perm;  // nu: pivot inputs first, then the coupled free ones, then the decoupled ones
     MatrixXd M, Yx, Ab, Bb, Qb, Rb, Pb, NtN;
     MatrixXd MtYx, Gx;  // M'Yx (p x nx) and T'P_null T = (M'Yx)'(Nt'Nt)^{-1}(M'Yx) for the regularisation
     VectorXd y, qb, rb, cb, Mty;
@@ -311,8 +317,8 @@ void SlqSolver::Impl::Allocate() {
 bool SlqSolver::Impl::CheckStage(const StageValues& v) const {
   if (v.num_equalities < 0 || v.num_equalities > me || v.num_equalities > nu) return false;
   if (v.num_inequalities < 0 || v.num_inequalities > mi) return false;
-  return std::isfinite(v.cost) && v.x_next.allFinite() && v.g.head(v.num_equalities).allFinite() &&
-         v.h.head(v.num_inequalities).allFinite();
+  return std::isfinite(v.cost) && Finite(v.x_next) && Finite(v.g.head(v.num_equalities)) &&
+         Finite(v.h.head(v.num_inequalities));
 }
 
 NodeMerit SlqSolver::Impl::StageMerit(const StageValues& v, int k) const {
@@ -397,8 +403,8 @@ bool SlqSolver::Impl::RunLq() {
         return;
       }
       const int ni = t.num_inequalities;
-      if (!(std::isfinite(t.cost) && t.q.allFinite() && t.Q.allFinite() && t.h.head(ni).allFinite() &&
-            t.Hx.topRows(ni).allFinite())) {
+      if (!(std::isfinite(t.cost) && Finite(t.q) && Finite(t.Q) && Finite(t.h.head(ni)) &&
+            Finite(t.Hx.topRows(ni)))) {
         node_status[k] = kNodeNumerical;
         return;
       }
@@ -435,9 +441,9 @@ bool SlqSolver::Impl::RunLq() {
       return;
     }
     const int ne = a.num_equalities, ni = a.num_inequalities;
-    if (!(CheckStage(a) && a.A.allFinite() && a.B.allFinite() && a.q.allFinite() && a.r.allFinite() &&
-          a.Q.allFinite() && a.R.allFinite() && a.P.allFinite() && a.C.topRows(ne).allFinite() &&
-          a.D.topRows(ne).allFinite() && a.Hx.topRows(ni).allFinite() && a.Hu.topRows(ni).allFinite())) {
+    if (!(CheckStage(a) && Finite(a.A) && Finite(a.B) && Finite(a.q) && Finite(a.r) &&
+          Finite(a.Q) && Finite(a.R) && Finite(a.P) && Finite(a.C.topRows(ne)) &&
+          Finite(a.D.topRows(ne)) && Finite(a.Hx.topRows(ni)) && Finite(a.Hu.topRows(ni)))) {
       node_status[k] = kNodeNumerical;
       return;
     }
@@ -535,10 +541,23 @@ void SlqSolver::Impl::Condense(int k, int worker) {
   c.m = m;
   if (m == 0) return;
   const int p = nu - m;
-  for (int j = 0, f = m; j < nu; ++j) {
-    if (!w.is_pivot[j]) c.perm[f++] = j;
+  // Free inputs: those coupled to the pivots (nonzero column of M) first, then the decoupled ones (M column
+  // exactly zero, e.g. inputs that no equality involves): products with M only run over the pc coupled ones.
+  int pc = 0;
+  for (int j = 0, f = m, d = nu - 1; j < nu; ++j) {
+    if (w.is_pivot[j]) continue;
+    bool coupled = false;
+    for (int t = 0; t < m && !coupled; ++t) coupled = G(j, w.pivot_row[t]) != 0.0;
+    if (coupled) {
+      c.perm[f++] = j;
+      ++pc;
+    } else {
+      c.perm[d--] = j;
+    }
   }
+  c.pc = pc;
   auto M = c.M.topLeftCorner(m, p);
+  const auto Mc = c.M.topLeftCorner(m, pc);
   auto Yx = c.Yx.topRows(m);
   auto y = c.y.head(m);
   for (int j = 0; j < m; ++j) {
@@ -574,39 +593,44 @@ void SlqSolver::Impl::Condense(int k, int worker) {
   c.qb = a.q;
   c.qb.noalias() += Yx.transpose() * w.zy.head(m);
   c.qb.noalias() += w.Pp.topRows(m).transpose() * y;
+  c.Gx.setZero();
   if (p == 0) return;
   auto Bb = c.Bb.leftCols(p);
   Bb = w.Bp.rightCols(p);
-  Bb.noalias() -= BP * M;
+  Bb.leftCols(pc).noalias() -= BP * Mc;
   auto Pb = c.Pb.topRows(p);
   Pb = w.Z.bottomRows(p);
-  Pb.noalias() -= M.transpose() * w.Z.topRows(m);
+  Pb.topRows(pc).noalias() -= Mc.transpose() * w.Z.topRows(m);
   auto rb = c.rb.head(p);
   rb = w.zy.tail(p);
-  rb.noalias() -= M.transpose() * w.zy.head(m);
+  rb.head(pc).noalias() -= Mc.transpose() * w.zy.head(m);
   auto W = w.W.leftCols(p);  // R Nt
   W = w.Rp.rightCols(p);
-  W.noalias() -= RxP * M;
+  W.leftCols(pc).noalias() -= RxP * Mc;
   auto Rb = c.Rb.topLeftCorner(p, p);
   Rb = W.bottomRows(p);
-  Rb.noalias() -= M.transpose() * W.topRows(m);
-  auto NtN = c.NtN.topLeftCorner(p, p);
+  Rb.topRows(pc).noalias() -= Mc.transpose() * W.topRows(m);
+  auto NtN = c.NtN.topLeftCorner(p, p);  // [I + Mc'Mc, 0; 0, I]
   NtN.setIdentity();
-  NtN.noalias() += M.transpose() * M;
+  NtN.topLeftCorner(pc, pc).noalias() += Mc.transpose() * Mc;
   // The particular solution T dx + t is not orthogonal to the null space: regularising |P_null du|^2 (as an
   // orthonormal basis does) adds reg (Nt'Nt z - M'(Yx dx + y)) to the z gradient and reg T'P_null T to the
   // value function.
-  auto MtYx = c.MtYx.topRows(p);
-  MtYx.noalias() = M.transpose() * Yx;
-  c.Mty.head(p).noalias() = M.transpose() * y;
-  auto L = w.L.topLeftCorner(p, p);
-  L = NtN;
+  auto MtYx = c.MtYx.topRows(p);  // rows pc.. are zero
+  MtYx.setZero();
+  MtYx.topRows(pc).noalias() = Mc.transpose() * Yx;
+  c.Mty.head(p).setZero();
+  c.Mty.head(pc).noalias() = Mc.transpose() * y;
+  if (pc == 0) return;
+  auto L = w.L.topLeftCorner(pc, pc);
+  L = NtN.topLeftCorner(pc, pc);
   Eigen::Ref<MatrixXd> l_ref(L);
-  Eigen::LLT<Eigen::Ref<MatrixXd>> llt(l_ref);  // I + M'M is SPD
-  auto G1 = w.Z.topRows(p);
-  G1 = MtYx;
+  Eigen::LLT<Eigen::Ref<MatrixXd>> llt(l_ref);  // I + Mc'Mc is SPD
+  auto G1 = w.Z.topRows(pc);
+  G1 = MtYx.topRows(pc);
   llt.matrixL().solveInPlace(G1);
-  c.Gx.noalias() = G1.transpose() * G1;
+  // lower triangle only (the backward pass builds S from its lower triangle)
+  c.Gx.selfadjointView<Eigen::Lower>().rankUpdate(G1.transpose());
 }
 
 // Backward Riccati pass (discrete-time, with defects d_k = f(x_k, u_k) - x_{k+1}) on the condensed stages
@@ -640,7 +664,7 @@ int SlqSolver::Impl::Backward() {
     }
     SA.noalias() = S * Ab;
     Qxx = Qb;
-    Qxx.noalias() += Ab.transpose() * SA;
+    Qxx.triangularView<Eigen::Lower>() += Ab.transpose() * SA;  // symmetric: lower triangle only
     qx = qb;
     qx.noalias() += Ab.transpose() * sd;
     auto Kzm = Kz.topRows(p);
@@ -653,7 +677,7 @@ int SlqSolver::Impl::Backward() {
       SBm.noalias() = S * Bb;
       auto Qzzm = Qzz.topLeftCorner(p, p);
       Qzzm = eq ? c.Rb.topLeftCorner(p, p) : a.R.topLeftCorner(p, p);
-      Qzzm.noalias() += Bb.transpose() * SBm;
+      Qzzm.triangularView<Eigen::Lower>() += Bb.transpose() * SBm;  // LLT reads the lower triangle
       Qzxm = eq ? c.Pb.topRows(p) : a.P.topRows(p);
       Qzxm.noalias() += SBm.transpose() * Ab;
       auto qzv = qz.head(p);
@@ -672,8 +696,13 @@ int SlqSolver::Impl::Backward() {
       if (llt.info() != Eigen::Success) return 1;
       // (as before: with equalities the test uses the diagonal of the Cholesky factor)
       if (eq) large_reg = reg > 1e-6 * (1.0 + Qzzm.diagonal().cwiseAbs().maxCoeff());
-      Kzm = -Qzxm;
-      llt.solveInPlace(Kzm);
+      // G = L^{-1} Qzx, Kz = -L^{-T} G, and Qzx'Kz = -G'G (a symmetric rank-p update of S below).
+      auto Gm = Wz.topRows(p);
+      Gm = Qzxm;
+      llt.matrixL().solveInPlace(Gm);
+      Kzm = Gm;
+      llt.matrixU().solveInPlace(Kzm);
+      Kzm = -Kzm;
       kzv = -qzv;
       llt.solveInPlace(kzv);
     }
@@ -683,9 +712,9 @@ int SlqSolver::Impl::Backward() {
       auto kPm = kP.head(m);
       KPm = c.Yx.topRows(m);
       kPm = c.y.head(m);
-      if (p > 0) {
-        KPm.noalias() -= c.M.topLeftCorner(m, p) * Kzm;
-        kPm.noalias() -= c.M.topLeftCorner(m, p) * kzv;
+      if (c.pc > 0) {
+        KPm.noalias() -= c.M.topLeftCorner(m, c.pc) * Kzm.topRows(c.pc);
+        kPm.noalias() -= c.M.topLeftCorner(m, c.pc) * kzv.head(c.pc);
       }
       for (int j = 0; j < m; ++j) {
         Kk.row(c.perm[j]) = KPm.row(j);
@@ -706,13 +735,21 @@ int SlqSolver::Impl::Backward() {
     const double kq = kk.dot(a.r) + Bk.dot(sd0);
     dV1 += kq;
     dV2 += kk.dot(tu) + Bk.dot(sd);
-    // Value function (Qzx, qz regularised here). Without equalities as before: textbook S = Qxx + Qzx'Kz,
-    // s = qx + Qzx'kz, exact value of the unregularised model (- reg K'K, - reg K'k) when reg is large.
+    // Value function (Qzx, qz regularised here; Qxx, Gx: lower triangles). Without equalities as before:
+    // textbook S = Qxx + Qzx'Kz = Qxx - G'G, s = qx + Qzx'kz, exact value of the unregularised model (- reg K'K, - reg K'k) when reg is large.
     // With equalities: s exact, s = qx + Qzx'kz + reg (Yx'M kz + Kz'(M'y - Nt'Nt kz)); S textbook for the
     // regularised model, Qxx + reg T'P_null T + Qzx'Kz, or exact when reg is large:
     // S = Qxx + Qzx'Kz + reg (Yx'M Kz + Kz'(M'Yx - Nt'Nt Kz)).
-    S = Qxx;
     s = qx;
+    if (!large_reg) {
+      S = Qxx;
+      if (eq) S.noalias() += reg * c.Gx;
+      if (p > 0) S.selfadjointView<Eigen::Lower>().rankUpdate(Wz.topRows(p).transpose(), -1.0);
+      for (int j = 1; j < nx; ++j) S.col(j).head(j) = S.row(j).head(j).transpose();
+    } else {
+      for (int j = 1; j < nx; ++j) Qxx.col(j).head(j) = Qxx.row(j).head(j).transpose();
+      S = Qxx;
+    }
     if (p > 0) {
       s.noalias() += Qzxm.transpose() * kzv;
       if (eq) {
@@ -724,10 +761,8 @@ int SlqSolver::Impl::Backward() {
       } else if (large_reg) {
         s.noalias() -= reg * (Kzm.transpose() * kzv);
       }
-      S.noalias() += Qzxm.transpose() * Kzm;
-      if (eq && !large_reg) {
-        S.noalias() += reg * c.Gx;
-      } else if (eq) {
+      if (large_reg) S.noalias() += Qzxm.transpose() * Kzm;
+      if (eq && large_reg) {
         auto W2 = Wz.topRows(p);
         W2 = c.MtYx.topRows(p);
         W2.noalias() -= c.NtN.topLeftCorner(p, p) * Kzm;
@@ -737,12 +772,14 @@ int SlqSolver::Impl::Backward() {
         S.noalias() -= reg * (Kzm.transpose() * Kzm);
       }
     }
-    St = S.transpose();
-    S += St;
-    S *= 0.5;
-    if (!(std::isfinite(dV1) && std::isfinite(dV2) && Kk.allFinite())) return 2;
+    if (large_reg) {
+      St = S.transpose();
+      S += St;
+      S *= 0.5;
+    }
+    if (!(std::isfinite(dV1) && std::isfinite(dV2) && Finite(Kk))) return 2;
   }
-  return S.allFinite() && s.allFinite() ? 0 : 2;
+  return Finite(S) && Finite(s) ? 0 : 2;
 }
 
 // Closed-loop rollout u = u_nom + alpha k + K (x - x_nom) through the problem's own dynamics.
@@ -766,7 +803,7 @@ void SlqSolver::Impl::RunTrial(Trial& t, int worker, bool feedforward) {
     v.num_inequalities = 0;
     v.g.setZero();
     v.h.setZero();
-    if (!u.allFinite() || !problem.EvaluateStage(k, t.x[k], u, worker, v) || !CheckStage(v)) return;
+    if (!Finite(u) || !problem.EvaluateStage(k, t.x[k], u, worker, v) || !CheckStage(v)) return;
     t.x[k + 1] = v.x_next;
     t.merit_parts.Add(StageMerit(v, k));
   }
@@ -776,7 +813,7 @@ void SlqSolver::Impl::RunTrial(Trial& t, int worker, bool feedforward) {
   tv.h.setZero();
   if (!problem.EvaluateTerminal(t.x[N], worker, tv)) return;
   if (tv.num_inequalities < 0 || tv.num_inequalities > mt) return;
-  if (!(std::isfinite(tv.cost) && tv.h.head(tv.num_inequalities).allFinite())) return;
+  if (!(std::isfinite(tv.cost) && Finite(tv.h.head(tv.num_inequalities)))) return;
   t.merit_parts.Add(TerminalMerit(tv));
   t.merit = Merit(t.merit_parts, 0.0);
   t.ok = std::isfinite(t.merit);
