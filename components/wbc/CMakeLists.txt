@@ -9,7 +9,7 @@ if(TARGET alma_model)
   # `alma bench wbc` (compiled into the alma CLI).
   alma_add_library(alma_wbc_cli_paths SOURCES cli/wbc_paths.cpp PRIVATE_LIBS alma_paths NO_INSTALL)
   target_include_directories(alma_wbc_cli_paths PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/cli)
-  alma_add_cli_sources(SOURCES cli/bench_wbc.cpp LIBS alma_wbc alma_wbc_cli_paths nlohmann_json::nlohmann_json)
+  alma_add_cli_sources(SOURCES cli/bench_wbc.cpp LIBS alma_wbc alma_wbc_cli_paths alma_estimator nlohmann_json::nlohmann_json)
 endif()
 
 alma_add_cli_sources(SOURCES cli/bench_qp.cpp LIBS alma_qp nlohmann_json::nlohmann_json)

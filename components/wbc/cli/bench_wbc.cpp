@@ -1,14 +1,18 @@
 // `alma bench wbc [--json]`: whole-body-controller cycle on ALMA C for a door push with the arm end-effector
 // (EE in manipulation contact with a time-varying planned force, moving arm and base references, diagonal
 // trot phases), hierarchical and weighted modes. Reports the QP time and the WBC cycle time (model algorithms,
-// task assembly, QP, torques). The estimator is not part of this process yet ("estimator_us": null).
+// task assembly, QP, torques), and the base state estimator's update on the same measurement (kinematics +
+// Kalman filter, components/estimator): "cycle_us" is estimator plus WBC, the control cycle of the 1 kHz loop.
 #include "alma/cli/registry.hpp"
 #include "realtime.hpp"
 #include "alma/model/algorithms.hpp"
 #include "alma/wbc/whole_body_controller.hpp"
 #include "wbc_paths.hpp"
 
+#include "alma/estimator/state_estimator.hpp"
+
 #include <nlohmann/json.hpp>
+#include <chrono>
 
 #include <algorithm>
 #include <cmath>
@@ -73,7 +77,12 @@ void AddBenchWbc(CLI::App& parent) {
       model::Data<double> d(m);
       std::mt19937 rng(7);
       std::normal_distribution<double> noise(0.0, 1.0);
-      std::vector<double> qp_us, cycle_us;
+      std::vector<double> qp_us, cycle_us, wbc_us, estimator_us;
+      estimator::EstimatorParameters ep;
+      ep.convergence_updates = 0;
+      estimator::StateEstimator est(std::make_shared<const model::Model>(m), ep);
+      estimator::ImuSample imu;
+      estimator::JointSample joints;
       std::vector<int> iterations;
       int ok = 0, not_ok = 0;
       std::map<std::string, int> failures;
@@ -124,11 +133,22 @@ void AddBenchWbc(CLI::App& parent) {
         for (int i = 0; i < 3; ++i) q(i) += 0.005 * noise(rng);
         for (int j = 0; j < m.nj(); ++j) q(7 + j) = r.q_j(j) + 0.01 * noise(rng);
         for (int i = 0; i < m.nv(); ++i) v(i) = 0.05 * noise(rng);
+        // Estimator on the same measurement: IMU orientation and rate, joints, stance flags of the phase.
+        imu.orientation = Eigen::Quaterniond(q(6), q(3), q(4), q(5)).normalized();
+        imu.angular_velocity = v.segment<3>(3);
+        joints.q = q.tail<18>();
+        joints.qd = v.tail<18>();
+        std::array<bool, estimator::kNumFeet> stance{{phase != 1, phase != 2, phase != 2, phase != 1}};
+        const auto e0 = std::chrono::steady_clock::now();
+        est.Update(imu, joints, stance, 1e-3);
+        const double e_us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - e0).count();
         const WbcStatus st = wbc.Update(q, v, r, command);
+        estimator_us.push_back(e_us);
         if (st == WbcStatus::Ok) {
           ++ok;
           qp_us.push_back(wbc.timing().qp_us);
-          cycle_us.push_back(wbc.timing().total_us);
+          wbc_us.push_back(wbc.timing().total_us);
+          cycle_us.push_back(wbc.timing().total_us + e_us);
           iterations.push_back(wbc.hqp().result().iterations);
         } else {
           ++not_ok;
@@ -143,7 +163,8 @@ void AddBenchWbc(CLI::App& parent) {
                        {"largest_level_qp", wbc.hqp().result().variables},
                        {"qp_us", Stats(qp_us)},
                        {"cycle_us", Stats(cycle_us)},
-                       {"estimator_us", nullptr},
+                       {"wbc_us", Stats(wbc_us)},
+                       {"estimator_us", Stats(estimator_us)},
                        {"qp_iterations", Stats(its)},
                        {"cycles", cycles},
                        {"ok", ok},
