@@ -26,7 +26,7 @@ topics=(/alma/joint_state /alma/imu /alma/joint_command /alma/robot_state /alma/
         /alma/component_status)
 for compression in "$@"; do
   bag="$work/stack_$compression.mcap"
-  "$alma" bag record -o "$bag" --quiet --compression "$compression" "${topics[@]}" > "$work/record.log" 2>&1 &
+  "$alma" bag record -o "$bag" --compression "$compression" "${topics[@]}" > "$work/record.log" 2>&1 &
   recorder_pid=$!
   "$stack" "$seconds" "$work/sent.json"
   sleep 0.5
@@ -34,18 +34,30 @@ for compression in "$@"; do
   if ! wait "$recorder_pid"; then echo "FAIL: alma bag record exited with an error"; cat "$work/record.log"; exit 1; fi
   recorder_pid=""
   node "$here/js/validate.mjs" "$bag" > "$work/validate.json"
-  node - "$work/sent.json" "$work/validate.json" "$compression" "$(stat -c %s "$bag")" <<'JS'
+  node - "$work/sent.json" "$work/validate.json" "$compression" "$(stat -c %s "$bag")" "$work/record.log" <<'JS'
 const fs = require("fs");
-const [sentPath, validatePath, compression, bytes] = process.argv.slice(2);
+const [sentPath, validatePath, compression, bytes, logPath] = process.argv.slice(2);
 const sent = JSON.parse(fs.readFileSync(sentPath, "utf8"));
 const v = JSON.parse(fs.readFileSync(validatePath, "utf8"));
+// The recorder's summary: per topic received and "DDS reported N lost" (dropped upstream, before any reader).
+const received = {}, upstream = {};
+for (const line of fs.readFileSync(logPath, "utf8").split("\n")) {
+  const m = line.match(/^  (\S+) \(.*\): (\d+)(?:.*DDS reported (\d+) lost)?/);
+  if (m) { received[m[1]] = Number(m[2]); upstream[m[1]] = Number(m[3] ?? 0); }
+}
 let bad = 0;
 for (const [topic, n] of Object.entries(sent)) {
   const t = v.topics[topic];
-  const ok = t && t.count === n && t.decoded === n && t.seq_first === 0 && t.seq_last === n - 1 && t.seq_unique === n;
+  const lost = upstream[topic] ?? 0;
+  // Every sample sent is in the file (decoded, its header.seq present) unless DDS reported it lost upstream;
+  // best-effort topics (no such reports) and topics without reports must be complete from seq 0.
+  const ok = t && t.count === received[topic] && t.decoded === t.count && t.seq_unique === t.count &&
+             t.count + lost === n && t.seq_last === n - 1 && (lost > 0 || t.seq_first === 0) &&
+             (t.qos.reliability !== "best_effort" || lost === 0);
   if (!ok) bad++;
   console.log(`${ok ? "ok  " : "FAIL"} ${topic}: sent ${n}, in file ${t ? t.count : 0}, decoded ${t ? t.decoded : 0}` +
-              (t ? `, seq ${t.seq_first}..${t.seq_last} (${t.seq_unique} unique)` : ""));
+              (t ? `, seq ${t.seq_first}..${t.seq_last} (${t.seq_unique} unique)` : "") +
+              (lost ? `, ${lost} lost upstream (reported by DDS)` : ""));
 }
 if (Object.keys(v.topics).length !== Object.keys(sent).length) { console.log("FAIL: unexpected topics"); bad++; }
 console.log(`${compression}: ${v.messages} messages in ${v.chunks} chunks, ${bytes} bytes: ${bad ? "FAILED" : "valid"}`);

@@ -110,7 +110,9 @@ void AddRecord(CLI::App& bag) {
     if (!*quiet) {
       std::cerr << "alma bag record: wrote " << recorder->Written() << " messages to " << options.path << "\n";
       for (const auto& s : recorder->Stats()) {
-        std::cerr << "  " << s.topic << " (" << s.type << "): " << s.received << "\n";
+        std::cerr << "  " << s.topic << " (" << s.type << "): " << s.received;
+        if (s.lost || s.rejected) std::cerr << "  (DDS reported " << s.lost << " lost, " << s.rejected << " rejected upstream)";
+        std::cerr << "\n";
       }
     }
     if (!missing.empty()) {

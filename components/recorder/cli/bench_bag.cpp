@@ -85,6 +85,7 @@ void AddBenchBag(CLI::App& bench) {
               rs.MatchedSubscriptions() == 0 || plan.MatchedSubscriptions() == 0)) {
         std::this_thread::sleep_for(std::chrono::milliseconds(20));
       }
+      std::this_thread::sleep_for(std::chrono::seconds(1));  // the recorder's side of the matching
       alma::msg::JointState m_js{};
       alma::msg::Imu m_imu{};
       alma::msg::JointCommand m_cmd{};

@@ -25,6 +25,8 @@ int main(int argc, char** argv) {
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
+  // Matching is not symmetric in time: the recorder's readers must match these writers too.
+  std::this_thread::sleep_for(std::chrono::seconds(1));
   stack.Run(seconds);
   std::this_thread::sleep_for(std::chrono::milliseconds(300));  // reliable writers deliver the last samples
   std::ofstream out(argv[2]);

@@ -49,6 +49,13 @@ struct Recorder::Impl : public dds::DomainParticipantListener {
     Impl* impl = nullptr;
     Topic* topic = nullptr;
     void on_data_available(dds::DataReader* reader) override { impl->OnData(*topic, reader); }
+    // Samples DDS reports as lost before this reader got them (writer-side drops, GAPs): for diagnosis.
+    void on_sample_lost(dds::DataReader*, const dds::SampleLostStatus& status) override {
+      topic->lost.store(static_cast<uint64_t>(status.total_count), std::memory_order_relaxed);
+    }
+    void on_sample_rejected(dds::DataReader*, const dds::SampleRejectedStatus& status) override {
+      topic->rejected.store(static_cast<uint64_t>(status.total_count), std::memory_order_relaxed);
+    }
   };
   struct Topic {
     size_t index = 0;
@@ -57,7 +64,7 @@ struct Recorder::Impl : public dds::DomainParticipantListener {
     dds::Topic* dds_topic = nullptr;
     dds::DataReader* reader = nullptr;
     ReaderListener listener;
-    std::atomic<uint64_t> received{0};
+    std::atomic<uint64_t> received{0}, lost{0}, rejected{0};
     int channel = -1;  // writer thread only
   };
   struct Pending {
@@ -173,7 +180,9 @@ struct Recorder::Impl : public dds::DomainParticipantListener {
       new_topics_in.push_back(raw->index);
     }
     raw->reader = subscriber->create_datareader(raw->dds_topic, detail::RecorderReaderQos(d.reliable, d.transient_local),
-                                                &raw->listener, dds::StatusMask::data_available());
+                                                &raw->listener,
+                                                dds::StatusMask::data_available() << dds::StatusMask::sample_lost()
+                                                                                  << dds::StatusMask::sample_rejected());
     if (raw->reader == nullptr) SetError("cannot create a reader on '" + d.topic + "'");
   }
 
@@ -355,7 +364,9 @@ void Recorder::Stop() {
 std::vector<TopicStats> Recorder::Stats() const {
   std::lock_guard<std::mutex> lock(impl_->topics_mutex);
   std::vector<TopicStats> out;
-  for (const auto& t : impl_->topics) out.push_back({t->name, t->type, t->received.load()});
+  for (const auto& t : impl_->topics) {
+    out.push_back({t->name, t->type, t->received.load(), t->lost.load(), t->rejected.load()});
+  }
   return out;
 }
 

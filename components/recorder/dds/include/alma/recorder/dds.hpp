@@ -31,6 +31,8 @@ struct RecorderOptions {
 struct TopicStats {
   std::string topic, type;
   uint64_t received = 0;
+  uint64_t lost = 0;      ///< samples DDS reported lost before the recorder's reader got them (upstream drops)
+  uint64_t rejected = 0;  ///< samples the reader's history rejected (resource limits)
 };
 
 class Recorder {
