@@ -38,16 +38,21 @@ echo "== sanitize: build ${targets[*]}"
 cmake --build "$build_dir" -j"$jobs" --target "${targets[@]}"
 built=$(date +%s)
 
-export ASAN_OPTIONS="halt_on_error=1:abort_on_error=1:detect_leaks=1:strict_string_checks=1:detect_stack_use_after_return=1"
+# new_delete_type_mismatch=0: Fast DDS 2.9 itself (libfastrtps, not instrumented) deletes its RTPSReader/RTPSWriter
+# members with a mismatched size in every endpoint destructor; every other check stays on. Leak suppressions are
+# third-party only (scripts/lsan.supp).
+export ASAN_OPTIONS="halt_on_error=1:abort_on_error=1:detect_leaks=1:strict_string_checks=1:detect_stack_use_after_return=1:new_delete_type_mismatch=0"
 export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1"
 export LSAN_OPTIONS="suppressions=$here/scripts/lsan.supp:print_suppressions=0"
 regex="^($(IFS='|'; echo "${found[*]}"))\$"
 cd "$build_dir"
 echo "== sanitize: unit tests ($regex)"
-ctest --output-on-failure --timeout 900 -j1 -R "$regex"
+status=0
+ctest --output-on-failure --timeout 900 -j1 -R "$regex" || status=1
 tested=$(date +%s)
 echo "== sanitize: fuzzers (label fuzz)"
-ctest --output-on-failure --timeout 900 -j2 -L '^fuzz$'
+ctest --output-on-failure --timeout 900 -j2 -L '^fuzz$' || status=1
 done_at=$(date +%s)
 echo "sanitize: build $((built - start)) s, unit tests $((tested - built)) s, fuzzers $((done_at - tested)) s," \
      "total $((done_at - start)) s"
+exit $status
