@@ -27,7 +27,7 @@ alma_add_cli_sources(SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/cli/can_command.cpp LIB
 if(TARGET alma_runtime_testing)
   alma_add_gtest(test_can_cli
     SOURCES test/test_can_cli.cpp
-    LIBS alma_runtime_testing
+    LIBS alma_runtime_testing nlohmann_json::nlohmann_json
     LABELS can
     TIMEOUT 120)
 endif()

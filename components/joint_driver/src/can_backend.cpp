@@ -336,7 +336,8 @@ void CanBackend::WaitAll(const char* what, can::ControlOp op, const std::functio
     msg << ";";
   }
   if (throw_on_timeout) throw std::runtime_error(msg.str());
-  std::fprintf(stderr, "joint_driver (can): %s\n", msg.str().c_str());
+  std::fprintf(stderr, "joint_driver (can): %s: %zu actuator(s) did not confirm within %g s (their watchdogs damp)\n",
+               what, missing.size(), timeout_s);
 }
 
 void CanBackend::Connect() {

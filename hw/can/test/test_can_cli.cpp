@@ -1,5 +1,6 @@
 // `alma can dump` / `alma can send` on the user-space bus (the same commands work on socketcan:<if>).
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 #include <unistd.h>
 
 #include <fstream>
@@ -36,6 +37,25 @@ TEST(CanCli, DumpSeesWhatSendSends) {
   EXPECT_EQ(tk::RunCommand({alma, "can", "send", "user:cli", "12G#00", "--prefix", prefix}, &err), 2);
   EXPECT_NE(err.find("hexadecimal"), std::string::npos) << err;
   std::remove(out.c_str());
+}
+
+// The bench's JSON contract: {"buses": [{"name", "load"}], "cycle_us": {"median", "max"}}, every load below 0.8.
+TEST(CanCli, BenchJson) {
+  std::string out;
+  ASSERT_EQ(tk::RunCommand({tk::AlmaExecutable(), "bench", "can", "--json", "--cycles", "300"}, &out,
+                           std::chrono::minutes(2)), 0) << out;
+  const auto j = nlohmann::json::parse(out.substr(out.find('{')));
+  ASSERT_EQ(j.size(), 2u) << out;
+  ASSERT_EQ(j["buses"].size(), 6u);
+  for (const auto& b : j["buses"]) {
+    EXPECT_EQ(b.size(), 2u);
+    EXPECT_TRUE(b["name"].is_string());
+    EXPECT_GT(b["load"].get<double>(), 0.0);
+    EXPECT_LT(b["load"].get<double>(), 0.8) << b["name"];
+  }
+  ASSERT_EQ(j["cycle_us"].size(), 2u);
+  EXPECT_GT(j["cycle_us"]["median"].get<double>(), 0.0);
+  EXPECT_GE(j["cycle_us"]["max"].get<double>(), j["cycle_us"]["median"].get<double>());
 }
 
 }  // namespace
