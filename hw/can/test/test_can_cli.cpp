@@ -58,4 +58,13 @@ TEST(CanCli, BenchJson) {
   EXPECT_GE(j["cycle_us"]["max"].get<double>(), j["cycle_us"]["median"].get<double>());
 }
 
+// The CAN launch files stay valid (structure, types, every component's parameters).
+TEST(CanCli, LaunchFilesCheck) {
+  for (const char* f : {"config/launch/sim_can.yaml", "config/launch/closed_loop_door_can.yaml"}) {
+    std::string out;
+    EXPECT_EQ(tk::RunCommand({tk::AlmaExecutable(), "launch", std::string(ALMA_SOURCE_DIR) + "/" + f, "--check"}, &out), 0)
+        << f << ": " << out;
+  }
+}
+
 }  // namespace
