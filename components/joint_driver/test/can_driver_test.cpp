@@ -8,6 +8,7 @@
 
 #include <cmath>
 #include <condition_variable>
+#include <fstream>
 #include <thread>
 
 #include "alma/can/config.hpp"
@@ -419,6 +420,40 @@ TEST(CanDriver, FaultIsPublishedOnComponentStatus) {
   host.RequestStop();
   host.Join();
   emu.Stop();
+}
+
+// The emulator in its own process (`alma run can_emulator`): the buses join across processes.
+TEST(CanDriver, EmulatorInAnotherProcess) {
+  tk::ShmGuard shm;
+  const std::string prefix = Prefix("process");
+  const std::string params = std::string(ALMA_BINARY_DIR) + "/can_emulator_" + std::to_string(::getpid()) + ".yaml";
+  {
+    std::ofstream f(params);
+    f << "config: " << kConfig << "\nmode: standalone\nuser_prefix: " << prefix << "\n";
+  }
+  tk::ChildProcess emu({tk::AlmaExecutable(), "run", "can_emulator", "--params", params});
+  rt::Participant p("test_can_process", tk::IsolatedTransport());
+  JointDriverComponent driver({"joint_driver", "joint_driver", &p});
+  YAML::Node dp = DriverParams(prefix, "driver");
+  dp["command_timeout_s"] = 0.0;
+  dp["can"]["max_missed"] = 50;
+  dp["can"]["connect_timeout_s"] = 20.0;  // the child may still be starting
+  ASSERT_TRUE(driver.Configure(dp, "<test>")) << driver.LastError();
+  ASSERT_TRUE(driver.Activate()) << driver.LastError();
+  rt::Subscription<msg::JointState> states(p, "/alma/joint_state", rt::QosProfile::kSensor);
+  rt::Publisher<msg::JointCommand> cmd(p, "/alma/joint_command", rt::QosProfile::kCommand);
+  const msg::JointCommand c = Command(-0.4, 30.0, 1.5);
+  rt::StepContext s;
+  msg::JointState js{};
+  EXPECT_TRUE(tk::WaitUntil([&] {
+    cmd.Publish(c);
+    driver.StepOnce(s);
+    return states.Latest(js) && std::abs(js.q()[0] - (-0.4 + 0.5 / 30.0)) < 0.01;
+  }, tk::kGenerousTimeout, std::chrono::milliseconds(1)));
+  EXPECT_EQ(driver.LastErrorCode(), 0) << driver.LastError();
+  ASSERT_TRUE(driver.Deactivate());
+  driver.Shutdown();
+  std::remove(params.c_str());
 }
 
 // The driver's CAN cycle (close the STATUS set, check and encode 18 commands, send) allocates nothing.
