@@ -622,15 +622,29 @@ void SlqSolver::Impl::Condense(int k, int worker) {
   c.Mty.head(p).setZero();
   c.Mty.head(pc).noalias() = Mc.transpose() * y;
   if (pc == 0) return;
-  auto L = w.L.topLeftCorner(pc, pc);
-  L = NtN.topLeftCorner(pc, pc);
-  Eigen::Ref<MatrixXd> l_ref(L);
-  Eigen::LLT<Eigen::Ref<MatrixXd>> llt(l_ref);  // I + Mc'Mc is SPD
-  auto G1 = w.Z.topRows(pc);
-  G1 = MtYx.topRows(pc);
-  llt.matrixL().solveInPlace(G1);
-  // lower triangle only (the backward pass builds S from its lower triangle)
-  c.Gx.selfadjointView<Eigen::Lower>().rankUpdate(G1.transpose());
+  // Gx (lower triangle only: the backward pass builds S from its lower triangle), in the smaller of the two
+  // dimensions: (Mc'Yx)'(I + Mc'Mc)^{-1}(Mc'Yx) = Yx'Yx - Yx'(I + Mc Mc')^{-1} Yx (push-through identity).
+  if (pc <= m) {
+    auto L = w.L.topLeftCorner(pc, pc);
+    L = NtN.topLeftCorner(pc, pc);
+    Eigen::Ref<MatrixXd> l_ref(L);
+    Eigen::LLT<Eigen::Ref<MatrixXd>> llt(l_ref);  // I + Mc'Mc is SPD
+    auto G1 = w.Z.topRows(pc);
+    G1 = MtYx.topRows(pc);
+    llt.matrixL().solveInPlace(G1);
+    c.Gx.selfadjointView<Eigen::Lower>().rankUpdate(G1.transpose());
+  } else {
+    auto L = w.L.topLeftCorner(m, m);
+    L.setIdentity();
+    L.selfadjointView<Eigen::Lower>().rankUpdate(Mc);  // I + Mc Mc' (lower)
+    Eigen::Ref<MatrixXd> l_ref(L);
+    Eigen::LLT<Eigen::Ref<MatrixXd>> llt(l_ref);
+    auto G1 = w.Z.topRows(m);
+    G1 = Yx;
+    llt.matrixL().solveInPlace(G1);
+    c.Gx.selfadjointView<Eigen::Lower>().rankUpdate(Yx.transpose());
+    c.Gx.selfadjointView<Eigen::Lower>().rankUpdate(G1.transpose(), -1.0);
+  }
 }
 
 // Backward Riccati pass (discrete-time, with defects d_k = f(x_k, u_k) - x_{k+1}) on the condensed stages

@@ -5,9 +5,10 @@
 // One iteration:
 //  1. LQ approximation of the problem at the nominal trajectory, in parallel over nodes (persistent pool);
 //  2. inequalities h >= 0 become cost terms: relaxed log barrier mu B(h) or PHR augmented Lagrangian;
-//  3. backward Riccati pass with the state-input equalities e + C dx + D du = 0 projected out:
-//     du = -D^+ (e + C dx) + N z, N an orthonormal null-space basis of D, Riccati in z (nu - m),
-//     Levenberg-Marquardt regularisation of the projected Hessian N^T Quu N with retry;
+//  3. backward Riccati pass with the state-input equalities e + C dx + D du = 0 projected out: each stage is
+//     condensed in the parallel LQ phase (Gauss-Jordan with complete pivoting: du_P = Yx dx + y - M z,
+//     du_F = z, null-space basis N = [-M; I]), Riccati in z (nu - m), Levenberg-Marquardt regularisation
+//     reg |P_null du|^2 (as with an orthonormal basis) with retry;
 //  4. forward pass: closed-loop rollout u = u_nom + alpha k + K (x - x_nom) through the true dynamics,
 //     backtracking line search (Armijo) on the l1 exact-penalty merit
 //     cost + penalties + equality_merit_penalty * (sum |g|_1 + sum |defects|_1).
