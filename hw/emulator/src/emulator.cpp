@@ -201,10 +201,10 @@ void Emulator::MaybeAnswerLocked(bool timeout) {
   for (size_t i = 0; i < actuators_.size(); ++i)
     torque_out_[i] = actuators_[i].silent ? 0.0 : actuators_[i].actuator.Torque(step_ns_);
   step_open_ = false;
-  TorqueCallback cb = torque_cb_;
+  const TorqueCallback* cb = &torque_cb_;  // set before Start(), not changed while running (no copy per step)
   const std::uint64_t step = step_;
   mutex_.unlock();
-  if (cb) cb(step, torque_out_.data(), static_cast<int>(torque_out_.size()));
+  if (*cb) (*cb)(step, torque_out_.data(), static_cast<int>(torque_out_.size()));
   mutex_.lock();
 }
 

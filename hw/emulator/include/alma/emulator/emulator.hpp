@@ -64,7 +64,7 @@ class Emulator {
   // External mode. SetStates takes q, qd, measured tau (per actuator index) of step `step` at time now_ns,
   // sends the STATUS frames and opens the command set of that step.
   using TorqueCallback = std::function<void(std::uint64_t step, const double* tau, int n)>;
-  void SetTorqueCallback(TorqueCallback cb);
+  void SetTorqueCallback(TorqueCallback cb);  ///< before Start()
   void SetStates(std::uint64_t step, std::uint64_t now_ns, const double* q, const double* qd, const double* tau_meas);
   /// True once any actuator was enabled (the simulator should not step before the driver took over).
   bool EverEnabled() const { return ever_enabled_.load(); }
