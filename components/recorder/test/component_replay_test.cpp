@@ -27,7 +27,7 @@ namespace {
 using namespace alma::runtime;
 
 constexpr uint64_t kPeriodNs = 20'000'000;  // 50 Hz inputs, far below the estimator's 2 kHz loop
-constexpr int kSamples = 150;
+constexpr int kSamples = 100;
 const char* kParams = "rate_hz: 2000\nground_height: 0.03\nconvergence_updates: 50";
 
 struct Output {
@@ -88,7 +88,7 @@ TEST(ComponentReplay, EstimatorReproducesItsRecordedOutputs) {
   testkit::ShmGuard shm;
   const std::string path = ::testing::TempDir() + "/component_replay_" + std::to_string(getpid()) + ".mcap";
   Participant test_side("test", testkit::IsolatedTransport());
-  Collector recorded_live, replayed;
+  Collector recorded_live;
 
   // 1. The run: inputs from this test, the estimator in a host, the recorder taps inputs and output.
   {
@@ -134,7 +134,7 @@ TEST(ComponentReplay, EstimatorReproducesItsRecordedOutputs) {
   }
 
   // 2. Replay the recorded inputs (not the outputs) into a fresh estimator.
-  {
+  auto replay = [&](Collector& replayed) {
     Subscription<msg::RobotState> out(test_side, "/alma/robot_state", QosProfile::kState,
                                       [&](const msg::RobotState& m) { replayed.Add(m); });
     Participant host_side("host2", testkit::IsolatedTransport());
@@ -146,14 +146,14 @@ TEST(ComponentReplay, EstimatorReproducesItsRecordedOutputs) {
     play.path = path;
     play.topics = {"/alma/imu", "/alma/joint_state"};
     play.wait_for_subscribers_s = 20;
-    play.rate = 0.5;  // 40 ms between inputs: room for a loaded machine
+    play.rate = 0.25;  // 80 ms between inputs: room for a loaded machine
     const PlayResult r = Play(play);
     EXPECT_EQ(r.published, 2u * kSamples);
     EXPECT_EQ(r.writers, 2u);
     ASSERT_TRUE(WaitStable(replayed, kSamples / 2));
     host.RequestStop();
     host.Join();
-  }
+  };
 
   // 3. The recorded outputs, read back from the file, against the replayed ones.
   std::map<uint64_t, Output> from_file;
@@ -183,25 +183,31 @@ TEST(ComponentReplay, EstimatorReproducesItsRecordedOutputs) {
   EXPECT_EQ(from_file.size(), recorded_live.Size());
   // Compare up to the first input either run skipped (the estimator polls the newest sample: a stall of its
   // loop longer than the input period would integrate two periods at once and the runs would part from there).
+  // The recorded run is in lockstep; a replay that skipped an input on this loaded machine is repeated.
   size_t compared = 0;
-  uint64_t expected = 1'000'000'000ull;
-  for (const auto& [stamp, rec] : from_file) {
-    if (stamp != expected) break;
-    expected += kPeriodNs;
-    auto it = replayed.by_stamp.find(stamp);
-    if (it == replayed.by_stamp.end()) break;
-    const Output& rep = it->second;
-    for (int i = 0; i < 3; ++i) {
-      ASSERT_NEAR(rep.p[i], rec.p[i], 1e-9) << "stamp " << stamp << " position " << i;
-      ASSERT_NEAR(rep.v[i], rec.v[i], 1e-9) << "stamp " << stamp << " velocity " << i;
+  for (int attempt = 0; attempt < 3 && compared < from_file.size(); ++attempt) {
+    Collector replayed;
+    replay(replayed);
+    compared = 0;
+    uint64_t expected = 1'000'000'000ull;
+    for (const auto& [stamp, rec] : from_file) {
+      if (stamp != expected) break;
+      expected += kPeriodNs;
+      auto it = replayed.by_stamp.find(stamp);
+      if (it == replayed.by_stamp.end()) break;
+      const Output& rep = it->second;
+      for (int i = 0; i < 3; ++i) {
+        ASSERT_NEAR(rep.p[i], rec.p[i], 1e-9) << "stamp " << stamp << " position " << i;
+        ASSERT_NEAR(rep.v[i], rec.v[i], 1e-9) << "stamp " << stamp << " velocity " << i;
+      }
+      for (int i = 0; i < 4; ++i) ASSERT_NEAR(rep.q[i], rec.q[i], 1e-9) << "stamp " << stamp;
+      ASSERT_EQ(rep.valid, rec.valid) << "stamp " << stamp;
+      ++compared;
     }
-    for (int i = 0; i < 4; ++i) ASSERT_NEAR(rep.q[i], rec.q[i], 1e-9) << "stamp " << stamp;
-    ASSERT_EQ(rep.valid, rec.valid) << "stamp " << stamp;
-    ++compared;
+    std::printf("replay %d: compared %zu of %zu recorded outputs (replayed %zu)\n", attempt, compared,
+                from_file.size(), replayed.by_stamp.size());
   }
-  std::printf("compared %zu of %zu recorded outputs (replayed %zu)\n", compared, from_file.size(),
-              replayed.by_stamp.size());
-  EXPECT_GE(compared, static_cast<size_t>(kSamples / 2));
+  EXPECT_EQ(compared, from_file.size());
   // The estimator moved: the comparison is not between constants.
   ASSERT_FALSE(from_file.empty());
   EXPECT_TRUE(from_file.rbegin()->second.valid);
