@@ -66,9 +66,16 @@ bool Mpc::Update(double t, const Eigen::VectorXd& x) {
   bool failed = result.status == ocp::SolveStatus::kNumericalFailure ||
                 result.status == ocp::SolveStatus::kInvalidInput || !std::isfinite(result.cost);
   // A real-time iteration from an infeasible (shifted) nominal takes its best trial even when every rollout
-  // diverged; a cost that jumps by orders of magnitude over the last good plan's is such a step, not a plan.
-  if (started_ && !failed && std::abs(result.cost) > kCostBlowUp * std::max(std::abs(last_good_cost_), kCostFloor))
+  // diverged; a cost that jumps by orders of magnitude over the last good plan's is usually such a step.
+  // A jump of the cost over the last good plan's is rejected, but at most kMaxJumpRejections times in a row: the
+  // cost can also rise for real (a task time entering the horizon, the shifted tail of the last plan).
+  const double reference = std::max(std::abs(last_good_cost_), kCostFloor);
+  if (started_ && !failed && std::abs(result.cost) > kCostJump * reference && jump_rejections_ < kMaxJumpRejections) {
     failed = true;
+    ++jump_rejections_;
+  } else if (!failed) {
+    jump_rejections_ = 0;
+  }
   const ocp::Trajectory& sol = solver_->Solution();
   bool finite = true;
   for (const auto& v : sol.u) finite = finite && v.allFinite();

@@ -194,6 +194,13 @@ class Ball final : public ObjectModel {
       out.bias[2] -= k * (p_.radius - q[2]) - d * v[2];
       out.dbias_dq(2, 2) = k;
       out.dbias_dv(2, 2) = d;
+      // Ground friction: a landed ball stops where it lands (it must not slide on to the target). Rate 50 / s,
+      // below the explicit-Euler limit 2 / dt of the planner's 60 Hz grid.
+      const double c = 50.0 * p_.mass;
+      out.bias[0] += c * v[0];
+      out.bias[1] += c * v[1];
+      out.dbias_dv(0, 0) = c;
+      out.dbias_dv(1, 1) = c;
     }
   }
   void EvaluatePair(const double* q, const double* v, const ContactKinematics& c, PairQuantities& out) const override {

@@ -45,8 +45,8 @@ class Mpc {
   Mpc(std::shared_ptr<ContactImplicitProblem> problem, MpcSettings settings);
   ~Mpc();
   /// Re-plans from state x at time t (shift + warm start + RTI). On failure (solver status, non-finite values, or
-  /// a cost blown up by orders of magnitude over the last good plan's) keeps the last good plan, warm starts the
-  /// next update from it, and returns false.
+  /// a cost more than 20x the last good plan's, at most 3 updates in a row) keeps the last good plan, warm starts
+  /// the next update from it, and returns false.
   bool Update(double t, const Eigen::VectorXd& x);
   const Plan& plan() const { return plan_; }
   const ocp::SolveResult& LastResult() const;
@@ -62,7 +62,9 @@ class Mpc {
   MpcStatistics stats_;
   /// After a failed update: warm start the solver from the last good plan shifted to t.
   void RestoreWarmStart(double t);
-  static constexpr double kCostBlowUp = 1e4, kCostFloor = 1e2;
+  static constexpr double kCostJump = 20.0, kCostFloor = 1e2;
+  static constexpr int kMaxJumpRejections = 3;
+  int jump_rejections_ = 0;
   bool started_ = false;
   double solver_t0_ = 0.0;       ///< start time of the solver's stored solution
   double last_good_cost_ = 0.0;
