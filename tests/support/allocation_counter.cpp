@@ -7,6 +7,21 @@
 #include <cstdlib>
 #include <new>
 
+#if defined(__SANITIZE_ADDRESS__)
+#define ALMA_ALLOCATION_COUNTER_ASAN 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define ALMA_ALLOCATION_COUNTER_ASAN 1
+#endif
+#endif
+
+#ifdef ALMA_ALLOCATION_COUNTER_ASAN
+// AddressSanitizer owns malloc: only operator new/delete are replaced (counted), on top of ASan's allocator;
+// interposing malloc with glibc's __libc_* entry points would mix two allocators (scripts/sanitize.sh).
+#define __libc_malloc std::malloc
+#define __libc_free std::free
+#define __libc_memalign(align, n) std::aligned_alloc(align, ((n) + (align) - 1) / (align) * (align))
+#else
 extern "C" {
 void* __libc_malloc(std::size_t);
 void* __libc_calloc(std::size_t, std::size_t);
@@ -14,6 +29,7 @@ void* __libc_realloc(void*, std::size_t);
 void* __libc_memalign(std::size_t, std::size_t);
 void __libc_free(void*);
 }
+#endif
 
 namespace {
 std::atomic<bool> g_counting{false};
@@ -34,6 +50,7 @@ std::size_t StopCountingAllocations() {
 }
 }  // namespace alma::testing
 
+#ifndef ALMA_ALLOCATION_COUNTER_ASAN
 extern "C" {
 void* malloc(std::size_t n) {
   Count();
@@ -60,6 +77,7 @@ void* aligned_alloc(std::size_t align, std::size_t n) {
   return __libc_memalign(align, n);
 }
 }
+#endif
 
 void* operator new(std::size_t n) {
   Count();
