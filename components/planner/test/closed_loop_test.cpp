@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <sstream>
 
@@ -39,6 +40,8 @@ TEST(PlannerClosedLoop, DoorPushYawedBaseOtherTarget) {
                          {"objects.door.stiffness=3", "objects.door.target=[0.6]", "robot.base_euler_zyx=[0.15,0,0]"});
 }
 TEST(PlannerClosedLoop, DoorPushArmStiffness5) { ExpectScenarioSucceeds("door_push_arm", {"objects.door.stiffness=5"}); }
+// Arm end-effector, elbow and LF foot on one door (thesis 3.2; `alma bench mpc` case (b)).
+TEST(PlannerClosedLoop, DoorPushThreeContacts) { ExpectScenarioSucceeds("door_push_three_contacts"); }
 
 // Two doors, arm end-effector and left-front foot in paw-up (thesis 3.3): both within 0.05 rad of their targets.
 TEST(PlannerClosedLoop, TwoDoorsArmAndFoot) { ExpectScenarioSucceeds("two_doors_arm_foot"); }
@@ -67,10 +70,24 @@ void ExpectBallThrow(std::vector<std::string> overrides) {
     }
   }
   EXPECT_EQ(checked, 2);
+  // The throw is over: the hand let go before the ball touched down, and the landed ball rests near the target
+  // (the ball model has ground friction), i.e. nothing blew up after the landing.
+  const auto name = std::find(r.state_names.begin(), r.state_names.end(), "ball_q0");
+  ASSERT_NE(name, r.state_names.end());
+  const int iq = static_cast<int>(name - r.state_names.begin());
+  double touchdown = -1.0;
+  for (size_t i = 1; i < r.samples.size() && touchdown < 0; ++i)
+    if (r.samples[i - 1].x[iq + 2] > 0.05 && r.samples[i].x[iq + 2] <= 0.05) touchdown = r.samples[i].t;
+  ASSERT_GT(touchdown, 0.0) << "the ball never landed";
+  for (const auto& c : r.criteria)
+    if (c.name == "release_time_s") EXPECT_LT(c.value, touchdown) << "force on the ball after it landed";
+  ASSERT_FALSE(r.objects.empty());
+  const Eigen::Vector2d rest = r.objects[0].final_position.head<2>(), target = r.objects[0].target.head<2>();
+  EXPECT_LT((rest - target).norm(), 0.15) << "ball at rest at " << rest.transpose();
   if (const char* out = std::getenv("ALMA_TEST_OUT")) WritePlanOutputs(r, std::string(out) + "/" + s.name);
 }
 TEST(PlannerClosedLoop, BallThrowLandsOnTarget) { ExpectBallThrow({}); }
-TEST(PlannerClosedLoop, BallThrowOtherTarget) { ExpectBallThrow({"objects.ball.target=[1.3,0.2,0.05]"}); }
+TEST(PlannerClosedLoop, BallThrowOtherTarget) { ExpectBallThrow({"objects.ball.target=[1.6,0.2,0.05]"}); }
 
 }  // namespace
 }  // namespace alma::planner
