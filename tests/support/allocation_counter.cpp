@@ -16,11 +16,9 @@
 #endif
 
 #ifdef ALMA_ALLOCATION_COUNTER_ASAN
-// AddressSanitizer owns malloc: only operator new/delete are replaced (counted), on top of ASan's allocator;
-// interposing malloc with glibc's __libc_* entry points would mix two allocators (scripts/sanitize.sh).
-#define __libc_malloc std::malloc
-#define __libc_free std::free
-#define __libc_memalign(align, n) std::aligned_alloc(align, ((n) + (align) - 1) / (align) * (align))
+// AddressSanitizer owns malloc and operator new: nothing is replaced (interposing malloc with glibc's __libc_*
+// entry points would mix two allocators, scripts/sanitize.sh); ASan's allocator hook counts every allocation.
+#include <sanitizer/allocator_interface.h>
 #else
 extern "C" {
 void* __libc_malloc(std::size_t);
@@ -50,7 +48,13 @@ std::size_t StopCountingAllocations() {
 }
 }  // namespace alma::testing
 
-#ifndef ALMA_ALLOCATION_COUNTER_ASAN
+#ifdef ALMA_ALLOCATION_COUNTER_ASAN
+namespace {
+void OnAllocation(const volatile void*, std::size_t) { Count(); }
+void OnFree(const volatile void*) {}
+[[maybe_unused]] const int kHooksInstalled = __sanitizer_install_malloc_and_free_hooks(OnAllocation, OnFree);
+}  // namespace
+#else
 extern "C" {
 void* malloc(std::size_t n) {
   Count();
@@ -77,7 +81,6 @@ void* aligned_alloc(std::size_t align, std::size_t n) {
   return __libc_memalign(align, n);
 }
 }
-#endif
 
 void* operator new(std::size_t n) {
   Count();
@@ -119,3 +122,4 @@ void operator delete(void* p, std::align_val_t) noexcept { __libc_free(p); }
 void operator delete[](void* p, std::align_val_t) noexcept { __libc_free(p); }
 void operator delete(void* p, std::size_t, std::align_val_t) noexcept { __libc_free(p); }
 void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { __libc_free(p); }
+#endif  // ALMA_ALLOCATION_COUNTER_ASAN
