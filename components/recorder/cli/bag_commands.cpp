@@ -187,7 +187,8 @@ void AddInfo(CLI::App& bag) {
       for (const auto& t : s.topics) {
         j["topics"].push_back({{"topic", t.topic}, {"type", t.type}, {"schema_encoding", t.schema_encoding},
                                {"message_encoding", t.message_encoding}, {"count", t.count}, {"rate_hz", t.RateHz()},
-                               {"bytes", t.bytes}, {"sequence_gaps", t.sequence_gaps}, {"qos", t.metadata}});
+                               {"bytes", t.bytes}, {"sequence_gaps", t.sequence_gaps},
+                               {"lost_upstream", t.upstream_lost}, {"qos", t.metadata}});
       }
       std::cout << j.dump() << std::endl;
     } else {
@@ -209,7 +210,9 @@ void AddInfo(CLI::App& bag) {
         std::printf("  %-32s %-28s %9llu msgs  %9.2f Hz  (%s/%s)%s\n", t.topic.c_str(), t.type.c_str(),
                     static_cast<unsigned long long>(t.count), t.RateHz(), t.schema_encoding.c_str(),
                     t.message_encoding.c_str(),
-                    t.sequence_gaps ? (" seq gaps: " + std::to_string(t.sequence_gaps)).c_str() : "");
+                    (std::string(t.sequence_gaps ? " seq gaps: " + std::to_string(t.sequence_gaps) : "") +
+                     (t.upstream_lost > 0 ? " (DDS reported " + std::to_string(t.upstream_lost) + " lost upstream)" : ""))
+                        .c_str());
       }
     }
     if (!valid) throw ExitCode(2);

@@ -1,5 +1,7 @@
 #include "alma/recorder/bag_info.hpp"
 
+#include <cstdlib>
+
 namespace alma::recorder {
 
 BagSummary Summarize(const std::string& path) {
@@ -43,7 +45,15 @@ BagSummary Summarize(const std::string& path) {
     if (out.start_ns == 0 || m.log_time < out.start_ns) out.start_ns = m.log_time;
     out.end_ns = std::max(out.end_ns, m.log_time);
   };
+  std::map<std::string, std::string> recorder_stats;
+  v.metadata = [&](const mcap::Metadata& md) {
+    if (md.name == "alma_recorder") recorder_stats = md.metadata;
+  };
   out.scan = mcap::Scan(file.Data(), file.Size(), v);
+  for (auto& t : out.topics) {
+    auto it = recorder_stats.find("lost_upstream:" + t.topic);
+    if (it != recorder_stats.end()) t.upstream_lost = std::strtoll(it->second.c_str(), nullptr, 10);
+  }
   return out;
 }
 

@@ -81,6 +81,7 @@ ScanResult Scan(const uint8_t* data, size_t size, const Visitor& visitor) {
   bool saw_data_end = false;
   uint64_t data_end_offset = 0;
   uint32_t data_crc_expected = 0;
+  std::vector<std::pair<uint64_t, uint64_t>> metadata_seen;  // (offset, length) of Metadata records
 
   auto deliver_schema = [&](const Schema& s, uint64_t off) -> bool {
     if (s.id == 0) {
@@ -299,6 +300,21 @@ ScanResult Scan(const uint8_t* data, size_t size, const Visitor& visitor) {
       }
       ++out.chunks;
       chunks.push_back(std::move(seen));
+    } else if (opcode == Opcode::kMetadata) {
+      Metadata md;
+      md.name = body.Str();
+      Cursor m = body.Sub(body.U32());
+      while (body.ok && m.ok && m.Left() > 0) {
+        std::string k = m.Str();
+        std::string v = m.Str();
+        if (m.ok) md.metadata[k] = v;
+      }
+      if (!body.ok || !m.ok) {
+        out.error = "malformed Metadata" + At(rec);
+        return out;
+      }
+      metadata_seen.emplace_back(rec, 9 + len);
+      if (visitor.metadata) visitor.metadata(md);
     } else if (opcode == Opcode::kMessageIndex) {
       const uint16_t channel = body.U16();
       Cursor entries = body.Sub(body.U32());
@@ -342,6 +358,7 @@ ScanResult Scan(const uint8_t* data, size_t size, const Visitor& visitor) {
     std::map<uint16_t, uint64_t> index_offsets;
   };
   std::vector<ChunkIndexSeen> chunk_indexes;
+  std::vector<std::pair<uint64_t, uint64_t>> metadata_indexes;
   std::map<uint16_t, std::string> summary_schema_names;
   std::map<uint16_t, std::string> summary_channel_topics;
   bool summary_ok = true;
@@ -389,8 +406,8 @@ ScanResult Scan(const uint8_t* data, size_t size, const Visitor& visitor) {
       stats.message_count = body.U64();
       stats.schema_count = body.U16();
       stats.channel_count = body.U32();
-      body.U32();
-      body.U32();
+      body.U32();  // attachments
+      stats.metadata_count = body.U32();
       stats.chunk_count = body.U32();
       stats.message_start_time = body.U64();
       stats.message_end_time = body.U64();
@@ -418,6 +435,11 @@ ScanResult Scan(const uint8_t* data, size_t size, const Visitor& visitor) {
       ci.uncompressed = body.U64();
       if (!body.ok || !m.ok) summary_ok = false;
       chunk_indexes.push_back(std::move(ci));
+    } else if (opcode == Opcode::kMetadataIndex) {
+      const uint64_t off = body.U64(), length = body.U64();
+      body.Str();
+      if (!body.ok) summary_ok = false;
+      metadata_indexes.emplace_back(off, length);
     } else if (opcode == Opcode::kSummaryOffset) {
       if (summary_offset_start_seen == 0) summary_offset_start_seen = rec;
     }
@@ -431,7 +453,8 @@ ScanResult Scan(const uint8_t* data, size_t size, const Visitor& visitor) {
   bool ok = summary_ok && have_stats;
   ok = ok && stats.message_count == out.messages && stats.chunk_count == chunks.size() &&
        stats.channel_message_counts == counts && stats.channel_count == channels.size() &&
-       stats.schema_count == schemas.size();
+       stats.schema_count == schemas.size() && stats.metadata_count == metadata_seen.size() &&
+       metadata_indexes == metadata_seen;
   if (out.messages > 0) ok = ok && stats.message_start_time == first_time && stats.message_end_time == last_time;
   ok = ok && chunk_indexes.size() == chunks.size();
   for (size_t i = 0; ok && i < chunks.size(); ++i) {

@@ -71,6 +71,7 @@ void Writer::Open(const std::string& path, const WriterOptions& options) {
   channels_.clear();
   stats_ = Statistics{};
   chunk_indexes_.clear();
+  metadata_indexes_.clear();
   chunk_.clear();
   chunk_index_.clear();
   chunk_.reserve(options_.chunk_size + (64u << 10));
@@ -118,6 +119,24 @@ uint16_t Writer::AddChannel(uint16_t schema_id, const std::string& topic, const 
   channels_.push_back(std::move(c));
   stats_.channel_count = static_cast<uint32_t>(channels_.size());
   return channels_.back().id;
+}
+
+void Writer::AddMetadata(const Metadata& metadata) {
+  if (file_ == nullptr) throw std::logic_error("MCAP writer: AddMetadata() before Open()");
+  record_.clear();
+  Builder b(record_);
+  const size_t r = b.BeginRecord(static_cast<uint8_t>(Opcode::kMetadata));
+  b.Str(metadata.name);
+  const size_t m = b.BeginU32Length();
+  for (const auto& [k, v] : metadata.metadata) {
+    b.Str(k);
+    b.Str(v);
+  }
+  b.EndU32Length(m);
+  b.EndRecord(r);
+  metadata_indexes_.push_back({offset_, record_.size(), metadata.name});
+  Put(record_.data(), record_.size());
+  ++stats_.metadata_count;
 }
 
 void Writer::Write(const Message& m) {
@@ -236,7 +255,7 @@ void Writer::Close() {
     b.U16(stats_.schema_count);
     b.U32(stats_.channel_count);
     b.U32(0);  // attachments
-    b.U32(0);  // metadata
+    b.U32(stats_.metadata_count);
     b.U32(stats_.chunk_count);
     b.U64(stats_.message_start_time);
     b.U64(stats_.message_end_time);
@@ -269,6 +288,15 @@ void Writer::Close() {
     b.EndRecord(r);
   }
   group(Opcode::kChunkIndex, begin);
+  begin = record_.size();
+  for (const auto& mi : metadata_indexes_) {
+    const size_t r = b.BeginRecord(static_cast<uint8_t>(Opcode::kMetadataIndex));
+    b.U64(mi.offset);
+    b.U64(mi.length);
+    b.Str(mi.name);
+    b.EndRecord(r);
+  }
+  group(Opcode::kMetadataIndex, begin);
   const uint64_t summary_offset_start = summary_start + record_.size();
   for (const auto& g : groups) {
     const size_t r = b.BeginRecord(static_cast<uint8_t>(Opcode::kSummaryOffset));

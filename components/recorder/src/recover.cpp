@@ -29,6 +29,10 @@ RecoverResult Recover(const std::string& input, const std::string& output, const
       open();
       channel_map[c.id] = writer.AddChannel(schema_map.at(c.schema_id), c.topic, c.message_encoding, c.metadata);
     };
+    v.metadata = [&](const Metadata& md) {
+      open();
+      writer.AddMetadata(md);
+    };
     v.message = [&](const Message& m) {
       Message copy = m;
       copy.channel_id = channel_map.at(m.channel_id);

@@ -62,6 +62,7 @@ std::vector<Msg> WriteSample(const std::string& path, Compression c, int count, 
       if (flushed_at) flushed_at->push_back(w.BytesWritten());
     }
   }
+  w.AddMetadata({"alma_recorder", {{"lost_upstream:/a", "0"}, {"received:/a", "7"}}});
   w.Close();
   return out;
 }
@@ -115,6 +116,14 @@ TEST(Mcap, RoundTripEveryCompression) {
     ASSERT_EQ(read.size(), written.size());
     ExpectSame(read, written, written.size());
     EXPECT_EQ(r.summary_statistics.message_count, 500u);
+    EXPECT_EQ(r.summary_statistics.metadata_count, 1u);
+    std::vector<Metadata> md;
+    Visitor v;
+    v.metadata = [&](const Metadata& m) { md.push_back(m); };
+    Scan(bytes.data(), bytes.size(), v);
+    ASSERT_EQ(md.size(), 1u);
+    EXPECT_EQ(md[0].name, "alma_recorder");
+    EXPECT_EQ(md[0].metadata.at("received:/a"), "7");
     BagSummary s = Summarize(path);
     ASSERT_EQ(s.topics.size(), 2u);
     EXPECT_EQ(s.topics[0].topic, "/a");

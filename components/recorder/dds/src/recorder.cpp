@@ -358,6 +358,15 @@ void Recorder::Stop() {
     }
     throw std::runtime_error("bag record: " + Error());
   }
+  // What DDS reported per topic, for `alma bag info` (a Metadata record named "alma_recorder").
+  mcap::Metadata md;
+  md.name = "alma_recorder";
+  for (const auto& t : Stats()) {
+    md.metadata["received:" + t.topic] = std::to_string(t.received);
+    md.metadata["lost_upstream:" + t.topic] = std::to_string(t.lost);
+    md.metadata["rejected:" + t.topic] = std::to_string(t.rejected);
+  }
+  d.writer.AddMetadata(md);
   d.writer.Close();
 }
 

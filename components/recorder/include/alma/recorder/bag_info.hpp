@@ -12,6 +12,7 @@ struct TopicSummary {
   std::map<std::string, std::string> metadata;
   uint64_t count = 0, first_ns = 0, last_ns = 0, bytes = 0;
   uint64_t sequence_gaps = 0;  ///< missing writer sequence numbers (single-writer topics)
+  int64_t upstream_lost = -1;  ///< samples DDS reported lost before the recorder (metadata "alma_recorder"; -1: unknown)
   double RateHz() const {
     return count > 1 && last_ns > first_ns ? static_cast<double>(count - 1) * 1e9 / static_cast<double>(last_ns - first_ns)
                                            : 0.0;

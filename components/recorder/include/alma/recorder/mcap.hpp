@@ -63,10 +63,16 @@ struct Message {
   size_t size = 0;
 };
 
+struct Metadata {
+  std::string name;
+  std::map<std::string, std::string> metadata;
+};
+
 struct Statistics {
   uint64_t message_count = 0;
   uint16_t schema_count = 0;
   uint32_t channel_count = 0;
+  uint32_t metadata_count = 0;
   uint32_t chunk_count = 0;
   uint64_t message_start_time = 0;
   uint64_t message_end_time = 0;
@@ -96,6 +102,8 @@ class Writer {
   uint16_t AddSchema(const std::string& name, const std::string& encoding, const std::string& data);
   uint16_t AddChannel(uint16_t schema_id, const std::string& topic, const std::string& message_encoding,
                       const std::map<std::string, std::string>& metadata);
+  /// A Metadata record (name + string map) in the data section, indexed in the summary.
+  void AddMetadata(const Metadata& metadata);
   /// Appends a message to the open chunk (closing it when it reaches chunk_size).
   void Write(const Message& message);
   /// Closes the open chunk, writes it and its message indexes, flushes (and syncs) the file.
@@ -125,6 +133,11 @@ class Writer {
   std::vector<Channel> channels_;
   Statistics stats_;
   std::vector<ChunkIndexEntry> chunk_indexes_;
+  struct MetadataIndexEntry {
+    uint64_t offset, length;
+    std::string name;
+  };
+  std::vector<MetadataIndexEntry> metadata_indexes_;
   // open chunk
   std::vector<uint8_t> chunk_;
   std::vector<uint8_t> compressed_;
@@ -152,6 +165,7 @@ struct Visitor {
   std::function<void(const Schema&)> schema;
   std::function<void(const Channel&)> channel;
   std::function<void(const Message&)> message;  ///< data valid only during the call
+  std::function<void(const Metadata&)> metadata;
 };
 
 /// Reads the data section record by record (decompressing and CRC-checking chunks), then the summary and
