@@ -30,6 +30,9 @@ Mpc::Mpc(std::shared_ptr<ContactImplicitProblem> problem, MpcSettings settings)
   ocp::SolverSettings s = settings_.solver;
   s.threads = std::max(1, settings_.threads);
   solver_ = std::make_unique<ocp::SlqSolver>(*problem_, s);
+  const ocp::ProblemDimensions d = problem_->Dimensions();
+  guess_x_.assign(d.nodes + 1, Eigen::VectorXd::Zero(d.nx));  // the failure path's warm start allocates nothing
+  guess_u_.assign(d.nodes, Eigen::VectorXd::Zero(d.nu));
 }
 
 Mpc::~Mpc() = default;
