@@ -197,6 +197,33 @@ TEST(LqKktLarger, ManyEqualitiesAndThreads) {
   EXPECT_LT(r.max_equality_violation, 1e-9);
 }
 
+// Inputs that no equality involves (zero columns of D: decoupled from the pivots of the condensation, ordered
+// last and skipped in the products with M), stages without equalities, and stages with more or fewer pivots
+// than coupled free inputs: one iteration still equals the dense KKT solution.
+TEST(LqKktLarger, InputsDecoupledFromTheEqualities) {
+  const int nx = 6, nu = 6, N = 15;
+  const LqProblem base = LqProblem::Random(nx, nu, N, 4, 99);
+  std::vector<LqProblem::Stage> stages = base.Stages();
+  for (int k = 0; k < N; ++k) {
+    auto& st = stages[k];
+    const int m = k < 3 ? 0 : (k % 3 == 0 ? 1 : (k % 3 == 1 ? 3 : 4));
+    st.C.conservativeResize(m, nx);
+    st.D.conservativeResize(m, nu);
+    st.e.conservativeResize(m);
+    if (m > 0) st.D.rightCols(k % 2 == 0 ? 2 : 1).setZero();
+  }
+  LqProblem problem(stages, base.Qf(), base.qf());
+  const VectorXd x0 = VectorXd::LinSpaced(nx, -1.0, 1.0);
+  const KktSolution kkt = SolveKkt(problem, x0);
+  SlqSolver solver(problem, OneIteration());
+  const SolveResult& r = solver.Solve(0.0, x0);
+  EXPECT_EQ(r.status, SolveStatus::kRealTimeIterationDone) << ToString(r.status);
+  EXPECT_LT(MaxDiff(solver.Solution().x, kkt.x), 1e-8);
+  EXPECT_LT(MaxDiff(solver.Solution().u, kkt.u), 1e-8);
+  EXPECT_LT(r.max_equality_violation, 1e-9);
+  EXPECT_EQ(r.dependent_equalities, 0);
+}
+
 TEST(LqProblem, BadSizesThrow) {
   LqProblem p = LqProblem::Random(3, 2, 4, 1, 1);
   auto stages = p.Stages();
