@@ -90,8 +90,9 @@ class Monitor {
     std::lock_guard<std::mutex> lock(mutex_);
     return samples_;
   }
-  /// One line per received plan: t0, solver status, iterations, cost, solve time, largest |x| and |u| entries.
-  std::vector<std::array<double, 7>> Plans() {
+  /// One line per received plan: t0, solver status, iterations, cost, solve time, largest |x| and |u|, planned base
+  /// position at the first and the last node.
+  std::vector<std::array<double, 13>> Plans() {
     std::lock_guard<std::mutex> lock(mutex_);
     return plans_;
   }
@@ -115,8 +116,12 @@ class Monitor {
     for (double v : m.x()) xmax = std::max(xmax, std::abs(v));
     for (double v : m.u()) umax = std::max(umax, std::abs(v));
     std::lock_guard<std::mutex> lock(mutex_);
+    // Planned base position (x = (h_com 6, q_b = (r, euler) 6, ...), thesis (2.2)) at the first and last node.
+    const size_t nx = m.nx(), last = m.nodes() > 0 ? (m.nodes() - 1) * nx : 0;
+    auto at = [&](size_t i) { return i < m.x().size() ? m.x()[i] : kNaN; };
     plans_.push_back({m.t0_ns() * 1e-9, static_cast<double>(m.solver_status()), static_cast<double>(m.iterations()),
-                      m.cost(), m.solve_time_ms(), xmax, umax});
+                      m.cost(), m.solve_time_ms(), xmax, umax, at(6), at(7), at(8), at(last + 6), at(last + 7),
+                      at(last + 8)});
   }
   void OnTruthObjects(const msg::ObjectState& m) {
     std::lock_guard<std::mutex> lock(mutex_);
@@ -161,7 +166,7 @@ class Monitor {
   std::vector<double> truth_, estimate_;
   Eigen::Vector3d base_estimate_ = Eigen::Vector3d::Constant(kNaN);
   std::vector<Sample> samples_;
-  std::vector<std::array<double, 7>> plans_;
+  std::vector<std::array<double, 13>> plans_;
   std::unique_ptr<runtime::Subscription<msg::MpcPlan>> plan_sub_;
   std::unique_ptr<runtime::Subscription<msg::ObjectState>> objects_sub_, estimate_sub_;
   std::unique_ptr<runtime::Subscription<msg::RobotState>> robot_sub_, state_sub_;
@@ -326,7 +331,7 @@ RunOutcome RunScenario(const std::string& name_or_file, const RunOptions& option
 
   RunOutcome outcome;
   std::vector<Sample> samples;
-  std::vector<std::array<double, 7>> plans;
+  std::vector<std::array<double, 13>> plans;
   bool failed = false, timed_out = false;
   {
     runtime::Participant participant("alma_scenario", launch.transport);
@@ -403,9 +408,12 @@ RunOutcome RunScenario(const std::string& name_or_file, const RunOptions& option
   WriteSeries(dir + "/series.csv", config, samples);
   {
     std::ofstream out(dir + "/plans.csv");
-    out << "t0,solver_status,iterations,cost,solve_ms,max_abs_x,max_abs_u\n";
-    for (const auto& p : plans)
-      out << p[0] << "," << p[1] << "," << p[2] << "," << p[3] << "," << p[4] << "," << p[5] << "," << p[6] << "\n";
+    out << "t0,solver_status,iterations,cost,solve_ms,max_abs_x,max_abs_u,base_x0,base_y0,base_z0,base_xN,base_yN,"
+           "base_zN\n";
+    for (const auto& p : plans) {
+      for (size_t i = 0; i < p.size(); ++i) out << (i ? "," : "") << p[i];
+      out << "\n";
+    }
   }
   if (options.plots) {
     const std::string script = std::string(ALMA_SCENARIO_PLOT_SCRIPT);

@@ -80,8 +80,9 @@ StackSettings ReadStackSettings(const planner::Scenario& s) {
   if (sim && !sim.IsNull() && !sim.IsMap()) throw ScenarioError(s.file + ": key 'run.sim': expected a map");
   bool have_criteria = false;
   if (sim && sim.IsMap()) {
-    CheckKeys(s, sim, "", {"mode", "estimator", "wbc", "door_coulomb", "criteria"});
+    CheckKeys(s, sim, "", {"mode", "backend", "estimator", "wbc", "door_coulomb", "criteria"});
     if (sim["mode"]) out.lockstep = OneOf(s, sim["mode"], "mode", {"lockstep", "realtime"}) == "lockstep";
+    if (sim["backend"]) out.can_backend = OneOf(s, sim["backend"], "backend", {"sim", "can"}) == "can";
     if (sim["estimator"])
       out.ground_truth_estimator =
           OneOf(s, sim["estimator"], "estimator", {"open_loop", "ground_truth"}) == "ground_truth";
@@ -236,8 +237,23 @@ YAML::Node MakeLaunch(const planner::Scenario& s, const std::vector<std::string>
     p["duration_s"] = s.run.duration;
     sim_process["components"].push_back(component("sim", "sim", p, false));
     YAML::Node d;
-    d["backend"] = "sim";
     d["urdf"] = s.planner.urdf_path;
+    if (settings.can_backend) {
+      // joint driver -> user-space CAN buses -> emulated actuators -> Bullet (docs/can-protocol.md)
+      const std::string can_config = planner::ConfigRoot() + "/hw/alma_c_can.yaml";
+      YAML::Node emulator;
+      emulator["config"] = can_config;
+      emulator["mode"] = "hil";
+      sim_process["components"].push_back(component("can_emulator", "can_emulator", emulator, false));
+      d["backend"] = "can";
+      d["can"]["config"] = can_config;
+      d["can"]["cycle"] = "status";
+      d["can"]["imu_topic"] = "/alma/sim/imu";
+      d["can"]["status_timeout_s"] = 0.5;
+      d["can"]["connect_timeout_s"] = 20;
+    } else {
+      d["backend"] = "sim";
+    }
     sim_process["components"].push_back(component("joint_driver", "joint_driver", d, false));
   }
   YAML::Node control;

@@ -85,4 +85,19 @@ TEST(Stack, BadSimSettingsNameTheKey) {
   expect_error("run.sim.mode=fast", "run.sim.mode");
   expect_error("run.sim.wbc.rate_hz=5", "run.sim.wbc.rate_hz");
   expect_error("run.sim.estimator=magic", "run.sim.estimator");
+  expect_error("run.sim.backend=ethercat", "run.sim.backend");
+}
+
+TEST(Stack, CanBackendPutsTheEmulatorBetweenDriverAndSimulator) {
+  const std::vector<std::string> overrides{"run.sim.backend=can"};
+  const auto s = Load(overrides);
+  const auto settings = scenario::ReadStackSettings(s);
+  EXPECT_TRUE(settings.can_backend);
+  const YAML::Node l = scenario::MakeLaunch(s, overrides, "/tmp/world.yaml", settings);
+  const YAML::Node sim = l["processes"][0]["components"];
+  ASSERT_EQ(sim.size(), 3u);
+  EXPECT_EQ(sim[1]["type"].as<std::string>(), "can_emulator");
+  EXPECT_EQ(sim[1]["params"]["mode"].as<std::string>(), "hil");
+  EXPECT_EQ(sim[2]["params"]["backend"].as<std::string>(), "can");
+  EXPECT_EQ(sim[2]["params"]["can"]["cycle"].as<std::string>(), "status");
 }

@@ -8,6 +8,8 @@
 ///     duration: 6.0
 ///     sim:
 ///       mode: lockstep            # lockstep (deterministic, default) | realtime
+///       backend: sim              # joint driver: sim (DDS to the simulator) | can (user-space CAN buses to the
+///                                 # actuator emulator in hardware-in-the-loop mode, docs/can-protocol.md)
 ///       estimator: open_loop      # open_loop (thesis 3.5) | ground_truth (A/B)
 ///       wbc: {rate_hz: 500, mode: hierarchical, use_feedback: false}
 ///       door_coulomb: 0.0         # Coulomb friction of the simulated doors [N m] (the planner has none)
@@ -25,6 +27,7 @@ namespace alma::scenario {
 /// `run.sim` of a scenario, validated.
 struct StackSettings {
   bool lockstep = true;
+  bool can_backend = false;  ///< joint driver over CAN through the actuator emulator (hil)
   bool ground_truth_estimator = false;
   double wbc_rate_hz = 500.0;
   std::string wbc_mode = "hierarchical";
