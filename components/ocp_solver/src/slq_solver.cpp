@@ -99,6 +99,9 @@ enum NodeStatus { kNodeOk = 0, kNodeNumerical = 1, kNodeInvalid = 2 };
 constexpr double kAlInnerTolerance = 1e-3;  // relative merit change that ends an inner AL loop
 constexpr double kMaxAlPenalty = 1e8;
 constexpr double kAlPenaltyRange = 100.0;  // rho grows to at most 100 al_penalty within one Solve()
+// From an infeasible nominal the best trial is taken when no step passes Armijo, but not a diverged rollout:
+// its merit must stay below this factor times max(1, |nominal merit|) (seen: 2.5e5 -> 1e28 in the ball throw).
+constexpr double kInfeasibleMeritGrowth = 100.0;
 
 }  // namespace
 
@@ -835,7 +838,8 @@ void SlqSolver::Impl::RunTrial(Trial& t, int worker, bool feedforward) {
 
 // Backtracking line search, several step sizes at a time (the largest accepted step wins, so the
 // result does not depend on the number of threads). A dynamically infeasible nominal (first iteration
-// from a guess or after a shift) has no comparable merit: if no step passes Armijo, the best trial is taken.
+// from a guess or after a shift) has no comparable merit: if no step passes Armijo, the best trial is taken,
+// unless its merit exceeds kInfeasibleMeritGrowth max(1, |nominal merit|) (diverged rollouts: failure).
 int SlqSolver::Impl::LineSearch() {
   rollouts = 0;
   const int T = static_cast<int>(trials.size());
@@ -860,6 +864,10 @@ int SlqSolver::Impl::LineSearch() {
       }
     }
     start += batch;
+  }
+  if (best_slot_alpha_index >= 0 &&
+      !(best_merit <= kInfeasibleMeritGrowth * std::max(1.0, std::abs(nominal_merit)))) {
+    best_slot_alpha_index = -1;  // every rollout diverged: keep the nominal, the line search failed
   }
   if (best_slot_alpha_index >= 0) {  // re-run the best step (its slot was overwritten by later batches)
     trials[0].alpha = alphas[best_slot_alpha_index];

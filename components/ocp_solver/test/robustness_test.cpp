@@ -361,5 +361,61 @@ TEST(Robustness, DependentEqualityRowsArePenalisedNotProjected) {
   for (int k = 0; k < 5; ++k) EXPECT_LT((a.Solution().u[k] - b.Solution().u[k]).norm(), 1e-9) << k;
 }
 
+// Cubic instability x+ = x + x^3 + u, cost x^2 + u^2. The nominal (x = u = 0, linearisation A = 1) is far
+// from x0 = 2: every closed-loop rollout of the LQ policy blows up (finite, about 1e10 after 3 steps). The best
+// of those trials must not become the solution: the line search fails and the nominal is kept.
+class CubicProblem : public Problem {
+ public:
+  ProblemDimensions Dimensions() const override {
+    ProblemDimensions d;
+    d.nx = 1;
+    d.nu = 1;
+    d.nodes = 3;
+    return d;
+  }
+  bool EvaluateStage(int, const VectorXd& x, const VectorXd& u, int, StageValues& out) override {
+    out.x_next[0] = x[0] + x[0] * x[0] * x[0] + u[0];
+    out.cost = x[0] * x[0] + u[0] * u[0];
+    return true;
+  }
+  bool LinearizeStage(int k, const VectorXd& x, const VectorXd& u, int w, StageApproximation& out) override {
+    EvaluateStage(k, x, u, w, out);
+    out.A(0, 0) = 1.0 + 3.0 * x[0] * x[0];
+    out.B(0, 0) = 1.0;
+    out.q[0] = 2.0 * x[0];
+    out.r[0] = 2.0 * u[0];
+    out.Q(0, 0) = 2.0;
+    out.R(0, 0) = 2.0;
+    return true;
+  }
+  bool EvaluateTerminal(const VectorXd& x, int, TerminalValues& out) override {
+    out.cost = x[0] * x[0];
+    return true;
+  }
+  bool LinearizeTerminal(const VectorXd& x, int w, TerminalApproximation& out) override {
+    EvaluateTerminal(x, w, out);
+    out.q[0] = 2.0 * x[0];
+    out.Q(0, 0) = 2.0;
+    return true;
+  }
+};
+
+TEST(Mpc, DivergedRolloutsFromAnInfeasibleNominalAreRejected) {
+  CubicProblem problem;
+  SolverSettings s;
+  s.real_time_iteration = true;
+  s.rti_iterations = 1;
+  SlqSolver solver(problem, s);
+  const std::vector<VectorXd> xs(4, VectorXd::Zero(1)), us(3, VectorXd::Zero(1));
+  solver.SetInitialGuess(xs, us);
+  const SolveResult& r = solver.Solve(0.0, VectorXd::Constant(1, 2.0));
+  EXPECT_EQ(r.status, SolveStatus::kLineSearchFailed) << ToString(r.status);
+  ASSERT_EQ(r.iteration_timings.size(), 1u);
+  EXPECT_GT(r.iteration_timings[0].rollouts, 1);
+  EXPECT_EQ(r.iteration_timings[0].step, 0.0);
+  for (const auto& u : solver.Solution().u) EXPECT_EQ(u[0], 0.0);  // the nominal, not a diverged trial
+  for (const auto& x : solver.Solution().x) EXPECT_LT(std::abs(x[0]), 1e-12);
+}
+
 }  // namespace
 }  // namespace alma::ocp
