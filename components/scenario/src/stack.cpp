@@ -80,7 +80,14 @@ StackSettings ReadStackSettings(const planner::Scenario& s) {
   if (sim && !sim.IsNull() && !sim.IsMap()) throw ScenarioError(s.file + ": key 'run.sim': expected a map");
   bool have_criteria = false;
   if (sim && sim.IsMap()) {
-    CheckKeys(s, sim, "", {"mode", "backend", "estimator", "wbc", "door_coulomb", "criteria"});
+    CheckKeys(s, sim, "", {"mode", "backend", "estimator", "wbc", "door_coulomb", "criteria", "params"});
+    if (const YAML::Node extra = sim["params"]) {
+      if (!extra.IsMap()) Fail(s, "params", "expected a map {component: {parameter: value}}");
+      CheckKeys(s, extra, "params.", {"sim", "joint_driver", "can_emulator", "estimator", "planner", "wbc"});
+      for (auto it = extra.begin(); it != extra.end(); ++it)
+        if (!it->second.IsMap()) Fail(s, "params." + it->first.as<std::string>(), "expected a map of parameters");
+      out.params = YAML::Clone(extra);
+    }
     if (sim["mode"]) out.lockstep = OneOf(s, sim["mode"], "mode", {"lockstep", "realtime"}) == "lockstep";
     if (sim["backend"]) out.can_backend = OneOf(s, sim["backend"], "backend", {"sim", "can"}) == "can";
     if (sim["estimator"])
@@ -212,7 +219,10 @@ YAML::Node MakeWorld(const planner::Scenario& s, const planner::PlannerConfig& c
 
 YAML::Node MakeLaunch(const planner::Scenario& s, const std::vector<std::string>& overrides,
                       const std::string& world_file, const StackSettings& settings) {
-  auto component = [](const std::string& name, const std::string& type, YAML::Node params, bool sim_clock) {
+  auto component = [&settings](const std::string& name, const std::string& type, YAML::Node params, bool sim_clock) {
+    if (settings.params && settings.params[name])  // run.sim.params.<name> over the generated parameters
+      for (auto it = settings.params[name].begin(); it != settings.params[name].end(); ++it)
+        params[it->first.as<std::string>()] = it->second;
     YAML::Node n;
     n["name"] = name;
     n["type"] = type;

@@ -101,3 +101,17 @@ TEST(Stack, CanBackendPutsTheEmulatorBetweenDriverAndSimulator) {
   EXPECT_EQ(sim[2]["params"]["backend"].as<std::string>(), "can");
   EXPECT_EQ(sim[2]["params"]["can"]["cycle"].as<std::string>(), "status");
 }
+
+TEST(Stack, FurtherComponentParametersAreMerged) {
+  const std::vector<std::string> overrides{"run.sim.params.wbc.base_kp_lin=600"};
+  const auto s = Load(overrides);
+  const auto settings = scenario::ReadStackSettings(s);
+  const YAML::Node l = scenario::MakeLaunch(s, overrides, "/tmp/world.yaml", settings);
+  EXPECT_DOUBLE_EQ(l["processes"][1]["components"][2]["params"]["base_kp_lin"].as<double>(), 600.0);
+  try {
+    scenario::ReadStackSettings(Load({"run.sim.params.nobody.x=1"}));
+    FAIL();
+  } catch (const planner::ScenarioError& e) {
+    EXPECT_NE(std::string(e.what()).find("run.sim.params.nobody"), std::string::npos) << e.what();
+  }
+}

@@ -13,6 +13,7 @@
 ///       estimator: open_loop      # open_loop (thesis 3.5) | ground_truth (A/B)
 ///       wbc: {rate_hz: 500, mode: hierarchical, use_feedback: false}
 ///       door_coulomb: 0.0         # Coulomb friction of the simulated doors [N m] (the planner has none)
+///       params: {wbc: {joint_kp: [...]}, estimator: {...}}   # further component parameters (their schemas)
 ///       criteria: [...]           # full-stack criteria (same form as `criteria`); default: derived from them
 #include "alma/model/model.hpp"
 #include "alma/planner/scenario.hpp"
@@ -34,6 +35,9 @@ struct StackSettings {
   bool wbc_feedback = false;
   double door_coulomb = 0.0;
   std::vector<planner::Criterion> criteria;  ///< full-stack success criteria
+  /// Further parameters per component (sim, joint_driver, estimator, planner, wbc), merged over the generated
+  /// ones and validated by the component's schema when the launch file is loaded.
+  YAML::Node params;
 };
 
 /// Reads `run.sim` (throws planner::ScenarioError naming the file and key). Without `run.sim.criteria` the
