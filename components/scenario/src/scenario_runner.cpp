@@ -267,12 +267,10 @@ double Metric(const planner::Criterion& c, const planner::PlannerConfig& config,
     for (const auto& s : samples) lo = std::min(lo, s.base.z());
     return lo;
   }
-  if (c.metric == "base_position_error_max") {  // xy from the planner's base target, z from the settled start
-    const Eigen::Vector2d ref = config.base_target_position.head<2>();
-    const double z0 = samples.front().base.z();
+  if (c.metric == "base_position_error_max") {  // from the base reference the planner is asked to hold
+    const Eigen::Vector3d ref = config.base_target_position;
     double e = 0;
-    for (const auto& s : samples)
-      e = std::max(e, Eigen::Vector3d(s.base.x() - ref.x(), s.base.y() - ref.y(), s.base.z() - z0).norm());
+    for (const auto& s : samples) e = std::max(e, (s.base - ref).norm());
     return e;
   }
   if (c.metric == "goal_distance") return (samples.back().base.head<2>() - config.base_target_position.head<2>()).norm();
