@@ -191,6 +191,9 @@ void WbcComponent::OnCleanup() {
 void WbcComponent::SetFault(WbcFault fault, const char* detail) {
   fault_detail_.store(detail, std::memory_order_release);
   fault_.store(static_cast<int>(fault), std::memory_order_release);
+  // On ComponentStatus (error_code 900 + WbcFault, last_error the detail) while the loop keeps commanding.
+  if (fault == WbcFault::kNone) ReportFault(0, nullptr);
+  else ReportFault(kFaultCodeBase + static_cast<int>(fault), detail);
   if (static_cast<int>(fault) != reported_fault_) {  // one line per change (no allocation: unbuffered stderr)
     reported_fault_ = static_cast<int>(fault);
     if (fault == WbcFault::kNone)

@@ -213,6 +213,10 @@ TEST(WbcComponent, NaNPlanStalePlanAndInvalidStateGiveDamping) {
   }));
   ASSERT_TRUE(testkit::WaitUntil([&] { return rig.wbc->fault() == WbcFault::kInvalidPlan; }))
       << ToString(rig.wbc->fault());
+  // Reported on ComponentStatus while the component keeps running (the damping command keeps flowing).
+  EXPECT_EQ(rig.wbc->LastErrorCode(), kFaultCodeBase + static_cast<int>(WbcFault::kInvalidPlan));
+  EXPECT_FALSE(rig.wbc->LastError().empty());
+  EXPECT_EQ(rig.wbc->State(), LifecycleState::kActive);
   for (int j = 0; j < 18; ++j) {
     EXPECT_EQ(rig.cmd.kp()[j], 0.0);
     EXPECT_GT(rig.cmd.kd()[j], 0.0);

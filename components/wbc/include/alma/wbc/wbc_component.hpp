@@ -18,7 +18,8 @@
 /// max_consecutive_failures failed solves; HoldingLast keeps the last good command active). A latched WBC fault
 /// lasts until the component is deactivated and activated again (WholeBodyController::Reset()).
 /// Faults never stop the loop (a Step error would stop the damping commands): they are reported through
-/// fault() / counters here and one stderr line per change of the fault.
+/// fault() / counters here, on ComponentStatus (error_code kFaultCodeBase + WbcFault, last_error the detail), and
+/// one stderr line per change of the fault.
 /// Step() allocates nothing and never throws.
 #include "alma/model/model.hpp"
 #include "alma/runtime/component.hpp"
@@ -49,6 +50,8 @@ enum class WbcFault : int {
   kWbcFault,       ///< WbcStatus::Fault (latched)
 };
 const char* ToString(WbcFault fault);
+/// ComponentStatus.error_code of a WBC fault: kFaultCodeBase + WbcFault (0 when none).
+inline constexpr int kFaultCodeBase = 900;
 
 class WbcComponent : public runtime::Component {
  public:
