@@ -213,10 +213,11 @@ size_t ComponentHost::Size() const { return entries_.size(); }
 
 namespace {
 // One step's loop statistics (the ComponentStatus window).
+// `started`: when this component's Step() began (later than `woke` when one thread steps several components).
 template <class E>
-void RecordStep(E& e, uint64_t scheduled, uint64_t woke, uint64_t finished) {
+void RecordStep(E& e, uint64_t scheduled, uint64_t woke, uint64_t started, uint64_t finished) {
   ++e.cycles;
-  const double duration_us = static_cast<double>(finished - woke) * 1e-3;
+  const double duration_us = static_cast<double>(finished - started) * 1e-3;
   e.window[e.window_count % kWindowCapacity] = duration_us;
   ++e.window_count;
   e.window_max_us = std::max(e.window_max_us, duration_us);
@@ -255,7 +256,7 @@ void ComponentHost::RunSimClock() {
       e.step.now_ns = now;
       const uint64_t woke = SteadyNowNs();
       const StepStatus status = e.component->StepOnce(e.step);
-      RecordStep(e, woke, woke, SteadyNowNs());
+      RecordStep(e, woke, woke, woke, SteadyNowNs());
       ++e.step.cycle;
       e.next_due_ns += e.period_ns;
       if (!status.ok()) {
@@ -363,12 +364,7 @@ void ComponentHost::RunGroup() {
       const StepStatus status = e.component->StepOnce(e.step);
       const uint64_t finished = SteadyNowNs();
       ++e.step.cycle;
-      ++e.cycles;
-      const double duration_us = static_cast<double>(finished - started) * 1e-3;
-      e.window[e.window_count % kWindowCapacity] = duration_us;
-      ++e.window_count;
-      e.window_max_us = std::max(e.window_max_us, duration_us);
-      e.window_late_max_us = std::max(e.window_late_max_us, static_cast<double>(woke - std::min(woke, next)) * 1e-3);
+      RecordStep(e, next, woke, started, finished);
       e.next_due_ns += e.period_ns;
       if (finished > next + e.period_ns) {  // this component's cycle ended after its next deadline
         ++e.overruns;
@@ -484,7 +480,7 @@ void ComponentHost::RunComponent(Entry& e) {
         const StepStatus status = c.StepOnce(step);
         const uint64_t finished = SteadyNowNs();
         ++step.cycle;
-        RecordStep(e, next, woke, finished);
+        RecordStep(e, next, woke, woke, finished);
         if (finished > next + period_ns) {
           ++e.overruns;
           next = finished;  // skip the missed periods instead of bursting to catch up
