@@ -46,6 +46,7 @@ struct Sample {
   std::vector<double> truth, estimate;            // per object DoF, planner convention
   std::array<double, kNumSlots> force{};          // contact force norm per slot [N]
   std::array<bool, kNumSlots> contact{};
+  std::array<double, 4> foot_tangential{};        // |(f_x, f_y)| of each foot's contact force [N]
   std::array<Eigen::Vector3d, 4> feet;            // foot frame positions (FK of the true state)
 };
 
@@ -147,6 +148,7 @@ class Monitor {
     for (int k = 0; k < kNumSlots; ++k) {
       s.contact[k] = m.contact()[k];
       s.force[k] = Eigen::Vector3d(m.contact_force()[3 * k], m.contact_force()[3 * k + 1], m.contact_force()[3 * k + 2]).norm();
+      if (k < 4) s.foot_tangential[k] = std::hypot(m.contact_force()[3 * k], m.contact_force()[3 * k + 1]);
     }
     Eigen::VectorXd q = model_.Neutral();
     q.head<3>() = s.base;
@@ -285,12 +287,15 @@ void WriteSeries(const std::string& path, const planner::PlannerConfig& config, 
   for (const auto& o : config.objects)
     for (int i = 0; i < o.Dofs(); ++i) out << "," << o.id << "_q" << i << "_true," << o.id << "_q" << i << "_est";
   for (int k = 0; k < kNumSlots; ++k) out << "," << kContactSlots[k] << "_force";
+  for (int f = 0; f < 4; ++f) out << "," << kContactSlots[f] << "_x," << kContactSlots[f] << "_y," << kContactSlots[f] << "_contact,"
+                                  << kContactSlots[f] << "_tangential";
   out << "\n";
   for (const auto& s : samples) {
     out << s.t << "," << s.base.x() << "," << s.base.y() << "," << s.base.z() << "," << s.yaw << ","
         << s.base_estimate.x() << "," << s.base_estimate.y() << "," << s.base_estimate.z();
     for (size_t i = 0; i < s.truth.size(); ++i) out << "," << s.truth[i] << "," << s.estimate[i];
     for (int k = 0; k < kNumSlots; ++k) out << "," << s.force[k];
+    for (int f = 0; f < 4; ++f) out << "," << s.feet[f].x() << "," << s.feet[f].y() << "," << (s.contact[f] ? 1 : 0) << "," << s.foot_tangential[f];
     out << "\n";
   }
 }

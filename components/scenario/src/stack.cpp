@@ -80,7 +80,7 @@ StackSettings ReadStackSettings(const planner::Scenario& s) {
   if (sim && !sim.IsNull() && !sim.IsMap()) throw ScenarioError(s.file + ": key 'run.sim': expected a map");
   bool have_criteria = false;
   if (sim && sim.IsMap()) {
-    CheckKeys(s, sim, "", {"mode", "backend", "estimator", "wbc", "door_coulomb", "criteria", "params"});
+    CheckKeys(s, sim, "", {"mode", "backend", "estimator", "wbc", "door_coulomb", "solver_iterations", "criteria", "params"});
     if (const YAML::Node extra = sim["params"]) {
       if (!extra.IsMap()) Fail(s, "params", "expected a map {component: {parameter: value}}");
       CheckKeys(s, extra, "params.", {"sim", "joint_driver", "can_emulator", "estimator", "planner", "wbc"});
@@ -94,6 +94,8 @@ StackSettings ReadStackSettings(const planner::Scenario& s) {
       out.ground_truth_estimator =
           OneOf(s, sim["estimator"], "estimator", {"open_loop", "ground_truth"}) == "ground_truth";
     if (sim["door_coulomb"]) out.door_coulomb = Number(s, sim["door_coulomb"], "door_coulomb", 0, 100);
+    if (sim["solver_iterations"])
+      out.solver_iterations = static_cast<int>(Number(s, sim["solver_iterations"], "solver_iterations", 1, 1000));
     if (const YAML::Node w = sim["wbc"]) {
       if (!w.IsMap()) Fail(s, "wbc", "expected a map {rate_hz, mode, use_feedback}");
       CheckKeys(s, w, "wbc.", {"rate_hz", "mode", "use_feedback"});
@@ -153,7 +155,7 @@ YAML::Node MakeWorld(const planner::Scenario& s, const planner::PlannerConfig& c
   w["world"]["dt"] = 0.001;
   w["world"]["gravity"] = -9.81;
   w["world"]["seed"] = 1;
-  w["world"]["solver_iterations"] = 5;
+  w["world"]["solver_iterations"] = settings.solver_iterations;
   w["ground"]["friction"] = 0.8;
   w["ground"]["restitution"] = 0.0;
   YAML::Node robot;

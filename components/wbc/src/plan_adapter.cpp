@@ -224,9 +224,29 @@ PlanStatus PlanAdapter::Evaluate(const PlanView& p, uint64_t t_ns, const Eigen::
     ref.contact_position.col(c) = data_.frame_position[contact_frame_[c]];
     ref.contact_velocity.col(c) = model::FrameVelocity(model_, data_, contact_frame_[c]).head<3>();
   }
+  if (config_.acceleration_feedforward) {
+    // Planned momentum rate (2.5): hdot* = [m g + sum_i f_i; sum_i (r_i - r_G) x f_i] over f_g and f_m of u*(t),
+    // at the planned configuration; then A_b vdot_b = hdot* (world-aligned base twist, docs/notation.md).
+    model::CentroidalMomentumMatrix(model_, data_, q_plan_);
+    Eigen::Matrix<double, 6, 1> hdot;
+    hdot.head<3>() = model_.total_mass() * model_.gravity();
+    hdot.tail<3>().setZero();
+    auto add = [&](const Eigen::Vector3d& position, const Eigen::Vector3d& force) {
+      hdot.head<3>() += force;
+      hdot.tail<3>() += (position - data_.com).cross(force);
+    };
+    for (int i = 0; i < ng_; ++i) add(ref.contact_position.col(foot_contact_[i]), u_.segment<3>(3 * i));
+    for (int k = 0; k < ncio_; ++k)
+      add(ref.contact_position.col(pair_contact_[k]), u_.segment<3>(3 * ng_ + 3 * k));
+    const Eigen::Matrix<double, 6, 6> Ab = data_.Ag.leftCols<6>();
+    const Eigen::Matrix<double, 6, 1> vdot_b = Ab.partialPivLu().solve(hdot);
+    ref.base_linear_acceleration = vdot_b.head<3>();
+    ref.base_angular_acceleration = vdot_b.tail<3>();
+  }
   if (!ref.base_position.allFinite() || !ref.base_linear_velocity.allFinite() ||
       !ref.base_angular_velocity.allFinite() || !ref.qd_j.allFinite() || !ref.contact_force.allFinite() ||
-      !ref.contact_position.allFinite())
+      !ref.contact_position.allFinite() || !ref.base_linear_acceleration.allFinite() ||
+      !ref.base_angular_acceleration.allFinite())
     return Fail(PlanStatus::NonFinite, "evaluated reference not finite");
   return PlanStatus::Ok;
 }

@@ -82,6 +82,8 @@ void WbcComponent::DeclareParams(runtime::ParamSchema& s) {
   s.Double("plan_max_lead_s").Default(0.05).Range(0.0, 10.0).Doc("plan t0 may be ahead of the clock by this");
   s.Double("state_timeout_s").Default(0.1).Range(1e-3, 60.0).Doc("no new RobotState for this long -> damping");
   s.Bool("use_feedback").Default(true).Doc("u = u_k + K_k (x - x*) when the plan carries gains");
+  s.Bool("acceleration_feedforward").Default(true)
+      .Doc("base acceleration feed-forward from the planned momentum rate (2.5) (docs/wbc.md)");
   s.String("mode").Default("hierarchical").OneOf({"hierarchical", "weighted"});
   s.Double("friction_coefficient").Default(0.6).Range(0.05, 2.0);
   s.Double("base_kp_lin").Default(400.0).Range(0.0, 1e5);
@@ -139,6 +141,7 @@ void WbcComponent::OnConfigure(const runtime::Params& p) {
     a.manipulation_frames = p.Get<std::vector<std::string>>("manipulation_frames");
     for (int64_t d : p.Get<std::vector<int64_t>>("object_dofs")) a.object_dofs.push_back(static_cast<int>(d));
     a.use_feedback = p.Get<bool>("use_feedback");
+    a.acceleration_feedforward = p.Get<bool>("acceleration_feedforward");
     a.max_age_s = p.Get<double>("plan_timeout_s");
     a.max_lead_s = p.Get<double>("plan_max_lead_s");
     adapter_ = std::make_unique<PlanAdapter>(*model_, a, wbc_->contact_frames());

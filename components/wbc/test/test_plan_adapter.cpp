@@ -166,6 +166,60 @@ TEST(PlanAdapter, InterpolatesStateHoldsInputAndMapsContacts) {
   EXPECT_NEAR(ref.base_position.x(), 0.2, 1e-12);
 }
 
+// The base acceleration feed-forward realises the planned momentum rate (2.5): A_b(q*) vdot_b = m g + sum f and
+// sum (r - r_G) x f, checked with an independent CMM and forward kinematics; without forces the base falls at g.
+TEST(PlanAdapter, BaseAccelerationFeedForwardRealisesThePlannedMomentumRate) {
+  std::mt19937 rng(11);
+  const Layout l = DoorLayout();
+  msg::MpcPlan plan = MakePlan(l, rng);
+  PlanAdapter a(AlmaC(), DoorConfig(), kContacts);
+  WholeBodyController wbc(AlmaC(), WbcConfig{});
+  WbcReference ref = wbc.MakeReference();
+  ASSERT_EQ(a.Validate(ViewOf(plan)), PlanStatus::Ok) << a.reason();
+  const uint64_t t = kT0 + 125'000'000ull;  // node 1: LF in swing (its planned force still counts), EE pair active
+  ASSERT_EQ(a.Evaluate(ViewOf(plan), t, nullptr, nullptr, ref), PlanStatus::Ok) << a.reason();
+
+  const model::Model& m = AlmaC();
+  Eigen::VectorXd q = m.Neutral();
+  q.head<3>() = ref.base_position;
+  q.segment<4>(3) = ref.base_orientation.coeffs();
+  q.tail(18) = ref.q_j;
+  model::Data<double> d(m);
+  const Eigen::MatrixXd A = model::CentroidalMomentumMatrix(m, d, q);
+  const double* u1 = plan.u().data() + l.nu();
+  Eigen::Matrix<double, 6, 1> hdot;
+  hdot << m.total_mass() * m.gravity(), Eigen::Vector3d::Zero();
+  const char* feet[4] = {"LF_FOOT", "RF_FOOT", "LH_FOOT", "RH_FOOT"};
+  auto add = [&](const char* frame, const double* f3) {
+    const Eigen::Vector3d f(f3[0], f3[1], f3[2]);
+    hdot.head<3>() += f;
+    hdot.tail<3>() += (d.frame_position[m.FrameIndex(frame)] - d.com).cross(f);
+  };
+  for (int f = 0; f < 4; ++f) add(feet[f], u1 + l.GaitForce(f));
+  add("ARM_EE", u1 + l.ManipulationForce(0));
+  Eigen::Matrix<double, 6, 1> vdot_b;
+  vdot_b << ref.base_linear_acceleration, ref.base_angular_acceleration;
+  EXPECT_LT((A.leftCols<6>() * vdot_b - hdot).norm(), 1e-9 * hdot.norm()) << vdot_b.transpose();
+  EXPECT_GT(vdot_b.norm(), 0.1);  // the random plan's forces do not balance gravity
+
+  // No planned force: free fall of the whole body (linear g, no rotation).
+  for (int k = 0; k < plan.nodes(); ++k)
+    for (int i = 0; i < 3 * 4 + 3; ++i) plan.u()[k * l.nu() + i] = 0.0;
+  ASSERT_EQ(a.Validate(ViewOf(plan)), PlanStatus::Ok);
+  ASSERT_EQ(a.Evaluate(ViewOf(plan), t, nullptr, nullptr, ref), PlanStatus::Ok);
+  EXPECT_NEAR((ref.base_linear_acceleration - m.gravity()).norm(), 0.0, 1e-9);
+  EXPECT_NEAR(ref.base_angular_acceleration.norm(), 0.0, 1e-9);
+
+  // Switched off: no feed-forward.
+  PlanAdapterConfig off = DoorConfig();
+  off.acceleration_feedforward = false;
+  PlanAdapter b(AlmaC(), off, kContacts);
+  ASSERT_EQ(b.Validate(ViewOf(plan)), PlanStatus::Ok);
+  ASSERT_EQ(b.Evaluate(ViewOf(plan), t, nullptr, nullptr, ref), PlanStatus::Ok);
+  EXPECT_EQ(ref.base_linear_acceleration.norm(), 0.0);
+  EXPECT_EQ(ref.base_angular_acceleration.norm(), 0.0);
+}
+
 TEST(PlanAdapter, YawInterpolatesAcrossTheWrap) {
   std::mt19937 rng(1);
   const Layout l = DoorLayout();

@@ -155,7 +155,12 @@ World::World(const WorldConfig& config) : config_(config), impl_(std::make_uniqu
     if (std::isfinite(lowest)) q[2] -= lowest;
     robot_->SetState(q, v);
   }
-  for (auto* c : robot_->Colliders()) c->setFriction(config_.robot_friction);
+  for (auto* c : robot_->Colliders()) {
+    c->setFriction(config_.robot_friction);
+    // Friction anchors keep a sticking contact's point and correct its tangential drift (m_frictionERP); without
+    // them a standing foot creeps a few mm/s under a small constant tangential load (docs/sim.md).
+    if (config_.friction_anchors) c->setCollisionFlags(c->getCollisionFlags() | btCollisionObject::CF_HAS_FRICTION_ANCHOR);
+  }
   robot_->AddToWorld(*dyn_, 1, -1);
   tau_cmd_ = Eigen::VectorXd::Zero(n);
   tau_applied_ = Eigen::VectorXd::Zero(n);

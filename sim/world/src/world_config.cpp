@@ -150,7 +150,7 @@ WorldConfig ParseWorldConfig(const std::string& yaml, const std::string& source,
   {
     MapReader r(top.Node("robot"), "robot", source,
                 {"urdf", "floating_base", "base_position", "base_rpy", "initial_joints", "joint_order", "collisions",
-                 "friction", "joint_damping_scale", "joint_friction_scale", "joint_limits", "place_on_ground"});
+                 "friction", "friction_anchors", "joint_damping_scale", "joint_friction_scale", "joint_limits", "place_on_ground"});
     const std::string urdf = r.String("urdf", "", true);
     fs::path p(urdf);
     if (p.is_relative()) {
@@ -187,6 +187,7 @@ WorldConfig ParseWorldConfig(const std::string& yaml, const std::string& source,
     }
     c.robot_collisions = r.Bool("collisions", true);
     c.robot_friction = r.NonNegative("friction", 1.0);
+    c.friction_anchors = r.Bool("friction_anchors", true);
     c.joint_damping_scale = r.NonNegative("joint_damping_scale", 1.0);
     c.joint_friction_scale = r.NonNegative("joint_friction_scale", 1.0);
     c.joint_limits = r.Bool("joint_limits", true);

@@ -34,6 +34,7 @@ struct StackSettings {
   std::string wbc_mode = "hierarchical";
   bool wbc_feedback = false;
   double door_coulomb = 0.0;
+  int solver_iterations = 20;  ///< Bullet's constraint-solver iterations per step (world.solver_iterations)
   std::vector<planner::Criterion> criteria;  ///< full-stack success criteria
   /// Further parameters per component (sim, joint_driver, estimator, planner, wbc), merged over the generated
   /// ones and validated by the component's schema when the launch file is loaded.

@@ -57,6 +57,10 @@ struct PlanAdapterConfig {
   /// Degrees of freedom of each planner object (n_obj entries; pairs n_cio = n_mp n_obj).
   std::vector<int> object_dofs;
   bool use_feedback = true;        ///< apply K_k when the plan has gains and a measured state is given
+  /// Base acceleration feed-forward from the planned momentum rate (2.5): A_b(q*) vdot_b* = hdot*(x*, u*), joint
+  /// accelerations at their (zero) references, Adot v neglected. Without it the base task only has the PD about
+  /// x*(t), which re-starts at the measured state with every plan, and the planned forces lose their effect.
+  bool acceleration_feedforward = true;
   double max_lead_s = 0.05;        ///< t may precede t0 by this much (clock jitter); more: FutureStamp
   double max_age_s = 0.5;          ///< t - t0 above this: Stale (also beyond the horizon)
 };

@@ -74,6 +74,7 @@ struct WorldConfig {
   std::vector<std::string> joint_order;  ///< vector order; empty = ALMA C order if present, else URDF order
   bool robot_collisions = true;
   double robot_friction = 1.0;  ///< multiplied by the other surface's friction (Bullet's combination rule)
+  bool friction_anchors = true;  ///< Bullet friction anchors on the robot's colliders (no creep while sticking)
   double joint_damping_scale = 1.0, joint_friction_scale = 1.0;
   bool joint_limits = true;
   bool place_on_ground = false;  ///< lift the base so the lowest collision sphere centre sits at its radius
