@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <stdexcept>
@@ -34,6 +35,11 @@ void SimComponent::DeclareParams(runtime::ParamSchema& s) {
   s.IntList("lockstep_periods").Default(runtime::ParamValue(std::vector<int64_t>{}))
       .Doc("lockstep: steps between answers of each participant (default 1 each)");
   s.Double("lockstep_timeout_s").Default(1.0).Range(0.001, 600.0).Doc("lockstep: re-send the step after this wait");
+  s.Double("lockstep_drop_timeout_s").Default(0.0).Range(0.0, 3600.0)
+      .Doc("lockstep: drop a participant that answered before and leaves a due step unanswered this long (wall "
+           "clock); it is waited for again once it answers (0: never drop)");
+  s.StringList("lockstep_keep").Default(runtime::ParamValue(std::vector<std::string>{}))
+      .Doc("lockstep: participants that are never dropped (e.g. a test monitor)");
   s.Bool("record_trajectory").Default(false).Doc("keep every step's joint positions in memory (tests)");
   s.String("clock_topic").Default("/alma/sim/clock");
   s.String("truth_robot_topic").Default("/alma/sim/truth/robot");
@@ -63,18 +69,35 @@ void SimComponent::OnConfigure(const runtime::Params& p) {
   truth_every_ = p.Get<int>("truth_every_steps");
   wait_driver_ = p.Get<bool>("wait_for_driver");
   lockstep_timeout_s_ = p.Get<double>("lockstep_timeout_s");
+  drop_timeout_s_ = p.Get<double>("lockstep_drop_timeout_s");
   record_ = p.Get<bool>("record_trajectory");
   const auto names = p.Get<std::vector<std::string>>("lockstep_participants");
   const auto periods = p.Get<std::vector<int64_t>>("lockstep_periods");
   if (!periods.empty() && periods.size() != names.size()) {
     throw std::runtime_error(p.Source() + ": key 'lockstep_periods': expected one period per lockstep participant");
   }
+  const auto keep = p.Get<std::vector<std::string>>("lockstep_keep");
+  for (const auto& k : keep) {
+    if (std::find(names.begin(), names.end(), k) == names.end())
+      throw std::runtime_error(p.Source() + ": key 'lockstep_keep': '" + k + "' is not in lockstep_participants");
+  }
+  ReportFault(0, nullptr);  // the text belongs to participants_
+  reported_drop_ = -1;
   participants_.clear();
   for (size_t i = 0; i < names.size(); ++i) {
     const std::int64_t period = periods.empty() ? 1 : periods[i];
     if (period < 1) throw std::runtime_error(p.Source() + ": key 'lockstep_periods': periods must be >= 1");
-    participants_.push_back({names[i], static_cast<std::uint64_t>(period), 0});
+    Participant pt;
+    pt.name = names[i];
+    pt.period = static_cast<std::uint64_t>(period);
+    pt.keep = std::find(keep.begin(), keep.end(), names[i]) != keep.end();
+    pt.drop_text = "lockstep participant '" + names[i] + "' dropped (no answer within lockstep_drop_timeout_s): "
+                   "stepping without it until it answers again";
+    participants_.push_back(std::move(pt));
   }
+  wait_step_ = ~0ull;
+  drops_.store(0);
+  rejoins_.store(0);
   // Ground-truth contact flags/forces of the docs/notation.md contact frames that this robot has.
   contact_slots_.clear();
   const char* frames[] = {"LF_FOOT", "RF_FOOT", "LH_FOOT", "RH_FOOT", "ARM_EE", "ARM_ELBOW"};
@@ -130,6 +153,11 @@ void SimComponent::OnAck(const msg::SimClock& m) {
     for (auto& pt : participants_) {
       if (pt.name.size() == len && std::strncmp(pt.name.c_str(), name, len) == 0) {
         pt.answered = std::max<std::uint64_t>(pt.answered, m.step() + 1);
+        if (pt.dropped) {  // back (e.g. a restarted process): waited for again, its drop timer restarts
+          pt.dropped = false;
+          pt.rejoined = true;
+          wait_start_ = std::chrono::steady_clock::now();
+        }
       }
     }
   }
@@ -150,6 +178,8 @@ void SimComponent::OnDeactivate() {
 
 void SimComponent::OnCleanup() {
   OnDeactivate();
+  ReportFault(0, nullptr);
+  reported_drop_ = -1;
   torque_sub_.reset();
   ack_sub_.reset();
   clock_pub_.reset();
@@ -161,7 +191,9 @@ void SimComponent::OnCleanup() {
 }
 
 bool SimComponent::WaitForAnswers(std::uint64_t step) {
-  const auto timeout = std::chrono::duration<double>(lockstep_timeout_s_);
+  using Clock = std::chrono::steady_clock;
+  const auto timeout = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(lockstep_timeout_s_));
+  const auto drop_after = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(drop_timeout_s_));
   {  // 1. the joint driver's motor torque for step k
     std::unique_lock<std::mutex> lock(mutex_);
     const bool ok = answered_cv_.wait_for(lock, timeout, [&] {
@@ -173,16 +205,82 @@ bool SimComponent::WaitForAnswers(std::uint64_t step) {
   // participants stepped by the tick see the complete step (docs/sim.md, lockstep).
   PublishClock();
   std::unique_lock<std::mutex> lock(mutex_);
+  if (step != wait_step_) {  // the drop timer runs from the first tick of this step, across re-sends
+    wait_step_ = step;
+    wait_start_ = Clock::now();
+  }
+  auto due = [&](const Participant& pt) { return !pt.dropped && step % pt.period == 0 && pt.answered <= step; };
   auto done = [&] {
     if (stop_.load()) return true;
     for (const auto& pt : participants_) {
-      if (step % pt.period == 0 && pt.answered <= step) return false;
+      if (due(pt)) return false;
     }
     return true;
   };
-  const bool ok = answered_cv_.wait_for(lock, timeout, done);
+  // Droppable: answered before (a participant that never answered is waited for: the start of the stack).
+  auto droppable = [&] {
+    if (drop_timeout_s_ <= 0.0) return false;
+    for (const auto& pt : participants_) {
+      if (due(pt) && !pt.keep && pt.answered > 0) return true;
+    }
+    return false;
+  };
+  const auto resend_at = Clock::now() + timeout;
+  bool ok = false;
+  for (;;) {
+    const bool can_drop = droppable();
+    const auto drop_at = wait_start_ + drop_after;
+    if (answered_cv_.wait_until(lock, can_drop ? std::min(resend_at, drop_at) : resend_at, done)) {
+      ok = true;
+      break;
+    }
+    const auto now = Clock::now();
+    if (can_drop && now >= wait_start_ + drop_after) {
+      DropOverdue(step, std::chrono::duration<double>(now - wait_start_).count());
+      continue;
+    }
+    if (now >= resend_at) break;  // else the drop timer was restarted by a rejoin: wait again
+  }
+  ReportParticipants(step);
   if (ok && !stop_.load()) tau_step_ = tau_in_;
   return ok && !stop_.load();
+}
+
+void SimComponent::DropOverdue(std::uint64_t step, double waited_s) {
+  for (auto& pt : participants_) {
+    if (pt.dropped || pt.keep || pt.answered == 0 || step % pt.period != 0 || pt.answered > step) continue;
+    pt.dropped = true;
+    pt.rejoined = false;
+    drops_.fetch_add(1);
+    std::fprintf(stderr, "[%s] lockstep: participant '%s' dropped at step %llu (no answer for %.2f s): stepping "
+                 "without it\n", Name().c_str(), pt.name.c_str(), static_cast<unsigned long long>(step), waited_s);
+  }
+}
+
+void SimComponent::ReportParticipants(std::uint64_t step) {
+  int first_dropped = -1;
+  for (size_t i = 0; i < participants_.size(); ++i) {
+    Participant& pt = participants_[i];
+    if (pt.rejoined) {
+      pt.rejoined = false;
+      rejoins_.fetch_add(1);
+      std::fprintf(stderr, "[%s] lockstep: participant '%s' answers again (step %llu): waited for again\n",
+                   Name().c_str(), pt.name.c_str(), static_cast<unsigned long long>(step));
+    }
+    if (pt.dropped && first_dropped < 0) first_dropped = static_cast<int>(i);
+  }
+  if (first_dropped != reported_drop_) {  // on ComponentStatus while the sim keeps stepping
+    reported_drop_ = first_dropped;
+    if (first_dropped < 0) ReportFault(0, nullptr);
+    else ReportFault(kLockstepDropFaultCode, participants_[first_dropped].drop_text.c_str());
+  }
+}
+
+int SimComponent::DroppedParticipants() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  int n = 0;
+  for (const auto& pt : participants_) n += pt.dropped ? 1 : 0;
+  return n;
 }
 
 void SimComponent::PublishClock() {

@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <atomic>
 #include <fstream>
+#include <mutex>
 #include <thread>
 
 #include "alma/joint_driver/joint_driver_component.hpp"
@@ -200,6 +201,128 @@ TEST_F(Lockstep, WaitsForEveryParticipant) {
   std::this_thread::sleep_for(std::chrono::milliseconds(600));  // re-sends happen, no further step
   EXPECT_EQ(sim.Steps(), 42u);
   EXPECT_EQ(last_seen.load(), 42u);
+  sim.Shutdown();
+  driver.Shutdown();
+  std::filesystem::remove(world);
+}
+
+// lockstep_drop_timeout_s: a participant that answered and then falls silent is dropped (the sim steps on without
+// it, ComponentStatus says so); when it answers again it is waited for again. The test's own participant is in
+// lockstep_keep: it is never dropped, so holding its answer pauses the simulation.
+TEST_F(Lockstep, DropsASilentParticipantAndWaitsForItAgainWhenItAnswers) {
+  tk::ShmGuard shm;
+  rt::Participant p("test_drop", tk::IsolatedTransport());
+  const std::string world = WriteWorld(4);
+  joint_driver::JointDriverComponent driver({"joint_driver", "joint_driver", &p});
+  SimComponent sim({"sim", "sim", &p});
+  YAML::Node dp;
+  dp["urdf"] = kUrdf;
+  ASSERT_TRUE(driver.Configure(dp, "<test>")) << driver.LastError();
+  ASSERT_TRUE(driver.Activate());
+  rt::Publisher<msg::SimClock> ack(p, "/alma/sim/lockstep_ack", rt::QosProfile::kState);
+  std::atomic<bool> fake_answers{true};
+  std::atomic<std::uint64_t> keeper_until{1000000};  // the kept participant answers steps below this
+  std::atomic<std::uint64_t> last_tick{0};
+  auto answer = [&](const msg::SimClock& c, const char* name) {
+    msg::SimClock a{};
+    rt::FillHeader(a.header(), c.sim_time_ns(), c.step(), name);
+    a.step(c.step());
+    ack.Publish(a);
+  };
+  std::mutex tick_mutex;
+  msg::SimClock newest{};
+  rt::Subscription<msg::SimClock> clock(p, "/alma/sim/clock", rt::QosProfile::kStatus, [&](const msg::SimClock& c) {
+    last_tick.store(c.step());
+    {
+      std::lock_guard<std::mutex> lock(tick_mutex);
+      newest = c;
+    }
+    if (fake_answers.load()) answer(c, "fake");
+    if (c.step() < keeper_until.load()) answer(c, "keeper");
+  });
+  auto answer_newest = [&](const char* name) {  // an answer outside the tick callback (the keeper resuming)
+    msg::SimClock c;
+    {
+      std::lock_guard<std::mutex> lock(tick_mutex);
+      c = newest;
+    }
+    answer(c, name);
+  };
+  YAML::Node sp;
+  sp["world"] = world;
+  sp["mode"] = "lockstep";
+  sp["lockstep_participants"] = std::vector<std::string>{"fake", "keeper"};
+  sp["lockstep_keep"] = std::vector<std::string>{"keeper"};
+  sp["lockstep_timeout_s"] = 0.2;
+  sp["lockstep_drop_timeout_s"] = 0.5;
+  ASSERT_TRUE(sim.Configure(sp, "<test>")) << sim.LastError();
+  ASSERT_TRUE(tk::WaitUntil([&] { return ack.MatchedSubscriptions() > 0 && clock.MatchedPublishers() > 0; }));
+  ASSERT_TRUE(sim.Activate());
+  ASSERT_TRUE(tk::WaitUntil([&] { return sim.Steps() >= 50; }));
+  EXPECT_EQ(sim.Drops(), 0u);
+  EXPECT_EQ(sim.LastErrorCode(), 0);
+
+  // The fake falls silent (as a SIGKILLed process): after 0.5 s it is dropped and the sim steps on.
+  fake_answers.store(false);
+  const std::uint64_t silent_at = sim.Steps();
+  ASSERT_TRUE(tk::WaitUntil([&] { return sim.Drops() == 1u; }));
+  ASSERT_TRUE(tk::WaitUntil([&] { return sim.Steps() > silent_at + 100; }));
+  EXPECT_EQ(sim.DroppedParticipants(), 1);
+  EXPECT_EQ(sim.LastErrorCode(), kLockstepDropFaultCode);
+  EXPECT_NE(sim.LastError().find("'fake'"), std::string::npos) << sim.LastError();
+
+  // The kept participant holds its answer: the sim pauses (never dropped), re-sending the step.
+  keeper_until.store(sim.Steps() + 20);
+  ASSERT_TRUE(tk::WaitUntil([&] { return sim.Steps() == keeper_until.load(); }));
+  std::this_thread::sleep_for(std::chrono::milliseconds(1200));  // > 2 drop timeouts
+  EXPECT_EQ(sim.Steps(), keeper_until.load());
+  EXPECT_EQ(sim.Drops(), 1u);
+
+  // The fake answers again (a restarted process): it rejoins and is waited for again.
+  answer_newest("fake");
+  ASSERT_TRUE(tk::WaitUntil([&] { return sim.Rejoins() == 1u && sim.DroppedParticipants() == 0; }));
+  EXPECT_EQ(sim.LastErrorCode(), 0);
+  fake_answers.store(true);
+  keeper_until.store(1000000);
+  const std::uint64_t resumed_at = sim.Steps();
+  answer_newest("keeper");
+  ASSERT_TRUE(tk::WaitUntil([&] { return sim.Steps() > resumed_at + 50; }));
+  EXPECT_EQ(sim.Drops(), 1u);
+  // Waited for: silent again, the sim stops until the drop timeout, then drops it a second time.
+  fake_answers.store(false);
+  ASSERT_TRUE(tk::WaitUntil([&] { return sim.Drops() == 2u; }));
+  EXPECT_EQ(sim.LastErrorCode(), kLockstepDropFaultCode);
+  sim.Shutdown();
+  driver.Shutdown();
+  std::filesystem::remove(world);
+}
+
+// A participant that never answered is waited for (the start of the stack), drop timeout or not; lockstep_keep
+// must name participants.
+TEST_F(Lockstep, NeverAnsweredParticipantIsNotDropped) {
+  tk::ShmGuard shm;
+  rt::Participant p("test_never", tk::IsolatedTransport());
+  const std::string world = WriteWorld(5);
+  joint_driver::JointDriverComponent driver({"joint_driver", "joint_driver", &p});
+  SimComponent sim({"sim", "sim", &p});
+  YAML::Node dp;
+  dp["urdf"] = kUrdf;
+  ASSERT_TRUE(driver.Configure(dp, "<test>")) << driver.LastError();
+  ASSERT_TRUE(driver.Activate());
+  YAML::Node sp;
+  sp["world"] = world;
+  sp["mode"] = "lockstep";
+  sp["lockstep_participants"] = std::vector<std::string>{"late"};
+  sp["lockstep_keep"] = std::vector<std::string>{"nobody"};
+  sp["lockstep_drop_timeout_s"] = 0.2;
+  EXPECT_FALSE(sim.Configure(sp, "<test>"));
+  EXPECT_NE(sim.LastError().find("lockstep_keep"), std::string::npos) << sim.LastError();
+  sp.remove("lockstep_keep");
+  ASSERT_TRUE(sim.Configure(sp, "<test>")) << sim.LastError();
+  ASSERT_TRUE(sim.Activate());
+  std::this_thread::sleep_for(std::chrono::milliseconds(1000));
+  EXPECT_EQ(sim.Steps(), 0u);
+  EXPECT_EQ(sim.Drops(), 0u);
   sim.Shutdown();
   driver.Shutdown();
   std::filesystem::remove(world);

@@ -7,6 +7,9 @@
 // /alma/sim/imu (Imu) and /alma/sim/joint_encoders (JointState, header.seq = step).
 // Inputs: /alma/sim/motor_torque (JointCommand from the joint driver, tau_ff = motor torque, header.seq = step
 // answered), /alma/sim/lockstep_ack (SimClock with header.frame_id = participant name, step = step answered).
+// Lockstep fault handling (docs/deploy.md, "Fault handling"): with lockstep_drop_timeout_s > 0 a participant that has
+// answered before and then leaves a due step unanswered for that long (wall clock) is dropped: the sim steps without
+// it until it answers again (a restarted process rejoins with its first answer). Reported on ComponentStatus.
 #include "alma/runtime/component.hpp"
 #include "alma/runtime/messages.hpp"
 #include "alma/runtime/publisher.hpp"
@@ -14,13 +17,18 @@
 #include "alma/sim/world.hpp"
 
 #include <atomic>
+#include <chrono>
 #include <condition_variable>
 #include <memory>
 #include <mutex>
+#include <string>
 #include <thread>
 #include <vector>
 
 namespace alma::sim {
+
+/// ComponentStatus.error_code while a lockstep participant is dropped (last_error names it).
+inline constexpr int kLockstepDropFaultCode = 701;
 
 class SimComponent : public runtime::Component {
  public:
@@ -34,6 +42,10 @@ class SimComponent : public runtime::Component {
   /// Joint positions of every step (n_j per step, appended after each step) when record_trajectory is on.
   /// Read only after Finished() or deactivation.
   const std::vector<double>& Trajectory() const { return trajectory_; }
+  /// Lockstep participants currently dropped (not waited for) and drop / rejoin events since configure.
+  int DroppedParticipants();
+  std::uint64_t Drops() const { return drops_.load(); }
+  std::uint64_t Rejoins() const { return rejoins_.load(); }
   /// Measured real-time factor over the run so far.
   double RealTimeFactor() const { return rtf_.load(); }
   World* GetWorld() { return world_.get(); }
@@ -50,17 +62,25 @@ class SimComponent : public runtime::Component {
     std::string name;
     std::uint64_t period = 1;
     std::uint64_t answered = 0;  // highest step answered + 1
+    bool keep = false;           // never dropped (lockstep_keep)
+    bool dropped = false;        // not waited for until it answers again
+    bool rejoined = false;       // answered while dropped: reported by the stepping thread
+    std::string drop_text;       // ComponentStatus text while dropped (built at configure)
   };
   void Run();
   void Publish();       ///< truth and sensors of the current step (and the clock in real-time mode)
   void PublishClock();  ///< SimClock of the current step
   bool WaitForAnswers(std::uint64_t step);
+  /// Drops the participants due at `step` that have not answered (lockstep_drop_timeout_s); mutex_ held.
+  void DropOverdue(std::uint64_t step, double waited_s);
+  /// Reports rejoins and the current drop state on ComponentStatus; mutex_ held.
+  void ReportParticipants(std::uint64_t step);
   void OnTorque(const msg::JointCommand& m);
   void OnAck(const msg::SimClock& m);
 
   std::unique_ptr<World> world_;
   bool lockstep_ = false, wait_driver_ = true, record_ = false;
-  double rtf_target_ = 1.0, duration_s_ = 0.0, lockstep_timeout_s_ = 1.0;
+  double rtf_target_ = 1.0, duration_s_ = 0.0, lockstep_timeout_s_ = 1.0, drop_timeout_s_ = 0.0;
   int truth_every_ = 1;
   std::vector<Participant> participants_;
   std::vector<std::pair<int, int>> contact_slots_;  // (RobotState contact slot, World contact frame)
@@ -75,6 +95,8 @@ class SimComponent : public runtime::Component {
   std::mutex mutex_;
   std::condition_variable answered_cv_;
   std::uint64_t driver_answered_ = 0;  // highest step answered by the driver + 1
+  std::uint64_t wait_step_ = ~0ull;    // the step being waited for, since wait_start_ (drop timer)
+  std::chrono::steady_clock::time_point wait_start_{};
   Eigen::VectorXd tau_in_;             // torques of the newest answer (n_j)
   // Owned by the stepping thread.
   Eigen::VectorXd tau_step_, q_, v_;
@@ -86,7 +108,8 @@ class SimComponent : public runtime::Component {
   std::vector<double> trajectory_;
   std::thread thread_;
   std::atomic<bool> stop_{false}, finished_{false};
-  std::atomic<std::uint64_t> steps_{0};
+  std::atomic<std::uint64_t> steps_{0}, drops_{0}, rejoins_{0};
+  int reported_drop_ = -1;  // participant whose drop is reported (-1: none)
   std::atomic<double> rtf_{0.0};
 };
 
