@@ -19,7 +19,9 @@ void JointDriverComponent::DeclareParams(runtime::ParamSchema& s) {
   s.Double("kd_damping").Default(2.0).Range(0.0, 1000.0).Doc("damping-mode gain, N m s / rad");
   s.Double("velocity_limit_gain").Default(5.0).Range(0.0, 1e4).Doc("brake gain beyond qd_max, N m s / rad");
   s.Double("command_timeout_s").Default(0.25).Range(0.0, 60.0)
-      .Doc("no new JointCommand for this long (measurement time) -> damping; 0: off");
+      .Doc("no new JointCommand for this long (measurement time) -> damping; 0: no command watchdog at all");
+  s.Int("command_timeout_cycles").Default(3).Range(0, 1000000)
+      .Doc("no new JointCommand for this many driver cycles (distinct measurements) -> damping; 0: off");
   s.String("idle_mode").Default("damping").OneOf({"disabled", "damping"}).Doc("mode before the first command");
   s.Double("rate_hz").Default(1000.0).Range(1.0, 10000.0).Doc("loop rate for polling backends");
   s.String("command_topic").Default("/alma/joint_command");
@@ -61,6 +63,7 @@ void JointDriverComponent::OnConfigure(const runtime::Params& p) {
   law_ = std::make_unique<JointLaw>(c);  // validates (throws naming the field)
   idle_mode_ = p.Get<std::string>("idle_mode") == "disabled" ? JointMode::kDisabled : JointMode::kDamping;
   timeout_ns_ = static_cast<std::uint64_t>(p.Get<double>("command_timeout_s") * 1e9);
+  timeout_cycles_ = static_cast<std::uint64_t>(p.Get<int>("command_timeout_cycles"));
   const std::string backend = p.Get<std::string>("backend");
   SimTopics topics;
   topics.encoders = TopicName(p.Get<std::string>("sim.encoders_topic"));
@@ -107,6 +110,10 @@ void JointDriverComponent::OnConfigure(const runtime::Params& p) {
   }
   last_command_count_ = 0;
   last_command_stamp_ = 0;
+  cycles_since_command_ = 0;
+  last_cycle_seq_ = last_cycle_stamp_ = ~0ull;
+  timed_out_.store(false);
+  command_timeouts_.store(0);
   published_ = 0;
   last_seq_ = ~0ull;
 }
@@ -149,14 +156,26 @@ runtime::StepStatus JointDriverComponent::Step(const runtime::StepContext&) {
 void JointDriverComponent::Process(const Measurement& m) {
   if (!active_.load(std::memory_order_acquire)) return;  // Inactive: no actuation, no answer
   last_seq_ = m.seq;
-  // Command: newest JointCommand; none yet or timed out (in measurement time) -> idle / damping.
+  // Command: newest JointCommand; none yet or timed out -> idle / damping. The watchdog counts driver cycles as
+  // distinct measurements (a lockstep simulator re-sending a step does not age the command) and measurement time.
+  const bool new_cycle = m.seq != last_cycle_seq_ || m.stamp_ns != last_cycle_stamp_;
+  last_cycle_seq_ = m.seq;
+  last_cycle_stamp_ = m.stamp_ns;
   const std::uint64_t count = command_sub_->Count();
   bool have = count > 0 && command_sub_->Latest(command_);
   if (have && count != last_command_count_) {
     last_command_count_ = count;
     last_command_stamp_ = m.stamp_ns;
+    cycles_since_command_ = 0;
+  } else if (new_cycle && cycles_since_command_ < ~0ull) {
+    ++cycles_since_command_;
   }
-  const bool timed_out = have && timeout_ns_ > 0 && m.stamp_ns > last_command_stamp_ + timeout_ns_;
+  // command_timeout_s = 0 turns the whole watchdog off (tests and tools that send one command).
+  const bool timed_out = have && timeout_ns_ > 0 &&
+                         (m.stamp_ns > last_command_stamp_ + timeout_ns_ ||
+                          (timeout_cycles_ > 0 && cycles_since_command_ >= timeout_cycles_));
+  if (timed_out && !timed_out_.load(std::memory_order_relaxed)) command_timeouts_.fetch_add(1);
+  timed_out_.store(timed_out, std::memory_order_relaxed);
   if (have && !timed_out) {
     for (size_t j = 0; j < msg::NUM_JOINTS; ++j) {
       target_.mode[j] = static_cast<JointMode>(command_.mode()[j]);
@@ -170,10 +189,12 @@ void JointDriverComponent::Process(const Measurement& m) {
     target_.SetMode(timed_out ? JointMode::kDamping : idle_mode_);
   }
   law_->Compute(target_, m.q, m.qd, tau_, faults_);
+  int code = 0;
+  const char* text = nullptr;
   if (can_) {
     can_->PrepareTargets(target_, m.q, faults_);  // impedance commands, checked; adds the backend's fault bits
-    int code = can_->FaultCode();
-    const char* text = can_->FaultText();
+    code = can_->FaultCode();
+    text = can_->FaultText();
     if (code == 0) {
       for (size_t j = 0; j < msg::NUM_JOINTS && code == 0; ++j) {
         if (faults_[j] & kFaultCommandRejected) {
@@ -183,11 +204,23 @@ void JointDriverComponent::Process(const Measurement& m) {
         }
       }
     }
-    if (code != reported_fault_) {  // one line per change (unbuffered stderr, no allocation)
-      if (code == kCanFaultRejected) std::fprintf(stderr, "[%s] %s\n", Name().c_str(), text);
-      reported_fault_ = code;
-      ReportFault(code, text);
+  }
+  if (timed_out) {
+    for (size_t j = 0; j < msg::NUM_JOINTS; ++j) faults_[j] |= kFaultCommandTimeout;
+    if (code == 0) {  // a CAN fault is the more severe report
+      code = kCommandTimeoutFaultCode;
+      text = "command watchdog: no new JointCommand within command_timeout_cycles / command_timeout_s: joints in "
+             "damping until commands resume";
     }
+  }
+  if (code != reported_fault_) {  // one line per change (unbuffered stderr, no allocation)
+    if (code == kCanFaultRejected || code == kCommandTimeoutFaultCode) {
+      std::fprintf(stderr, "[%s] %s\n", Name().c_str(), text);
+    } else if (reported_fault_ == kCommandTimeoutFaultCode && !timed_out) {
+      std::fprintf(stderr, "[%s] command watchdog: JointCommand resumed, following it again\n", Name().c_str());
+    }
+    reported_fault_ = code;
+    ReportFault(code, text);
   }
   // JointState and Imu, stamped with the measurement time (sim time with backend: sim).
   runtime::FillHeader(state_.header(), m.stamp_ns, published_, "base");

@@ -1,9 +1,10 @@
 // Joint driver component with backend: sim over DDS, the test playing the simulator: modes, law (2.19),
-// command timeout, JointState/Imu outputs.
+// command timeout (measurement time and driver cycles), JointState/Imu outputs.
 #include <gtest/gtest.h>
 
 #include <atomic>
 #include <mutex>
+#include <thread>
 
 #include "alma/joint_driver/joint_driver_component.hpp"
 #include "alma/runtime/testing.hpp"
@@ -32,7 +33,26 @@ class FakeSim {
           std::lock_guard<std::mutex> lock(mutex_);
           last_ = m;
           answered_ = m.header().seq() + 1;
+          ++answers_;
         }) {}
+  // Re-sends step k (as a lockstep simulator does after lockstep_timeout_s) and waits for one more answer.
+  bool Resend(std::uint64_t k, double q, double qd, msg::JointCommand& answer) {
+    std::uint64_t before = 0;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      before = answers_;
+    }
+    msg::JointState s{};
+    rt::FillHeader(s.header(), k * 1000000ull, k, "base");
+    for (size_t j = 0; j < msg::NUM_JOINTS; ++j) s.q()[j] = q, s.qd()[j] = qd;
+    enc_.Publish(s);
+    return tk::WaitUntil([&] {
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (answers_ == before) return false;
+      answer = last_;
+      return true;
+    });
+  }
   // Publishes step k (q, qd for every joint) and waits for the driver's answer; returns the torques.
   bool Step(std::uint64_t k, double q, double qd, msg::JointCommand& answer) {
     msg::Imu imu{};
@@ -62,7 +82,7 @@ class FakeSim {
   rt::Publisher<msg::Imu> imu_;
   std::mutex mutex_;
   msg::JointCommand last_{};
-  std::uint64_t answered_ = 0;
+  std::uint64_t answered_ = 0, answers_ = 0;
   rt::Subscription<msg::JointCommand> torque_;
 };
 
@@ -75,6 +95,7 @@ TEST(JointDriverComponent, ModesLawTimeoutAndOutputs) {
   params["qd_max"] = std::vector<double>(msg::NUM_JOINTS, 8.0);
   params["kd_damping"] = 3.0;
   params["command_timeout_s"] = 0.01;  // 10 steps of 1 ms
+  params["command_timeout_cycles"] = 0;  // the measurement-time limit alone (cycles: next test)
   ASSERT_TRUE(driver.Configure(params, "<test>")) << driver.LastError();
   ASSERT_TRUE(driver.Activate());
   FakeSim sim(p);
@@ -124,6 +145,93 @@ TEST(JointDriverComponent, ModesLawTimeoutAndOutputs) {
   // No new command for more than 10 ms of measurement time: damping on every joint.
   for (int i = 0; i < 15; ++i) ASSERT_TRUE(sim.Step(k++, 0.1, 2.0, answer));
   for (size_t j = 0; j < msg::NUM_JOINTS; ++j) EXPECT_DOUBLE_EQ(answer.tau_ff()[j], -6.0) << j;
+  driver.Shutdown();
+}
+
+// The cycle watchdog (command_timeout_cycles, default 3): a command is followed on the cycle it arrives and the
+// next two; on the third cycle without a new command every joint is in damping (tau = -kd_damping qd, fault bit,
+// ComponentStatus code) until a new command arrives. A re-sent simulator step is not a new cycle.
+TEST(JointDriverComponent, CommandWatchdogCountsDriverCycles) {
+  tk::ShmGuard shm;
+  rt::Participant p("test_joint_driver_watchdog", tk::IsolatedTransport());
+  JointDriverComponent driver({"joint_driver", "joint_driver", &p});
+  YAML::Node params;
+  params["tau_max"] = std::vector<double>(msg::NUM_JOINTS, 50.0);
+  params["qd_max"] = std::vector<double>(msg::NUM_JOINTS, 8.0);
+  params["kd_damping"] = 3.0;
+  params["command_timeout_s"] = 10.0;  // far away: the cycle limit (default 3) acts
+  ASSERT_TRUE(driver.Configure(params, "<test>")) << driver.LastError();
+  ASSERT_TRUE(driver.Activate());
+  FakeSim sim(p);
+  rt::Publisher<msg::JointCommand> cmd(p, "/alma/joint_command", rt::QosProfile::kCommand);
+  rt::Subscription<msg::JointState> state(p, "/alma/joint_state", rt::QosProfile::kSensor);
+  msg::JointCommand c{};
+  for (size_t j = 0; j < msg::NUM_JOINTS; ++j) {
+    c.mode()[j] = msg::JOINT_MODE_ACTIVE;
+    c.tau_ff()[j] = 1.5;
+  }
+  // Publishes one command and waits until the driver has it (and nothing else is in flight).
+  auto send = [&] {
+    const std::uint64_t before = driver.CommandsReceived();
+    ASSERT_TRUE(tk::WaitUntil([&] {
+      if (driver.CommandsReceived() == before) cmd.Publish(c);
+      return driver.CommandsReceived() > before;
+    }));
+    std::uint64_t n = 0;
+    ASSERT_TRUE(tk::WaitUntil([&] {  // stable for 100 ms
+      n = driver.CommandsReceived();
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+      return driver.CommandsReceived() == n;
+    }));
+  };
+  auto fault_bit = [&](std::uint64_t k) {
+    msg::JointState js{};
+    EXPECT_TRUE(tk::WaitUntil([&] { return state.Latest(js) && js.header().stamp_ns() == k * 1000000ull; })) << k;
+    bool all = true, any = false;
+    for (size_t j = 0; j < msg::NUM_JOINTS; ++j) {
+      const bool b = js.fault()[j] & kFaultCommandTimeout;
+      all = all && b;
+      any = any || b;
+    }
+    EXPECT_EQ(all, any) << "step " << k << ": the watchdog bit is set on every joint or none";
+    return all;
+  };
+  msg::JointCommand answer{};
+  std::uint64_t k = 0;
+  ASSERT_TRUE(sim.Step(k++, 0.1, 2.0, answer));  // no command yet: idle damping, not the watchdog
+  EXPECT_FALSE(fault_bit(k - 1));
+  EXPECT_EQ(driver.CommandTimeouts(), 0u);
+
+  send();
+  for (int age = 0; age < 3; ++age) {  // the cycle it arrives and the next two: followed
+    ASSERT_TRUE(sim.Step(k++, 0.1, 2.0, answer));
+    EXPECT_DOUBLE_EQ(answer.tau_ff()[0], 1.5) << "age " << age;
+    EXPECT_FALSE(fault_bit(k - 1)) << "age " << age;
+    if (age == 1) {  // re-sent steps are not driver cycles
+      for (int r = 0; r < 3; ++r) ASSERT_TRUE(sim.Resend(k - 1, 0.1, 2.0, answer));
+      EXPECT_DOUBLE_EQ(answer.tau_ff()[0], 1.5);
+    }
+  }
+  EXPECT_FALSE(driver.CommandTimedOut());
+  ASSERT_TRUE(sim.Step(k++, 0.1, 2.0, answer));  // third cycle without a new command: damping
+  for (size_t j = 0; j < msg::NUM_JOINTS; ++j) EXPECT_DOUBLE_EQ(answer.tau_ff()[j], -6.0) << j;
+  EXPECT_TRUE(fault_bit(k - 1));
+  EXPECT_TRUE(driver.CommandTimedOut());
+  EXPECT_EQ(driver.CommandTimeouts(), 1u);
+  EXPECT_EQ(driver.LastErrorCode(), kCommandTimeoutFaultCode);
+  EXPECT_NE(driver.LastError().find("watchdog"), std::string::npos) << driver.LastError();
+  EXPECT_EQ(driver.State(), rt::LifecycleState::kActive);
+  for (int i = 0; i < 5; ++i) {
+    ASSERT_TRUE(sim.Step(k++, 0.1, 2.0, answer));
+    EXPECT_DOUBLE_EQ(answer.tau_ff()[0], -6.0);
+  }
+
+  send();  // commands resume: followed at once, the fault clears
+  ASSERT_TRUE(sim.Step(k++, 0.1, 2.0, answer));
+  EXPECT_DOUBLE_EQ(answer.tau_ff()[0], 1.5);
+  EXPECT_FALSE(fault_bit(k - 1));
+  EXPECT_FALSE(driver.CommandTimedOut());
+  EXPECT_EQ(driver.LastErrorCode(), 0);
   driver.Shutdown();
 }
 
