@@ -40,6 +40,7 @@ const char* ToString(WbcFault fault) {
     case WbcFault::kWbcRejected: return "wbc rejected input";
     case WbcFault::kWbcHolding: return "wbc holding last command";
     case WbcFault::kWbcFault: return "wbc fault (latched)";
+    case WbcFault::kPlanLost: return "planner lost: standing";
   }
   return "unknown";
 }
@@ -100,6 +101,11 @@ void WbcComponent::DeclareParams(runtime::ParamSchema& s) {
   s.Double("startup_hold_kp").Default(200.0).Range(0.0, 1e4)
       .Doc("before the first active command: hold the first measured joint positions with this kp (0: damping)");
   s.Double("startup_hold_kd").Default(4.0).Range(0.0, 1e3).Doc("kd of the start-up hold, N m s / rad");
+  s.Double("plan_hold_s").Default(0.2).Range(1e-3, 60.0)
+      .Doc("after tracking: no new MpcPlan for this long -> stand (joint PD with the start-up hold gains on the "
+           "joints measured then) until a new plan; keep it below plan_timeout_s");
+  s.Double("state_max_age_s").Default(0.0).Range(0.0, 60.0)
+      .Doc("RobotState stamped longer ago than this (cycle clock) -> damping; 0: off (needs one clock: clock: sim)");
   s.Int("max_consecutive_failures").Default(3).Range(1, 1000);
   s.String("plan_topic").Default("/alma/mpc_plan");
   s.String("robot_state_topic").Default("/alma/robot_state");
@@ -130,6 +136,11 @@ void WbcComponent::OnConfigure(const runtime::Params& p) {
   damping_kd_ = p.Get<double>("damping_kd");
   hold_kp_ = p.Get<double>("startup_hold_kp");
   hold_kd_ = p.Get<double>("startup_hold_kd");
+  plan_hold_ns_ = static_cast<uint64_t>(p.Get<double>("plan_hold_s") * 1e9);
+  state_max_age_ns_ = static_cast<uint64_t>(p.Get<double>("state_max_age_s") * 1e9);
+  if (p.Get<double>("plan_hold_s") >= p.Get<double>("plan_timeout_s"))
+    std::fprintf(stderr, "[%s] warning: plan_hold_s >= plan_timeout_s: a lost planner's last plan goes stale "
+                 "(damping) before the stand\n", Name().c_str());
   c.damping_kd = damping_kd_;
   c.max_consecutive_failures = p.Get<int>("max_consecutive_failures");
   c.mode = p.Get<std::string>("mode") == "weighted" ? HqpMode::Weighted : HqpMode::Hierarchical;
@@ -180,6 +191,9 @@ void WbcComponent::OnActivate() {
   reported_fault_ = -1;
   ever_active_ = false;
   hold_set_ = false;
+  tracked_ = false;
+  stand_set_ = false;
+  last_plan_ns_ = 0;
 }
 
 void WbcComponent::OnCleanup() {
@@ -235,8 +249,27 @@ void WbcComponent::FillStartupHold() {
   damping_cycles_.fetch_add(1, std::memory_order_relaxed);
 }
 
+void WbcComponent::FillStand() {
+  if (hold_kp_ <= 0.0) return FillDamping(true);
+  if (!stand_set_) {  // where the robot stands when the planner is lost
+    stand_q_ = q_.tail(kNumJoints);
+    stand_set_ = true;
+  }
+  for (int j = 0; j < kNumJoints; ++j) {
+    out_.mode()[j] = msg::JOINT_MODE_ACTIVE;
+    out_.q_des()[j] = stand_q_(j);
+    out_.qd_des()[j] = 0.0;
+    out_.tau_ff()[j] = 0.0;
+    out_.kp()[j] = hold_kp_;
+    out_.kd()[j] = hold_kd_;
+  }
+  stand_cycles_.fetch_add(1, std::memory_order_relaxed);
+}
+
 void WbcComponent::FillActive() {
   ever_active_ = true;
+  tracked_ = true;
+  stand_set_ = false;
   for (int j = 0; j < kNumJoints; ++j) {
     out_.mode()[j] = msg::JOINT_MODE_ACTIVE;
     out_.q_des()[j] = cmd_.q_des(j);
@@ -288,8 +321,10 @@ runtime::StepStatus WbcComponent::Step(const runtime::StepContext& step) {
     else FillDamping(false);
     return publish();
   }
-  if (step.now_ns > last_state_ns_ + state_timeout_ns_) {
-    SetFault(WbcFault::kStaleState, "no new RobotState within state_timeout_s");
+  const bool too_old = state_max_age_ns_ > 0 && step.now_ns > r.header().stamp_ns() + state_max_age_ns_;
+  if (step.now_ns > last_state_ns_ + state_timeout_ns_ || too_old) {
+    SetFault(WbcFault::kStaleState, too_old ? "RobotState older than state_max_age_s"
+                                            : "no new RobotState within state_timeout_s");
     FillDamping(true);
     return publish();
   }
@@ -297,6 +332,7 @@ runtime::StepStatus WbcComponent::Step(const runtime::StepContext& step) {
   const uint64_t plan_count = plan_sub_->Count();
   if (plan_count != last_plan_count_ && plan_sub_->Latest(plan_)) {
     last_plan_count_ = plan_count;
+    last_plan_ns_ = step.now_ns;
     plans_received_.fetch_add(1, std::memory_order_relaxed);
     plan_status_ = adapter_->Validate(ViewOf(plan_));
   }
@@ -308,6 +344,12 @@ runtime::StepStatus WbcComponent::Step(const runtime::StepContext& step) {
   if (plan_status_ != PlanStatus::Ok) {
     SetFault(WbcFault::kInvalidPlan, adapter_->reason());
     FillDamping(true);
+    return publish();
+  }
+  // Planner lost after tracking: the last plan is held for plan_hold_s, then the robot stands until a new plan.
+  if (tracked_ && step.now_ns > last_plan_ns_ + plan_hold_ns_) {
+    SetFault(WbcFault::kPlanLost, "no new MpcPlan within plan_hold_s: standing (joint PD) until a new plan");
+    FillStand();
     return publish();
   }
   const PlanStatus eval = adapter_->Evaluate(ViewOf(plan_), step.now_ns, &q_, &v_, ref_);

@@ -126,8 +126,8 @@ struct Rig {
   WbcComponent* wbc = nullptr;
   msg::JointCommand cmd{};
 
-  Rig() {
-    wbc = dynamic_cast<WbcComponent*>(&host.Add({"wbc", "wbc", Params(), "<test>", ""}));
+  explicit Rig(YAML::Node params = Params()) {
+    wbc = dynamic_cast<WbcComponent*>(&host.Add({"wbc", "wbc", params, "<test>", ""}));
     host.Start();
   }
   ~Rig() {
@@ -248,6 +248,84 @@ TEST(WbcComponent, NaNPlanStalePlanAndInvalidStateGiveDamping) {
   ASSERT_TRUE(rig.PublishUntil(&invalid, &good, true, [&](const msg::JointCommand& c) {
     return AllMode(c, msg::JOINT_MODE_DAMPING) && rig.wbc->fault() == WbcFault::kInvalidState;
   }));
+  EXPECT_FALSE(rig.host.AnyFailed());
+}
+
+// The planner dies (no new plan): the WBC keeps tracking the last plan for plan_hold_s after it arrived, then
+// stands (joint PD on the joints measured then, start-up hold gains, no feed-forward; fault kPlanLost on
+// ComponentStatus); a new plan resumes tracking.
+TEST(WbcComponent, LostPlannerHoldsThePlanThenStandsAndANewPlanResumes) {
+  YAML::Node params = Params();
+  params["plan_hold_s"] = 0.3;
+  Rig rig(params);
+  const Eigen::VectorXd q = StandingQ();
+  const msg::RobotState rs = StandingState(q);
+  ASSERT_TRUE(testkit::WaitUntil([&] { return rig.state_pub.MatchedSubscriptions() > 0; }));
+  msg::MpcPlan plan = StandingPlan(q, SteadyNowNs());
+  auto tracking = [](const msg::JointCommand& c) { return AllMode(c, msg::JOINT_MODE_ACTIVE) && c.kp()[0] == 0.0; };
+  ASSERT_TRUE(rig.PublishUntil(&rs, &plan, true, tracking)) << ToString(rig.wbc->fault());
+  // The last plan (the planner dies here); the state keeps coming.
+  plan.t0_ns(SteadyNowNs());
+  rig.plan_pub.Publish(plan);
+  const uint64_t last_plan_ns = SteadyNowNs();
+  const uint64_t plans = rig.wbc->plans_received();
+  bool saw_tracking_after_last_plan = false;
+  ASSERT_TRUE(rig.PublishUntil(&rs, nullptr, false, [&](const msg::JointCommand& c) {
+    if (tracking(c) && c.header().stamp_ns() > last_plan_ns) saw_tracking_after_last_plan = true;
+    return AllMode(c, msg::JOINT_MODE_ACTIVE) && c.kp()[0] == 200.0;
+  }));
+  const double stood_after_s = 1e-9 * static_cast<double>(SteadyNowNs() - last_plan_ns);
+  EXPECT_TRUE(saw_tracking_after_last_plan) << "the last plan is held (tracked) first";
+  EXPECT_GE(stood_after_s, 0.3) << "stand only after plan_hold_s";
+  EXPECT_EQ(rig.wbc->fault(), WbcFault::kPlanLost) << rig.wbc->fault_detail();
+  EXPECT_EQ(rig.wbc->LastErrorCode(), kFaultCodeBase + static_cast<int>(WbcFault::kPlanLost));
+  EXPECT_EQ(rig.wbc->State(), LifecycleState::kActive);
+  EXPECT_GE(rig.wbc->plans_received(), plans);
+  for (int j = 0; j < 18; ++j) {
+    EXPECT_DOUBLE_EQ(rig.cmd.kd()[j], 4.0);
+    EXPECT_EQ(rig.cmd.tau_ff()[j], 0.0);
+    EXPECT_NEAR(rig.cmd.q_des()[j], q(7 + j), 1e-12);  // the joints measured when the stand began
+  }
+  // Standing lasts (no fall back to damping while the planner is away, even once the plan is stale).
+  std::this_thread::sleep_for(std::chrono::milliseconds(700));
+  ASSERT_TRUE(rig.PublishUntil(&rs, nullptr, false, [](const msg::JointCommand& c) { return true; }));
+  EXPECT_TRUE(AllMode(rig.cmd, msg::JOINT_MODE_ACTIVE) && rig.cmd.kp()[0] == 200.0);
+  EXPECT_GT(rig.wbc->stand_cycles(), 0u);
+  // The planner is back: tracking again, fault cleared.
+  ASSERT_TRUE(rig.PublishUntil(&rs, &plan, true, tracking)) << ToString(rig.wbc->fault());
+  EXPECT_TRUE(testkit::WaitUntil([&] { return rig.wbc->fault() == WbcFault::kNone; }));
+  EXPECT_FALSE(rig.host.AnyFailed());
+}
+
+// state_max_age_s: a RobotState stamped longer ago than that (the estimator is gone, its last sample keeps being
+// the newest) gives damping although it arrived recently.
+TEST(WbcComponent, StateOlderThanStateMaxAgeGivesDamping) {
+  YAML::Node params = Params();
+  params["state_max_age_s"] = 0.05;
+  Rig rig(params);
+  const Eigen::VectorXd q = StandingQ();
+  msg::RobotState rs = StandingState(q);
+  ASSERT_TRUE(testkit::WaitUntil([&] { return rig.state_pub.MatchedSubscriptions() > 0; }));
+  msg::MpcPlan plan = StandingPlan(q, SteadyNowNs());
+  auto tracking = [](const msg::JointCommand& c) { return AllMode(c, msg::JOINT_MODE_ACTIVE) && c.kp()[0] == 0.0; };
+  // Fresh stamps: tracking.
+  ASSERT_TRUE(testkit::WaitUntil([&] {
+    rs.header().stamp_ns(SteadyNowNs());
+    plan.t0_ns(SteadyNowNs());
+    rig.state_pub.Publish(rs);
+    rig.plan_pub.Publish(plan);
+    return rig.cmd_sub.Latest(rig.cmd) && tracking(rig.cmd);
+  }, std::chrono::seconds(60))) << ToString(rig.wbc->fault());
+  // Stamped 1 s ago, still arriving: damping, "stale robot state".
+  ASSERT_TRUE(testkit::WaitUntil([&] {
+    rs.header().stamp_ns(SteadyNowNs() - 1'000'000'000ull);
+    plan.t0_ns(SteadyNowNs());
+    rig.state_pub.Publish(rs);
+    rig.plan_pub.Publish(plan);
+    return rig.cmd_sub.Latest(rig.cmd) && AllMode(rig.cmd, msg::JOINT_MODE_DAMPING);
+  }, std::chrono::seconds(60)));
+  EXPECT_EQ(rig.wbc->fault(), WbcFault::kStaleState);
+  EXPECT_NE(std::string(rig.wbc->fault_detail()).find("state_max_age_s"), std::string::npos);
   EXPECT_FALSE(rig.host.AnyFailed());
 }
 

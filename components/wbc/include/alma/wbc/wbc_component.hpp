@@ -17,6 +17,11 @@
 /// the plan is invalid or stale, or the WBC rejects its input or has latched its fault (WbcStatus::Fault, after
 /// max_consecutive_failures failed solves; HoldingLast keeps the last good command active). A latched WBC fault
 /// lasts until the component is deactivated and activated again (WholeBodyController::Reset()).
+/// Planner loss (plan_hold_s, docs/deploy.md "Fault handling"): once a plan has been tracked, no new MpcPlan for
+/// plan_hold_s (cycle time since the newest plan arrived) ends the hold of the last plan: the WBC stands (joint PD
+/// to the joints measured when the stand begins, startup_hold_kp/kd, no feed-forward), fault kPlanLost, until a new
+/// valid plan arrives. state_max_age_s > 0 also treats a RobotState stamped longer ago than that as stale (damping):
+/// it bounds the reaction to a dead estimator to a few cycles where stamps and the cycle share a clock (clock: sim).
 /// Faults never stop the loop (a Step error would stop the damping commands): they are reported through
 /// fault() / counters here, on ComponentStatus (error_code kFaultCodeBase + WbcFault, last_error the detail), and
 /// one stderr line per change of the fault.
@@ -48,6 +53,7 @@ enum class WbcFault : int {
   kWbcRejected,    ///< WbcStatus::RejectedInput
   kWbcHolding,     ///< WbcStatus::HoldingLast (command still active)
   kWbcFault,       ///< WbcStatus::Fault (latched)
+  kPlanLost,       ///< no new MpcPlan for plan_hold_s after tracking: standing (command active, joint PD)
 };
 const char* ToString(WbcFault fault);
 /// ComponentStatus.error_code of a WBC fault: kFaultCodeBase + WbcFault (0 when none).
@@ -63,6 +69,7 @@ class WbcComponent : public runtime::Component {
   uint64_t active_cycles() const { return active_cycles_.load(); }   ///< cycles with an active command
   uint64_t damping_cycles() const { return damping_cycles_.load(); } ///< cycles with the damping command
   uint64_t plans_received() const { return plans_received_.load(); }
+  uint64_t stand_cycles() const { return stand_cycles_.load(); }    ///< cycles standing after a lost planner
 
  protected:
   void DeclareParams(runtime::ParamSchema& schema) override;
@@ -78,6 +85,8 @@ class WbcComponent : public runtime::Component {
   /// Before the first active command (estimator converging, no plan yet): joint PD on the first measured joints,
   /// so the robot does not sag under damping while the stack starts; damping afterwards.
   void FillStartupHold();
+  /// Planner lost (plan_hold_s): joint PD on the joints measured when the stand began.
+  void FillStand();
 
   std::unique_ptr<model::Model> model_;
   std::unique_ptr<WholeBodyController> wbc_;
@@ -90,6 +99,11 @@ class WbcComponent : public runtime::Component {
   bool ever_active_ = false, hold_set_ = false;
   Eigen::VectorXd hold_q_ = Eigen::VectorXd::Zero(msg::NUM_JOINTS);
   uint64_t state_timeout_ns_ = 0;
+  uint64_t state_max_age_ns_ = 0;   // 0: off
+  uint64_t plan_hold_ns_ = 0;
+  uint64_t last_plan_ns_ = 0;       // cycle time at which the newest plan arrived
+  bool tracked_ = false, stand_set_ = false;  // a plan has been tracked; stand posture latched
+  Eigen::VectorXd stand_q_ = Eigen::VectorXd::Zero(msg::NUM_JOINTS);
   msg::RobotState robot_{};
   msg::MpcPlan plan_{};
   msg::JointCommand out_{};
@@ -98,7 +112,7 @@ class WbcComponent : public runtime::Component {
   std::atomic<int> fault_{static_cast<int>(WbcFault::kNoState)};
   std::atomic<const char*> fault_detail_{"no RobotState yet"};
   int reported_fault_ = -1;
-  std::atomic<uint64_t> active_cycles_{0}, damping_cycles_{0}, plans_received_{0};
+  std::atomic<uint64_t> active_cycles_{0}, damping_cycles_{0}, plans_received_{0}, stand_cycles_{0};
   std::unique_ptr<runtime::Subscription<msg::MpcPlan>> plan_sub_;
   std::unique_ptr<runtime::Subscription<msg::RobotState>> state_sub_;
   std::unique_ptr<runtime::Publisher<msg::JointCommand>> cmd_pub_;
