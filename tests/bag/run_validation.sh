@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # Acceptance check of issue 7 with independent readers: a 10 s recording of the synthetic 1 kHz stack traffic
 # (alma bag record in its own process) is read by @mcap/core (stream + indexed readers, CRCs) and every message
-# is decoded with Foxglove's omgidl parser/CDR reader (js/validate.mjs); the counts per topic must equal what the
-# publishers sent, with every header.seq from 0 present (nothing lost). Run for each compression given.
+# is decoded with Foxglove's omgidl parser/CDR reader (js/validate.mjs). Zero loss, per topic: the file holds exactly
+# what the publishers sent, every header.seq from 0 to n-1 once, and DDS reported nothing lost upstream (issue 7).
+# Run for each compression given.
 #   run_validation.sh ALMA SYNTHETIC_STACK SECONDS COMPRESSION...
 # Exit 77 (skip) only when the npm packages are not installed (scripts/install-deps.sh runs `npm ci` here).
 set -euo pipefail
@@ -37,7 +38,7 @@ for compression in "$@"; do
   node - "$work/sent.json" "$work/validate.json" "$compression" "$(stat -c %s "$bag")" "$work/record.log" <<'JS'
 const fs = require("fs");
 const [sentPath, validatePath, compression, bytes, logPath] = process.argv.slice(2);
-const sent = JSON.parse(fs.readFileSync(sentPath, "utf8"));
+const { sent, refused } = JSON.parse(fs.readFileSync(sentPath, "utf8"));
 const v = JSON.parse(fs.readFileSync(validatePath, "utf8"));
 // The recorder's summary: per topic received and "DDS reported N lost" (dropped upstream, before any reader).
 const received = {}, upstream = {};
@@ -49,15 +50,14 @@ let bad = 0;
 for (const [topic, n] of Object.entries(sent)) {
   const t = v.topics[topic];
   const lost = upstream[topic] ?? 0;
-  // Every sample sent is in the file (decoded, its header.seq present) unless DDS reported it lost upstream;
-  // best-effort topics (no such reports) and topics without reports must be complete from seq 0.
-  const ok = t && t.count === received[topic] && t.decoded === t.count && t.seq_unique === t.count &&
-             t.count + lost === n && t.seq_last === n - 1 && (lost > 0 || t.seq_first === 0) &&
-             (t.qos.reliability !== "best_effort" || lost === 0);
+  // Zero loss: the writer refused nothing, every sample sent is in the file and decodes, its header.seq 0..n-1 each
+  // present once, the recorder received exactly that many and DDS reported none lost upstream (every QoS alike).
+  const ok = n > 0 && refused[topic] === 0 && t !== undefined && t.count === n && received[topic] === n && t.decoded === n &&
+             t.seq_unique === n && t.seq_first === 0 && t.seq_last === n - 1 && lost === 0;
   if (!ok) bad++;
-  console.log(`${ok ? "ok  " : "FAIL"} ${topic}: sent ${n}, in file ${t ? t.count : 0}, decoded ${t ? t.decoded : 0}` +
+  console.log(`${ok ? "ok  " : "FAIL"} ${topic}: sent ${n} (refused ${refused[topic]}), in file ${t ? t.count : 0}, decoded ${t ? t.decoded : 0}` +
               (t ? `, seq ${t.seq_first}..${t.seq_last} (${t.seq_unique} unique)` : "") +
-              (lost ? `, ${lost} lost upstream (reported by DDS)` : ""));
+              `, received ${received[topic] ?? 0}, ${lost} lost upstream (reported by DDS)`);
 }
 if (Object.keys(v.topics).length !== Object.keys(sent).length) { console.log("FAIL: unexpected topics"); bad++; }
 console.log(`${compression}: ${v.messages} messages in ${v.chunks} chunks, ${bytes} bytes: ${bad ? "FAILED" : "valid"}`);

@@ -75,7 +75,7 @@ TEST(RecorderDds, NothingLostAtTheStackRates) {
   ASSERT_TRUE(testkit::WaitUntil([&] { return stack.Matched(); })) << ReadText(TempPath("rates.log"));
   std::this_thread::sleep_for(std::chrono::seconds(1));  // the readers' side of the matching
   stack.Run(4.0);
-  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  std::this_thread::sleep_for(std::chrono::seconds(1));  // repairs of the last samples on a loaded machine
   recorder.Signal(SIGINT);
   ASSERT_EQ(recorder.Wait(), 0) << ReadText(TempPath("rates.log"));
 
@@ -88,16 +88,13 @@ TEST(RecorderDds, NothingLostAtTheStackRates) {
     SCOPED_TRACE(t.topic);
     ASSERT_TRUE(received.count(t.topic)) << ReadText(TempPath("rates.log"));
     const auto [got, upstream_lost] = received.at(t.topic);
-    // Every sample the recorder received is in the file, and every sample sent is either in the file or was
-    // reported lost by DDS before it reached the recorder (a KEEP_LAST(1) non-blocking writer that replaced an
-    // undelivered sample: the same loss for every reader, see docs/bag.md).
-    EXPECT_EQ(t.count, got);
-    EXPECT_EQ(t.count + upstream_lost, stack.sent.at(t.topic));
-    if (t.metadata.at("reliability") == "best_effort") {
-      EXPECT_EQ(t.count, stack.sent.at(t.topic));
-    }
-    if (upstream_lost > 0) std::printf("%s: %llu lost upstream (DDS)\n", t.topic.c_str(), static_cast<unsigned long long>(upstream_lost));
-    EXPECT_EQ(t.sequence_gaps, upstream_lost);
+    // Zero loss at the stack's rates, every QoS alike: the writers refused nothing, DDS lost nothing upstream
+    // (reliable writers keep a repair window, docs/bag.md), the recorder received and wrote every sample sent.
+    EXPECT_EQ(stack.refused.at(t.topic), 0u);
+    EXPECT_EQ(upstream_lost, 0u);
+    EXPECT_EQ(got, stack.sent.at(t.topic));
+    EXPECT_EQ(t.count, stack.sent.at(t.topic));
+    EXPECT_EQ(t.sequence_gaps, 0u);
     EXPECT_EQ(t.schema_encoding, "omgidl");
     EXPECT_EQ(t.message_encoding, "cdr");
     EXPECT_EQ(t.type.rfind("alma::msg::", 0), 0u);
@@ -144,13 +141,9 @@ TEST(RecorderDds, KillNineThenRecoverKeepsEverythingBeforeTheLastFlush) {
   size_t fast_topics = 0;
   for (const auto& t : s.topics) {
     SCOPED_TRACE(t.topic);
-    // Every message received before the last flush is there. Reliable KEEP_LAST(1) writers can drop samples
-    // before delivery under load (DDS reports them lost to every reader): those show as sequence gaps.
-    EXPECT_GE(t.count + t.sequence_gaps, safe.at(t.topic));
-    if (t.metadata.at("reliability") == "best_effort") {
-      EXPECT_GE(t.count, safe.at(t.topic));
-      EXPECT_EQ(t.sequence_gaps, 0u);
-    }
+    // Every message sent 5 flush intervals before the kill is there, none missing in between (every QoS).
+    EXPECT_GE(t.count, safe.at(t.topic));
+    EXPECT_EQ(t.sequence_gaps, 0u);
     fast_topics += safe.at(t.topic) >= 1500 ? 1 : 0;
   }
   EXPECT_EQ(fast_topics, 4u);

@@ -64,14 +64,20 @@ class SyntheticStack {
     }
   }
 
-  std::map<std::string, uint64_t> sent;  ///< per topic: samples DDS accepted
+  std::map<std::string, uint64_t> sent;     ///< per topic: samples DDS accepted (header.seq 0..sent-1)
+  std::map<std::string, uint64_t> refused;  ///< per topic: Publish() calls DDS refused (a loss at the writer)
 
  private:
   template <class P, class M>
   void Send(P& pub, M& msg, const char* topic, uint64_t stamp, const char* frame) {
     uint64_t& n = sent[topic];
+    uint64_t& r = refused[topic];
     runtime::FillHeader(msg.header(), stamp, n, frame);
-    if (pub.Publish(msg)) ++n;
+    if (pub.Publish(msg)) {
+      ++n;
+    } else {
+      ++r;
+    }
   }
 
   void Step(uint64_t k) {

@@ -1,5 +1,6 @@
 // recorder_synthetic_stack SECONDS COUNTS_JSON: publishes the synthetic stack traffic (synthetic_stack.hpp) once
-// every topic has a subscriber (the recorder), then writes {"topic": sent, ...} to COUNTS_JSON.
+// every topic has a subscriber (the recorder), then writes {"sent": {"topic": n, ...}, "refused": {...}} to
+// COUNTS_JSON (refused: Publish() calls DDS refused).
 #include "synthetic_stack.hpp"
 
 #include <cstdio>
@@ -28,14 +29,22 @@ int main(int argc, char** argv) {
   // Matching is not symmetric in time: the recorder's readers must match these writers too.
   std::this_thread::sleep_for(std::chrono::seconds(1));
   stack.Run(seconds);
-  std::this_thread::sleep_for(std::chrono::milliseconds(300));  // reliable writers deliver the last samples
+  // Reliable writers repair what a loaded recorder missed of the last samples (heartbeat period 100 ms).
+  std::this_thread::sleep_for(std::chrono::seconds(1));
   std::ofstream out(argv[2]);
+  auto write = [&](const char* key, const std::map<std::string, uint64_t>& counts) {
+    out << "\"" << key << "\": {";
+    bool first = true;
+    for (const auto& [topic, n] : counts) {
+      out << (first ? "" : ", ") << "\"" << topic << "\": " << n;
+      first = false;
+    }
+    out << "}";
+  };
   out << "{";
-  bool first = true;
-  for (const auto& [topic, n] : stack.sent) {
-    out << (first ? "" : ", ") << "\"" << topic << "\": " << n;
-    first = false;
-  }
+  write("sent", stack.sent);
+  out << ", ";
+  write("refused", stack.refused);
   out << "}\n";
   return out ? 0 : 1;
 }

@@ -8,3 +8,4 @@ alma_add_gtest(runtime_allocation_test SOURCES allocation_test.cpp LIBS alma_run
 alma_add_gtest(runtime_launch_test SOURCES launch_test.cpp LIBS alma_runtime_testing TIMEOUT 600)
 # The process tests run the `alma` executable.
 add_dependencies(runtime_launch_test alma)
+add_dependencies(runtime_pubsub_test alma)  # the stalled-reader test runs `alma topic echo`

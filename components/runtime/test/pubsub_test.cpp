@@ -6,8 +6,15 @@
 
 #include <gtest/gtest.h>
 
+#include <signal.h>
+#include <unistd.h>
+
 #include <atomic>
+#include <cstdio>
+#include <fstream>
+#include <mutex>
 #include <thread>
+#include <vector>
 
 using namespace alma::runtime;
 using alma::msg::JointState;
@@ -96,6 +103,70 @@ TEST(PubSub, LateJoinerGetsLastPlan) {
   alma::msg::TaskReference out;
   ASSERT_TRUE(sub.Latest(out));
   EXPECT_DOUBLE_EQ(out.alpha()[2], 0.5);
+}
+
+TEST(PubSub, LateJoinerGetsNewestPlanFromABoundedHistory) {
+  // The plan writer keeps its last 4 samples (repair window, transient local): a late control reader (depth 1)
+  // ends on the newest, a deep reader (a recorder) gets exactly the last 4.
+  testkit::ShmGuard shm;
+  Participant pub_side("planner", testkit::IsolatedTransport());
+  Publisher<alma::msg::TaskReference> pub(pub_side, "/test/task_history", QosProfile::kPlan);
+  alma::msg::TaskReference task{};
+  for (uint64_t i = 0; i < 6; ++i) {
+    FillHeader(task.header(), WallNowNs(), i, "");
+    ASSERT_TRUE(pub.Publish(task));
+  }
+  Participant sub_side("late", testkit::IsolatedTransport());
+  std::mutex mutex;
+  std::vector<uint64_t> seen;
+  Subscription<alma::msg::TaskReference> sub(sub_side, "/test/task_history", QosProfile::kPlan,
+                                             [&](const alma::msg::TaskReference& m) {
+                                               std::lock_guard<std::mutex> lock(mutex);
+                                               seen.push_back(m.header().seq());
+                                             });
+  ASSERT_TRUE(testkit::WaitUntil([&] {
+    alma::msg::TaskReference out;
+    return sub.Latest(out) && out.header().seq() == 5u;
+  }));
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  std::lock_guard<std::mutex> lock(mutex);
+  ASSERT_FALSE(seen.empty());
+  EXPECT_LE(seen.size(), 4u);
+  EXPECT_GE(seen.front(), 2u);  // nothing older than the writer's 4-sample history
+  EXPECT_EQ(seen.back(), 5u);
+}
+
+TEST(PubSub, ReliableStatePublishNeverBlocksOnAStalledReader) {
+  // A reliable reader in a stopped process (SIGSTOP: a descheduled recorder or component): the state writer's
+  // history (32) fills with unacknowledged samples and KEEP_LAST replaces the oldest; Publish() never waits. Once
+  // the reader runs again it catches up to the newest sample. (A separate process: within one process Fast DDS
+  // delivers on the writer's thread.)
+  testkit::ShmGuard shm;
+  Participant pub_side("estimator", testkit::IsolatedTransport());
+  Publisher<alma::msg::RobotState> pub(pub_side, "/test/robot_state", QosProfile::kState);
+  const std::string log = ::testing::TempDir() + "/pubsub_stalled_" + std::to_string(getpid()) + ".log";
+  testkit::ChildProcess reader({testkit::AlmaExecutable(), "topic", "echo", "/test/robot_state", "--qos", "state",
+                                "--json-lines"},
+                               log);
+  ASSERT_TRUE(testkit::WaitUntil([&] { return pub.MatchedSubscriptions() > 0; }));
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));  // the reader's side of the matching
+  reader.Signal(SIGSTOP);
+  alma::msg::RobotState m{};
+  const auto start = std::chrono::steady_clock::now();
+  for (uint64_t i = 0; i < 2000; ++i) {
+    FillHeader(m.header(), WallNowNs(), i, "world");
+    ASSERT_TRUE(pub.Publish(m)) << "sample " << i;
+  }
+  // Not a performance assertion: 2000 writes must not wait for the stopped reader (generous bound).
+  EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::seconds(10));
+  reader.Signal(SIGCONT);
+  auto read_log = [&] {
+    std::ifstream in(log);
+    return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  };
+  EXPECT_TRUE(testkit::WaitUntil([&] { return read_log().find("\"seq\":1999") != std::string::npos; }))
+      << read_log().substr(0, 2000);
+  std::remove(log.c_str());
 }
 
 TEST(PubSub, PublishNeverBlocksWithoutReaders) {
