@@ -26,7 +26,7 @@
 namespace alma::recorder {
 
 namespace dds = eprosima::fastdds::dds;
-using detail::RawSample;
+using detail::ArenaSample;
 
 namespace {
 uint32_t MaxSizeOf(const std::string& type) {
@@ -67,11 +67,11 @@ struct Recorder::Impl : public dds::DomainParticipantListener {
     std::atomic<uint64_t> received{0}, lost{0}, rejected{0};
     int channel = -1;  // writer thread only
   };
-  struct Pending {
-    size_t topic = 0;
+  struct Pending {  // one taken sample; its payload is [offset, offset + size) of the batch's byte arena
+    uint32_t topic = 0;
     uint32_t sequence = 0;
     uint64_t log_time = 0, publish_time = 0;
-    RawSample data;
+    size_t offset = 0, size = 0;
   };
 
   RecorderOptions options;
@@ -90,10 +90,12 @@ struct Recorder::Impl : public dds::DomainParticipantListener {
   std::vector<Discovered> discovered;
   std::thread discovery_thread;
 
+  // Hand-over to the writer thread: the DDS callbacks append to `in` + `in_bytes`, the writer thread swaps them
+  // with `out` + `out_bytes` every 5 ms. Cleared, not freed: no allocation once they reached the largest batch.
   std::mutex queue_mutex;
   std::condition_variable queue_cv;
   std::vector<Pending> in, out;
-  size_t in_count = 0;
+  std::vector<uint8_t> in_bytes, out_bytes;
   std::vector<size_t> new_topics_in, new_topics_out;
   std::thread writer_thread;
 
@@ -124,22 +126,27 @@ struct Recorder::Impl : public dds::DomainParticipantListener {
   void OnData(Topic& topic, dds::DataReader* reader) {
     inside.fetch_add(1, std::memory_order_acq_rel);
     if (!closing.load(std::memory_order_acquire)) {
+      // Everything the reader holds, in one go: each take appends the payload to the batch's arena.
       std::lock_guard<std::mutex> lock(queue_mutex);
-      while (true) {
-        if (in_count == in.size()) in.emplace_back();
-        Pending& p = in[in_count];
-        dds::SampleInfo info;
-        if (reader->take_next_sample(&p.data, &info) != ReturnCode_t::RETCODE_OK) break;
-        if (!info.valid_data) continue;
-        p.topic = topic.index;
+      ArenaSample sample;
+      sample.arena = &in_bytes;
+      dds::SampleInfo info;
+      uint64_t taken = 0;
+      while (reader->take_next_sample(&sample, &info) == ReturnCode_t::RETCODE_OK) {
+        if (!info.valid_data) continue;  // no payload (dispose/unregister): nothing appended
+        Pending p;
+        p.topic = static_cast<uint32_t>(topic.index);
         p.sequence = static_cast<uint32_t>(info.sample_identity.sequence_number().to64long());
         const int64_t rx = info.reception_timestamp.to_ns();
         p.log_time = rx > 0 ? static_cast<uint64_t>(rx) : runtime::WallNowNs();
         const int64_t src = info.source_timestamp.to_ns();
         p.publish_time = src > 0 ? static_cast<uint64_t>(src) : p.log_time;
-        ++in_count;
-        topic.received.fetch_add(1, std::memory_order_relaxed);
+        p.offset = sample.offset;
+        p.size = sample.size;
+        in.push_back(p);
+        ++taken;
       }
+      topic.received.fetch_add(taken, std::memory_order_relaxed);
     }
     inside.fetch_sub(1, std::memory_order_acq_rel);
   }
@@ -151,7 +158,7 @@ struct Recorder::Impl : public dds::DomainParticipantListener {
       if (topic_by_name.count(d.topic)) return;  // first writer decides the reader's QoS
     }
     if (participant->find_type(d.type).empty()) {
-      dds::TypeSupport support(new detail::RawType(d.type, MaxSizeOf(d.type)));
+      dds::TypeSupport support(new detail::ArenaRawType(d.type, MaxSizeOf(d.type)));
       if (support.register_type(participant) != ReturnCode_t::RETCODE_OK) {
         SetError("cannot register type '" + d.type + "' for topic '" + d.topic + "'");
         return;
@@ -227,16 +234,17 @@ struct Recorder::Impl : public dds::DomainParticipantListener {
     const auto interval = std::chrono::duration<double>(options.flush_interval_s);
     auto last_flush = Clock::now();
     std::map<std::string, uint16_t> schemas;
+    std::vector<int> channels;  // per topic index (writer thread only)
     while (true) {
-      size_t n = 0;
       bool stop = false;
       {
         std::unique_lock<std::mutex> lock(queue_mutex);
         queue_cv.wait_for(lock, std::chrono::milliseconds(5), [&] { return stopping.load(); });
         stop = stopping.load();
         in.swap(out);
-        n = in_count;
-        in_count = 0;
+        in_bytes.swap(out_bytes);
+        in.clear();  // the previous batch, written already
+        in_bytes.clear();
         new_topics_in.swap(new_topics_out);
       }
       if (!Failed()) {
@@ -248,21 +256,17 @@ struct Recorder::Impl : public dds::DomainParticipantListener {
               t = topics[index].get();
             }
             AddChannel(*t, schemas);
+            if (channels.size() <= index) channels.resize(index + 1, -1);
+            channels[index] = t->channel;
           }
-          for (size_t i = 0; i < n; ++i) {
-            const Pending& p = out[i];
-            Topic* t;
-            {
-              std::lock_guard<std::mutex> lock(topics_mutex);
-              t = topics[p.topic].get();
-            }
+          for (const Pending& p : out) {
             mcap::Message m;
-            m.channel_id = static_cast<uint16_t>(t->channel);
+            m.channel_id = static_cast<uint16_t>(channels[p.topic]);
             m.sequence = p.sequence;
             m.log_time = p.log_time;
             m.publish_time = p.publish_time;
-            m.data = p.data.data();
-            m.size = p.data.size();
+            m.data = out_bytes.data() + p.offset;
+            m.size = p.size;
             writer.Write(m);
             written.fetch_add(1, std::memory_order_relaxed);
           }
@@ -277,7 +281,7 @@ struct Recorder::Impl : public dds::DomainParticipantListener {
       new_topics_out.clear();
       if (stop) {
         std::lock_guard<std::mutex> lock(queue_mutex);
-        if (in_count == 0 && new_topics_in.empty()) break;
+        if (in.empty() && new_topics_in.empty()) break;
       }
     }
   }
