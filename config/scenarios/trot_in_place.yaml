@@ -10,6 +10,7 @@ planner:
   dt: 0.0166666667
   mpc_rate: 60
   gait: trot
+  gait_lead_in: 0.5   # stand first while the estimator converges and the robot settles, then trot
   contacts: []
   weights: {alpha: [0, 1, 0]}
 run:

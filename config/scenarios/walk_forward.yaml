@@ -5,12 +5,14 @@ robot:
   urdf: config/robot/alma_c.urdf
   base_position: [0.0, 0.0, 0.0]
   base_target_position: [1.0, 0.0, 0.0]
+  base_target_speed: 0.25     # the reference walks there at 0.25 m/s (a velocity command), not a 1 m step
 objects: []
 planner:
   horizon: 1.0
   dt: 0.0166666667
   mpc_rate: 60
   gait: trot
+  gait_lead_in: 0.5   # stand first while the estimator converges and the robot settles, then trot
   contacts: []
   weights: {alpha: [0, 1, 0]}
 run:

@@ -1116,6 +1116,15 @@ void SlqSolver::ShiftSolution(int shift_nodes) {
   }
 }
 
+void SlqSolver::SetSolutionInput(int k, const VectorXd& u) {
+  Impl& m = *impl_;
+  if (k < 0 || k >= m.N) Fail("SetSolutionInput: stage " + std::to_string(k) + " outside [0, N)");
+  if (u.size() != m.solution.u[k].size()) Fail("SetSolutionInput: input size " + std::to_string(u.size()) +
+                                                 ", expected " + std::to_string(m.solution.u[k].size()));
+  m.solution.u[k] = u;
+  m.solution.K[k].setZero();  // the gain belonged to the replaced input (e.g. another contact mode)
+}
+
 const SolveResult& SlqSolver::Solve(double t0, const VectorXd& x0) { return impl_->Solve(t0, x0); }
 const Trajectory& SlqSolver::Solution() const { return impl_->solution; }
 const SolveResult& SlqSolver::Result() const { return impl_->result; }

@@ -187,6 +187,9 @@ ContactImplicitProblem::ContactImplicitProblem(std::shared_ptr<const model::Mode
   gait_.SetLeadIn(config_.gait_lead_in);
   targets_.alpha = config_.weights.alpha;
   targets_.base_position = config_.base_target_position;
+  targets_.base_speed = config_.base_target_speed;
+  targets_.base_start = config_.base_position;
+  targets_.base_start_time = 0.0;
   targets_.base_euler_zyx = config_.base_target_euler_zyx;
   targets_.ee_position = config_.ee_target_position;
   targets_.ee_rotation = RotationZyx<double>(config_.ee_target_euler_zyx);
@@ -213,6 +216,24 @@ ocp::ProblemDimensions ContactImplicitProblem::Dimensions() const {
 
 void ContactImplicitProblem::PrepareSolve(double t0) { t0_ = t0; }
 
+Eigen::Vector3d TaskTargets::BaseReference(double t) const {
+  if (!(base_speed > 0.0)) return base_position;
+  const Eigen::Vector2d d = base_position.head<2>() - base_start.head<2>();
+  const double length = d.norm(), travelled = base_speed * std::max(0.0, t - base_start_time);
+  Eigen::Vector3d r = base_position;
+  if (travelled < length) r.head<2>() = base_start.head<2>() + (travelled / length) * d;
+  return r;
+}
+
+Eigen::Vector3d TaskTargets::BaseVelocityReference(double t) const {
+  Eigen::Vector3d v = Eigen::Vector3d::Zero();
+  if (!(base_speed > 0.0) || t < base_start_time) return v;
+  const Eigen::Vector2d d = base_position.head<2>() - base_start.head<2>();
+  const double length = d.norm();
+  if (length > 0.0 && base_speed * (t - base_start_time) < length) v.head<2>() = (base_speed / length) * d;
+  return v;
+}
+
 void ContactImplicitProblem::SetTargets(const TaskTargets& targets) {
   if (targets.object_position.size() != objects_.size() || targets.object_velocity.size() != objects_.size())
     throw std::invalid_argument("planner: task targets name " + std::to_string(targets.object_position.size()) +
@@ -225,6 +246,8 @@ void ContactImplicitProblem::SetTargets(const TaskTargets& targets) {
 }
 
 void ContactImplicitProblem::SetGait(const Gait& gait) { gait_ = gait; }
+
+StanceFlags ContactImplicitProblem::Stance(double t) const { return gait_.Stance(t); }
 
 NodeModes ContactImplicitProblem::ModesAt(double t) const {
   NodeModes modes;
@@ -706,9 +729,13 @@ void ContactImplicitProblem::AddCost(double t, const VectorXd& x, const VectorXd
   // alpha2: robot state x_r = (h_com, q_b, q_j).
   if (alpha[1] != 0.0) {
     const double a = alpha[1];
-    for (int i = 0; i < 6; ++i) diagonal_state(Layout::kMomentum + i, a * w.momentum[i], x[Layout::kMomentum + i]);
+    // Linear momentum about its reference m v*(t) of a moving base reference (zero otherwise), angular about zero.
+    const Vector3d momentum_reference = mass_ * targets_.BaseVelocityReference(t);
+    for (int i = 0; i < 6; ++i)
+      diagonal_state(Layout::kMomentum + i, a * w.momentum[i], x[Layout::kMomentum + i] - (i < 3 ? momentum_reference[i] : 0.0));
+    const Vector3d base_reference = targets_.BaseReference(t);
     for (int i = 0; i < 3; ++i) {
-      diagonal_state(Layout::kBasePosition + i, a * w.base[i], x[Layout::kBasePosition + i] - targets_.base_position[i]);
+      diagonal_state(Layout::kBasePosition + i, a * w.base[i], x[Layout::kBasePosition + i] - base_reference[i]);
       diagonal_state(Layout::kBaseEuler + i, a * w.base[3 + i], x[Layout::kBaseEuler + i] - targets_.base_euler_zyx[i]);
     }
     const StanceFlags stance_now = gait_.Stance(t);

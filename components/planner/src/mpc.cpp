@@ -43,6 +43,7 @@ bool Mpc::Update(double t, const Eigen::VectorXd& x) {
   const int N = problem_->Dimensions().nodes;
   const double dt = problem_->config().dt;
   ocp::SolverSettings s = solver_->Settings();
+  double t_solve = t;
   if (!started_) {
     // Cold start: hold the current state, static inputs (weight on the stance feet, everything else zero).
     std::vector<Eigen::VectorXd> xs(N + 1, x), us(N);
@@ -51,18 +52,26 @@ bool Mpc::Update(double t, const Eigen::VectorXd& x) {
     s.real_time_iteration = false;
     s.max_iterations = settings_.initial_iterations;
   } else {
-    // The solver's stored solution starts at solver_t0_ (shifted on every update, also after a failure).
-    const int shift = static_cast<int>(std::lround((t - solver_t0_) / dt));
+    // The solver's stored solution starts at solver_t0_ (shifted on every update, also after a failure). Its node
+    // grid stays fixed while the update times jitter (a clock of 1 ms ticks against dt = 1/60 s): the plan starts
+    // at the grid time nearest to t, so that a gait phase boundary never moves across a node between updates (a
+    // node whose stance flips under a warm start made for the other stance became a flight node, and the plan
+    // diverged within a second of trotting).
+    const double source_t0 = solver_t0_;
+    const int shift = std::max(0, static_cast<int>(std::lround((t - solver_t0_) / dt)));
     if (shift > 0) {
       solver_->ShiftSolution(std::min(shift, N));
       solver_t0_ += shift * dt;
     }
+    if (std::abs(t - solver_t0_) <= kGridTolerance * dt) t_solve = solver_t0_;
+    else solver_t0_ = t_solve;  // the update rate does not fit the grid: re-anchor it
+    RepairShiftedStages(source_t0, shift);
     s.real_time_iteration = true;
     s.rti_iterations = settings_.iterations_per_update;
   }
   solver_->SetSettings(s);
   const auto start = std::chrono::steady_clock::now();
-  const ocp::SolveResult& result = solver_->Solve(t, x);
+  const ocp::SolveResult& result = solver_->Solve(t_solve, x);
   stats_.solve_ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
   stats_.updates++;
   stats_.last_status = result.status;
@@ -89,15 +98,15 @@ bool Mpc::Update(double t, const Eigen::VectorXd& x) {
     return false;  // keep publishing the last good plan
   }
   started_ = true;
-  solver_t0_ = t;
+  solver_t0_ = t_solve;
   last_good_cost_ = result.cost;
-  plan_.t0 = t;
+  plan_.t0 = t_solve;
   plan_.dt = dt;
   plan_.x = sol.x;
   plan_.u = sol.u;
   plan_.K = sol.K;
   plan_.modes.resize(N + 1);
-  for (int k = 0; k <= N; ++k) plan_.modes[k] = problem_->ModesAt(t + k * dt);
+  for (int k = 0; k <= N; ++k) plan_.modes[k] = problem_->ModesAt(t_solve + k * dt);
   plan_.valid = true;
   return true;
 }
@@ -111,6 +120,25 @@ void Mpc::RestoreWarmStart(double t) {
   for (int k = 0; k < N; ++k) guess_u_[k] = plan_.u[std::min(k + shift, N - 1)];
   solver_->SetInitialGuess(guess_x_, guess_u_);
   solver_t0_ = plan_.t0 + shift * plan_.dt;
+  RepairShiftedStages(plan_.t0, shift);
+}
+
+void Mpc::RepairShiftedStages(double source_t0, int shift) {
+  // Stage k of the shifted warm start holds the input that was planned for stage min(k + shift, N - 1) of the
+  // solution starting at source_t0 (the tail repeats the last input). Where the gait's stance differs between the
+  // two times, its ground forces would sit on swing feet and none on the new stance feet, and one real-time
+  // iteration does not recover from that: start those stages from the static forces (weight on the stance feet).
+  const int N = problem_->Dimensions().nodes;
+  const double dt = problem_->config().dt;
+  const Layout& l = problem_->layout();
+  for (int k = 0; k < N; ++k) {
+    const double tk = solver_t0_ + k * dt, ts = source_t0 + std::min(k + shift, N - 1) * dt;
+    if (problem_->Stance(tk) == problem_->Stance(ts)) continue;
+    tail_input_ = solver_->Solution().u[k];
+    const Eigen::VectorXd static_input = problem_->StaticInput(tk);
+    for (int i = 0; i < kNumFeet; ++i) tail_input_.segment<3>(l.GaitForce(i)) = static_input.segment<3>(l.GaitForce(i));
+    solver_->SetSolutionInput(k, tail_input_);
+  }
 }
 
 }  // namespace alma::planner

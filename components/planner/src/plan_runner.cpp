@@ -215,7 +215,9 @@ PlanRunResult RunPlan(const Scenario& scenario, bool verbose) {
       next_update += period;
       if (verbose)
         std::cerr << "t " << t << " solve " << mpc.statistics().solve_ms.back() << " ms, status "
-                  << ocp::ToString(mpc.statistics().last_status) << ", cost " << mpc.LastResult().cost << "\n";
+                  << ocp::ToString(mpc.statistics().last_status) << ", cost " << mpc.LastResult().cost << ", merit "
+                  << mpc.LastResult().merit << ", |g| " << mpc.LastResult().max_equality_violation << ", h- "
+                  << mpc.LastResult().max_inequality_violation << ", dep " << mpc.LastResult().dependent_equalities << ", z " << x[Layout::kBasePosition + 2] << "\n";
     }
     if (!mpc.plan().valid) throw std::runtime_error("planner: the first MPC solve failed");
     if (run.feedback) {

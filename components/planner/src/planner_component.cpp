@@ -105,7 +105,13 @@ runtime::StepStatus PlannerComponent::Step(const runtime::StepContext& step_in) 
     targets.ee_position = Eigen::Vector3d(task_.ee_position()[0], task_.ee_position()[1], task_.ee_position()[2]);
     const auto& qo = task_.ee_orientation();
     targets.ee_rotation = Eigen::Quaterniond(qo[3], qo[0], qo[1], qo[2]).normalized().toRotationMatrix();
-    targets.base_position = Eigen::Vector3d(task_.base_position()[0], task_.base_position()[1], task_.base_position()[2]);
+    const Eigen::Vector3d new_base(task_.base_position()[0], task_.base_position()[1], task_.base_position()[2]);
+    if (new_base != targets.base_position) {  // a moving base reference restarts from where it is now
+      const double now = (step.now_ns - start_ns_) * 1e-9;
+      targets.base_start = targets.BaseReference(now);
+      targets.base_start_time = now;
+      targets.base_position = new_base;
+    }
     for (uint32_t k = 0; k < std::min<uint32_t>(task_.object_count(), msg::MAX_OBJECT_TARGETS); ++k) {
       const auto& t = task_.objects()[k];
       if (t.object_id() >= targets.object_position.size()) continue;

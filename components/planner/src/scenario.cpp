@@ -341,6 +341,7 @@ Scenario LoadScenario(const std::string& name_or_file, const std::vector<std::st
   p.nominal_joints = robot.Vector("joints", Eigen::VectorXd(), -1);
   p.base_target_position = robot.Vec3("base_target_position", p.base_position);
   p.base_target_euler_zyx = robot.Vec3("base_target_euler_zyx", p.base_euler_zyx);
+  p.base_target_speed = robot.Number("base_target_speed", 0.0, 0.0, 3.0);
   robot.Finish();
 
   YAML::Node objects = top.Raw("objects");

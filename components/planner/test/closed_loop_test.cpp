@@ -49,6 +49,34 @@ TEST(PlannerClosedLoop, TwoDoorsOtherTargetsAndStiffness) {
   ExpectScenarioSucceeds("two_doors_arm_foot", {"objects.door1.target=[0.35]", "objects.door2.stiffness=4"});
 }
 
+// Trot in place with the MPC updated on a 1 ms clock (as in lockstep) while a gait phase boundary lies just after
+// a node (lead-in 17 ms vs dt = 1/60 s): the node grid must stay fixed between updates. When it followed the
+// jittering update time, the boundary node's stance flipped under its warm start, it became a flight node (all
+// ground forces at the friction-cone floor) and the plan diverged within 1.5 s (the robot fell through z = 0).
+TEST(PlannerClosedLoop, TrotKeepsItsNodeGridUnderUpdateJitter) {
+  const Scenario s = LoadScenario("trot_in_place", {"planner.gait_lead_in=0.017", "run.duration=3"});
+  const PlanRunResult r = RunPlan(s, false);
+  EXPECT_LT(r.diverged_at, 0.0);
+  EXPECT_EQ(r.mpc_failures, 0);
+  std::vector<int> fz;
+  for (const char* foot : {"LF_FOOT", "RF_FOOT", "LH_FOOT", "RH_FOOT"}) {
+    const auto it = std::find(r.input_names.begin(), r.input_names.end(), std::string("fg_") + foot + "_z");
+    ASSERT_NE(it, r.input_names.end()) << foot;
+    fz.push_back(static_cast<int>(it - r.input_names.begin()));
+  }
+  ASSERT_FALSE(r.samples.empty());
+  const double z0 = r.samples.front().x[Layout::kBasePosition + 2];
+  double min_support = 1e9, max_height_error = 0.0;
+  for (const auto& sample : r.samples) {
+    double support = 0.0;
+    for (int i : fz) support += sample.u[i];
+    min_support = std::min(min_support, support);
+    max_height_error = std::max(max_height_error, std::abs(sample.x[Layout::kBasePosition + 2] - z0));
+  }
+  EXPECT_GT(min_support, 300.0) << "a trot has no flight phase (weight 557 N)";
+  EXPECT_LT(max_height_error, 0.03);
+}
+
 // Ball throw (thesis 3.4.2): the contact-implicit planner chooses the release itself (> 0) and the ball lands within
 // 0.1 m of the target. Asserts those two criteria of the scenario; its force-at-a-distance criterion (0.5 N) is
 // not met yet and only printed (the throw is an impulse in one 60 Hz node, plus corrections of 2-3 N at ~6 cm after

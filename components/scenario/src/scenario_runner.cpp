@@ -93,7 +93,7 @@ class Monitor {
   }
   /// One line per received plan: t0, solver status, iterations, cost, solve time, largest |x| and |u|, planned base
   /// position at the first and the last node.
-  std::vector<std::array<double, 13>> Plans() {
+  std::vector<std::array<double, 17>> Plans() {
     std::lock_guard<std::mutex> lock(mutex_);
     return plans_;
   }
@@ -114,15 +114,20 @@ class Monitor {
   }
   void OnPlan(const msg::MpcPlan& m) {
     double xmax = 0, umax = 0;
-    for (double v : m.x()) xmax = std::max(xmax, std::abs(v));
-    for (double v : m.u()) umax = std::max(umax, std::abs(v));
+    size_t xarg = 0, uarg = 0;  // where the largest entries are: (node, index) as node * n + index
+    for (size_t i = 0; i < m.x().size(); ++i)
+      if (std::abs(m.x()[i]) > xmax) xmax = std::abs(m.x()[i]), xarg = i;
+    for (size_t i = 0; i < m.u().size(); ++i)
+      if (std::abs(m.u()[i]) > umax) umax = std::abs(m.u()[i]), uarg = i;
+    const double nxd = std::max<double>(1, m.nx()), nud = std::max<double>(1, m.nu());
     std::lock_guard<std::mutex> lock(mutex_);
     // Planned base position (x = (h_com 6, q_b = (r, euler) 6, ...), thesis (2.2)) at the first and last node.
     const size_t nx = m.nx(), last = m.nodes() > 0 ? (m.nodes() - 1) * nx : 0;
     auto at = [&](size_t i) { return i < m.x().size() ? m.x()[i] : kNaN; };
     plans_.push_back({m.t0_ns() * 1e-9, static_cast<double>(m.solver_status()), static_cast<double>(m.iterations()),
                       m.cost(), m.solve_time_ms(), xmax, umax, at(6), at(7), at(8), at(last + 6), at(last + 7),
-                      at(last + 8)});
+                      at(last + 8), std::floor(xarg / nxd), static_cast<double>(xarg % static_cast<size_t>(nxd)),
+                      std::floor(uarg / nud), static_cast<double>(uarg % static_cast<size_t>(nud))});
   }
   void OnTruthObjects(const msg::ObjectState& m) {
     std::lock_guard<std::mutex> lock(mutex_);
@@ -168,7 +173,7 @@ class Monitor {
   std::vector<double> truth_, estimate_;
   Eigen::Vector3d base_estimate_ = Eigen::Vector3d::Constant(kNaN);
   std::vector<Sample> samples_;
-  std::vector<std::array<double, 13>> plans_;
+  std::vector<std::array<double, 17>> plans_;
   std::unique_ptr<runtime::Subscription<msg::MpcPlan>> plan_sub_;
   std::unique_ptr<runtime::Subscription<msg::ObjectState>> objects_sub_, estimate_sub_;
   std::unique_ptr<runtime::Subscription<msg::RobotState>> robot_sub_, state_sub_;
@@ -334,7 +339,7 @@ RunOutcome RunScenario(const std::string& name_or_file, const RunOptions& option
 
   RunOutcome outcome;
   std::vector<Sample> samples;
-  std::vector<std::array<double, 13>> plans;
+  std::vector<std::array<double, 17>> plans;
   bool failed = false, timed_out = false;
   {
     runtime::Participant participant("alma_scenario", launch.transport);
@@ -412,7 +417,7 @@ RunOutcome RunScenario(const std::string& name_or_file, const RunOptions& option
   {
     std::ofstream out(dir + "/plans.csv");
     out << "t0,solver_status,iterations,cost,solve_ms,max_abs_x,max_abs_u,base_x0,base_y0,base_z0,base_xN,base_yN,"
-           "base_zN\n";
+           "base_zN,max_abs_x_node,max_abs_x_index,max_abs_u_node,max_abs_u_index\n";
     for (const auto& p : plans) {
       for (size_t i = 0; i < p.size(); ++i) out << (i ? "," : "") << p[i];
       out << "\n";

@@ -276,6 +276,9 @@ YAML::Node MakeLaunch(const planner::Scenario& s, const std::vector<std::string>
     e["urdf"] = s.planner.urdf_path;
     e["use_ground_truth"] = settings.ground_truth_estimator;
     e["convergence_updates"] = 10;  // the robot starts at rest on flat ground: 10 ms are enough (start-up hold meanwhile)
+    // Contact flags from the estimated foot forces: with a fixed all-stance schedule a swinging foot drags the base
+    // height estimate by the swing height (8 cm when trotting), and the WBC then pushes the robot off the ground.
+    e["contact_source"] = "force";
     for (const auto& o : s.planner.objects) {
       if (o.kind != planner::ObjectKind::kDoor) continue;
       e["world"] = world_file;  // the open-loop estimate integrates the first door (thesis 3.5)

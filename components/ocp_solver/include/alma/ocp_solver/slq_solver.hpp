@@ -94,6 +94,9 @@ class SlqSolver {
   /// Shift the stored solution by `shift_nodes` (MPC receding horizon), repeating the last input, state
   /// and gain (and the augmented-Lagrangian multipliers). Allocation-free.
   void ShiftSolution(int shift_nodes);
+  /// Replaces the stored input of stage k (0 <= k < N, size nu), e.g. a shifted tail whose contact mode changed,
+  /// and clears its feedback gain (it belonged to the old input). Allocation-free; throws std::invalid_argument on a bad index or size (not on the real-time path).
+  void SetSolutionInput(int k, const VectorXd& u);
   /// One public non-virtual entry point: validates, times and fills the result. x0: nx.
   /// On kNumericalFailure / kInvalidInput the previous solution is kept intact.
   const SolveResult& Solve(double t0, const VectorXd& x0);

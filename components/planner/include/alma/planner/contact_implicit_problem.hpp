@@ -33,6 +33,14 @@ struct TaskTargets {
   std::array<double, 3> alpha{0.0, 1.0, 1.0};
   Eigen::Vector3d base_position{0, 0, 0.55};
   Eigen::Vector3d base_euler_zyx{0, 0, 0};
+  /// Base reference trajectory: from base_start (x, y) at base_start_time towards base_position at base_speed
+  /// [m/s] horizontally (0: base_position at all times); z is base_position's.
+  double base_speed = 0.0;
+  Eigen::Vector3d base_start{0, 0, 0};
+  double base_start_time = 0.0;
+  /// The base position reference at time t, and its velocity (the linear momentum reference is m times it).
+  Eigen::Vector3d BaseReference(double t) const;
+  Eigen::Vector3d BaseVelocityReference(double t) const;
   Eigen::Vector3d ee_position{0.8, 0, 0.6};
   Eigen::Matrix3d ee_rotation = Eigen::Matrix3d::Identity();
   std::vector<Eigen::VectorXd> object_position, object_velocity;  ///< per object, n_dof each
@@ -74,6 +82,8 @@ class ContactImplicitProblem final : public ocp::Problem {
   /// Start time of the problem (set by PrepareSolve).
   double StartTime() const { return t0_; }
   NodeModes ModesAt(double t) const;
+  /// The gait's stance flags at t (allocation-free part of ModesAt).
+  StanceFlags Stance(double t) const;
 
   /// Planner state from a measured robot state (RobotState): base pose (r_IB, quaternion of R_IB), world-aligned
   /// base twist, joints, and the objects' generalized positions/velocities (ObjectState); h_com = A(q) v (2.6).

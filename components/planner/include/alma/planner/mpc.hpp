@@ -62,13 +62,18 @@ class Mpc {
   MpcStatistics stats_;
   /// After a failed update: warm start the solver from the last good plan shifted to t.
   void RestoreWarmStart(double t);
+  /// After a shift by `shift` stages of a solution that started at source_t0: re-seed the ground forces of every
+  /// stage whose stance differs from that of the stage its input came from.
+  void RepairShiftedStages(double source_t0, int shift);
   static constexpr double kCostJump = 20.0, kCostFloor = 1e2;
+  static constexpr double kGridTolerance = 0.25;  ///< |t - grid time| / dt up to which the plan keeps the grid
   static constexpr int kMaxJumpRejections = 3;
   int jump_rejections_ = 0;
   bool started_ = false;
   double solver_t0_ = 0.0;       ///< start time of the solver's stored solution
   double last_good_cost_ = 0.0;
   std::vector<Eigen::VectorXd> guess_x_, guess_u_;
+  Eigen::VectorXd tail_input_;
 };
 
 }  // namespace alma::planner

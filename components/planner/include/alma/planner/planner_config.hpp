@@ -111,6 +111,9 @@ struct PlannerConfig {
   Eigen::VectorXd nominal_joints;           ///< reference q_j* (n_a); empty: all zero
   Eigen::Vector3d base_target_position{0, 0, 0.55};
   Eigen::Vector3d base_target_euler_zyx{0, 0, 0};
+  /// [m/s] > 0: the base position reference moves from base_position to base_target_position at this horizontal
+  /// speed (a reference trajectory, as a walking command gives); 0: the target itself from the start (a step).
+  double base_target_speed = 0.0;
   Eigen::Vector3d ee_target_position{0.8, 0, 0.6};
   Eigen::Vector3d ee_target_euler_zyx{0, 0, 0};
 
