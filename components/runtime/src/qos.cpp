@@ -57,6 +57,7 @@ QosProfile QosProfileFromName(const std::string& name) {
 dds::DataWriterQos MakeWriterQos(QosProfile profile) {
   const ProfileSpec spec = Spec(profile);
   dds::DataWriterQos qos = dds::DATAWRITER_QOS_DEFAULT;
+  qos.data_sharing().off();  // docs/deploy.md, "Fault handling": a killed peer must not take its readers down
   qos.reliability().kind = spec.reliable ? dds::RELIABLE_RELIABILITY_QOS : dds::BEST_EFFORT_RELIABILITY_QOS;
   qos.reliability().max_blocking_time = eprosima::fastrtps::Duration_t(0, 0);  // never block write()
   qos.durability().kind = spec.transient_local ? dds::TRANSIENT_LOCAL_DURABILITY_QOS : dds::VOLATILE_DURABILITY_QOS;
@@ -74,6 +75,7 @@ dds::DataWriterQos MakeWriterQos(QosProfile profile) {
 dds::DataReaderQos MakeReaderQos(QosProfile profile) {
   const ProfileSpec spec = Spec(profile);
   dds::DataReaderQos qos = dds::DATAREADER_QOS_DEFAULT;
+  qos.data_sharing().off();
   qos.reliability().kind = spec.reliable ? dds::RELIABLE_RELIABILITY_QOS : dds::BEST_EFFORT_RELIABILITY_QOS;
   qos.durability().kind = spec.transient_local ? dds::TRANSIENT_LOCAL_DURABILITY_QOS : dds::VOLATILE_DURABILITY_QOS;
   qos.history().kind = dds::KEEP_LAST_HISTORY_QOS;
