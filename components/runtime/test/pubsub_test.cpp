@@ -106,13 +106,13 @@ TEST(PubSub, LateJoinerGetsLastPlan) {
 }
 
 TEST(PubSub, LateJoinerGetsNewestPlanFromABoundedHistory) {
-  // The plan writer keeps its last 4 samples (repair window, transient local): a late control reader (depth 1)
-  // ends on the newest, a deep reader (a recorder) gets exactly the last 4.
+  // The plan writer keeps its last 16 samples (repair window, transient local): a late control reader (depth 1)
+  // ends on the newest and never sees anything older than the writer's history.
   testkit::ShmGuard shm;
   Participant pub_side("planner", testkit::IsolatedTransport());
   Publisher<alma::msg::TaskReference> pub(pub_side, "/test/task_history", QosProfile::kPlan);
   alma::msg::TaskReference task{};
-  for (uint64_t i = 0; i < 6; ++i) {
+  for (uint64_t i = 0; i < 20; ++i) {
     FillHeader(task.header(), WallNowNs(), i, "");
     ASSERT_TRUE(pub.Publish(task));
   }
@@ -126,14 +126,14 @@ TEST(PubSub, LateJoinerGetsNewestPlanFromABoundedHistory) {
                                              });
   ASSERT_TRUE(testkit::WaitUntil([&] {
     alma::msg::TaskReference out;
-    return sub.Latest(out) && out.header().seq() == 5u;
+    return sub.Latest(out) && out.header().seq() == 19u;
   }));
   std::this_thread::sleep_for(std::chrono::milliseconds(200));
   std::lock_guard<std::mutex> lock(mutex);
   ASSERT_FALSE(seen.empty());
-  EXPECT_LE(seen.size(), 4u);
-  EXPECT_GE(seen.front(), 2u);  // nothing older than the writer's 4-sample history
-  EXPECT_EQ(seen.back(), 5u);
+  EXPECT_LE(seen.size(), 16u);
+  EXPECT_GE(seen.front(), 4u);  // nothing older than the writer's 16-sample history
+  EXPECT_EQ(seen.back(), 19u);
 }
 
 TEST(PubSub, ReliableStatePublishNeverBlocksOnAStalledReader) {
