@@ -87,8 +87,6 @@ class Kill : public ::testing::Test {
       std::printf("  step %llu: command %-7s watchdog %d damping residual %.3g state %d base z %.4f\n",
                   (unsigned long long)k, ToString(r.command), r.watchdog ? 1 : 0, rig_->DampingResidual(k),
                   r.robot_state ? 1 : 0, r.base_z);
-      std::printf("    tau[2] %.4f tau[17] %.4f qd[2] %.4f qd[17] %.4f truth %d js %d\n", r.tau[2], r.tau[17], r.qd[2],
-                  r.qd[17], r.truth, r.joint_state);
     }
   }
   std::unique_ptr<KillRig> rig_;
@@ -176,9 +174,9 @@ TEST_F(Kill, Wbc) {
   std::uint64_t first_damping = 0;
   for (std::uint64_t k = first_applied; k < end && first_damping == 0; ++k)
     if (rig.DampingAt(k)) first_damping = k;
-  std::printf("wbc killed at step %llu: last command stamped %llu, first damping step %llu (%llu cycles after "
+  std::printf("wbc killed at step %llu: last command stamped %llu, first damping step %llu (%lld cycles after "
               "the command's first cycle)\n", (unsigned long long)kKillStep, (unsigned long long)c,
-              (unsigned long long)first_damping, (unsigned long long)(first_damping - first_applied));
+              (unsigned long long)first_damping, (long long)first_damping - (long long)first_applied);
   Dump(c - 2, c + 8);
   ASSERT_GT(first_damping, 0u) << "the driver never damped";
   EXPECT_LE(first_damping, first_applied + options_.command_timeout_cycles) << "damping within 3 cycles";
@@ -238,9 +236,9 @@ TEST_F(Kill, Estimator) {
   std::uint64_t first_damping = 0;
   for (std::uint64_t k = missing; k < end && first_damping == 0; ++k)
     if (rig.DampingAt(k)) first_damping = k;
-  std::printf("estimator killed at step %llu: last RobotState %llu, first damping step %llu (%llu cycles after "
+  std::printf("estimator killed at step %llu: last RobotState %llu, first damping step %llu (%lld cycles after "
               "the first missing state)\n", (unsigned long long)kKillStep, (unsigned long long)last_state,
-              (unsigned long long)first_damping, (unsigned long long)(first_damping - missing));
+              (unsigned long long)first_damping, (long long)first_damping - (long long)missing);
   Dump(last_state - 2, last_state + 8);
   ASSERT_GT(first_damping, 0u) << "the driver never damped";
   EXPECT_LE(first_damping, missing + 3) << "damping within 3 cycles of the estimator's death";
