@@ -239,6 +239,31 @@ TEST(CanDriver, WatchdogDampsWithinThreeCyclesOfALostCommandStream) {
   EXPECT_EQ(rig.driver().State(), rt::LifecycleState::kActive);
 }
 
+// The cycle watchdog (command_timeout_cycles, default 3) with the CAN backend: the measurement-time limit far away,
+// the driver damps on exactly the third cycle without a new command, reports it, and follows a new command.
+TEST(CanDriver, CycleWatchdogDampsOnTheThirdCycleAndFollowsANewCommand) {
+  SteppedRig rig("cycles", 10.0);
+  ASSERT_TRUE(rig.Ready()) << rig.driver().LastError();
+  const msg::JointCommand c = Command(0.2, 100.0, 2.0);
+  for (int k = 0; k < 5; ++k) {
+    rig.SendCommand(c);
+    ASSERT_TRUE(rig.Step());
+  }
+  int damped_after = -1;
+  for (int k = 1; k <= 6; ++k) {
+    ASSERT_TRUE(rig.Step());
+    if (damped_after < 0 && rig.AllDamping()) damped_after = k;
+  }
+  EXPECT_EQ(damped_after, 3);
+  EXPECT_TRUE(rig.driver().CommandTimedOut());
+  EXPECT_EQ(rig.driver().LastErrorCode(), kCommandTimeoutFaultCode) << rig.driver().LastError();
+  rig.SendCommand(c);
+  ASSERT_TRUE(rig.Step());
+  EXPECT_NEAR(rig.emu().Get(0).command.kp, 100.0, 0.3);
+  EXPECT_FALSE(rig.driver().CommandTimedOut());
+  EXPECT_EQ(rig.driver().LastErrorCode(), 0) << rig.driver().LastError();
+}
+
 TEST(CanDriver, RejectedCommandsAreNeverSent) {
   SteppedRig rig("reject", 0.0);
   ASSERT_TRUE(rig.Ready()) << rig.driver().LastError();
