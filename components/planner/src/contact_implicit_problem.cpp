@@ -181,7 +181,7 @@ ContactImplicitProblem::ContactImplicitProblem(std::shared_ptr<const model::Mode
 
   const int npairs = layout_.NumPairs();
   max_equalities_ = 4 * kNumFeet + 7 * npairs;
-  max_inequalities_ = kNumFeet + 4 * npairs;
+  max_inequalities_ = kNumFeet + 5 * npairs;
 
   gait_ = Gait::FromName(config_.gait, config_.paw_height);
   gait_.SetLeadIn(config_.gait_lead_in);
@@ -611,8 +611,8 @@ bool ContactImplicitProblem::Evaluate(double t, const VectorXd& x, const VectorX
   }
   for (int k = 0; k < layout_.NumPairs(); ++k) {
     const int j = layout_.PairObject(k), f = manipulation_frame_[layout_.PairPoint(k)];
-    if (!objects_[j]->IsGeometric()) continue;
     if (config_.contact_model == ContactModel::kMultiPhase) continue;
+    if (!objects_[j]->IsGeometric()) continue;
     const int n = layout_.ObjectDofs(j), iq = layout_.ObjectPosition(j);
     const int fk = layout_.ManipulationForce(k);
     const PairQuantities& pq = ws.pairs[k];
@@ -647,6 +647,19 @@ bool ContactImplicitProblem::Evaluate(double t, const VectorXd& x, const VectorX
       }
     }
     ni += 2;
+    if (cs.complementarity_bound > 0.0) {
+      // Scholtes' relaxation of (2.11): phi lambda <= eps, so the pushing force vanishes with the gap (the
+      // penalised slack p1 alone let a single real-time iteration push from several centimetres away).
+      out.h[ni] = cs.complementarity_bound - pq.gap * pq.normal_force;
+      if (deriv) {
+        ws.row_x.setZero();
+        ws.row_x.segment(iq, n) = -(pq.normal_force * pq.dgap_dq + pq.gap * pq.dlambda_dq);
+        ws.row_x.noalias() -= (pq.normal_force * pq.dgap_dr) * ws.dr_dx[f];
+        ap->Hx.row(ni) = ws.row_x;
+        ap->Hu.block<1, 3>(ni, fk) = -pq.gap * pq.dlambda_df;
+      }
+      ++ni;
+    }
     if (cs.door_frame && objects_[j]->HasContactFrame()) {
       // Door-frame constraint (2.10): lambda * (s - m)(w - m - s) / w >= 0 and the same for the height, so a
       // pushing force is only possible with the contact point inside the frame.

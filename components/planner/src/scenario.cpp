@@ -393,6 +393,7 @@ Scenario LoadScenario(const std::string& name_or_file, const std::vector<std::st
     cs.arm_velocity_limits = c.Bool("arm_velocity_limits", cs.arm_velocity_limits);
     cs.joint_position_limits = c.Bool("joint_position_limits", cs.joint_position_limits);
     cs.door_frame = c.Bool("door_frame", cs.door_frame);
+    cs.complementarity_bound = c.Number("complementarity_bound", cs.complementarity_bound, 0, 100);
     cs.joint_limit_margin = c.Number("joint_limit_margin", cs.joint_limit_margin, 0, 0.5);
     cs.bound_barrier_mu = c.Number("bound_barrier_mu", cs.bound_barrier_mu, 1e-8, 10);
     cs.bound_barrier_delta = c.Number("bound_barrier_delta", cs.bound_barrier_delta, 1e-8, 1);

@@ -100,6 +100,21 @@ TEST(PlannerProblem, DerivativesMatchFiniteDifferencesStance) {
   }
 }
 
+// The Scholtes bound phi lambda <= eps (planner.constraints.complementarity_bound) adds one row per planar pair.
+TEST(PlannerProblem, DerivativesMatchFiniteDifferencesWithComplementarityBound) {
+  PlannerConfig c = test::DoorConfig({"ARM_EE", "ARM_ELBOW"}, 1);
+  const int without = ContactImplicitProblem(test::AlmaC(), c).Dimensions().max_inequalities;
+  c.constraints.complementarity_bound = 0.02;
+  ContactImplicitProblem p(test::AlmaC(), c);
+  EXPECT_EQ(p.Dimensions().max_inequalities, without);  // sized for it either way (5 rows per pair at most)
+  std::mt19937 rng(17);
+  for (int trial = 0; trial < 3; ++trial) {
+    VectorXd x, u;
+    RandomPoint(p, rng, x, u);
+    CheckDerivatives(p, x, u, 2, 2e-5);
+  }
+}
+
 TEST(PlannerProblem, DerivativesMatchFiniteDifferencesTrotTwoDoorsEndEffectorCost) {
   PlannerConfig c = test::DoorConfig({"ARM_EE", "LF_FOOT"}, 2);
   c.gait = "trot";

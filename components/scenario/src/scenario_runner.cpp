@@ -47,6 +47,7 @@ struct Sample {
   std::array<double, kNumSlots> force{};          // contact force norm per slot [N]
   std::array<bool, kNumSlots> contact{};
   std::array<double, 4> foot_tangential{};        // |(f_x, f_y)| of each foot's contact force [N]
+  Eigen::Vector3d ee = Eigen::Vector3d::Zero();   // ARM_EE position (FK of the true state)
   std::array<Eigen::Vector3d, 4> feet;            // foot frame positions (FK of the true state)
 };
 
@@ -58,6 +59,7 @@ class Monitor {
     for (const auto& o : config.objects)
       for (int i = 0; i < o.Dofs(); ++i) coordinates_.push_back({o.kind, i});
     for (const auto& f : config.foot_frames) foot_frames_.push_back(model.FrameIndex(f));
+    ee_frame_ = model.FrameIndex("ARM_EE");
     estimate_.assign(coordinates_.size(), kNaN);
     truth_.assign(coordinates_.size(), kNaN);
     objects_sub_ = std::make_unique<runtime::Subscription<msg::ObjectState>>(
@@ -161,6 +163,7 @@ class Monitor {
     for (int j = 0; j < model_.nj(); ++j) q[7 + j] = m.q()[j];
     model::ForwardKinematics<double>(model_, data_, q);
     for (size_t f = 0; f < foot_frames_.size() && f < 4; ++f) s.feet[f] = data_.frame_position[foot_frames_[f]];
+    s.ee = data_.frame_position[ee_frame_];
     samples_.push_back(std::move(s));
   }
 
@@ -169,6 +172,7 @@ class Monitor {
   model::Data<double> data_;
   std::vector<std::pair<planner::ObjectKind, int>> coordinates_;
   std::vector<int> foot_frames_;
+  int ee_frame_ = 0;
   std::mutex mutex_;
   std::vector<double> truth_, estimate_;
   Eigen::Vector3d base_estimate_ = Eigen::Vector3d::Constant(kNaN);
@@ -294,6 +298,7 @@ void WriteSeries(const std::string& path, const planner::PlannerConfig& config, 
   for (int k = 0; k < kNumSlots; ++k) out << "," << kContactSlots[k] << "_force";
   for (int f = 0; f < 4; ++f) out << "," << kContactSlots[f] << "_x," << kContactSlots[f] << "_y," << kContactSlots[f] << "_contact,"
                                   << kContactSlots[f] << "_tangential";
+  out << ",ee_x,ee_y,ee_z";
   out << "\n";
   for (const auto& s : samples) {
     out << s.t << "," << s.base.x() << "," << s.base.y() << "," << s.base.z() << "," << s.yaw << ","
@@ -301,6 +306,7 @@ void WriteSeries(const std::string& path, const planner::PlannerConfig& config, 
     for (size_t i = 0; i < s.truth.size(); ++i) out << "," << s.truth[i] << "," << s.estimate[i];
     for (int k = 0; k < kNumSlots; ++k) out << "," << s.force[k];
     for (int f = 0; f < 4; ++f) out << "," << s.feet[f].x() << "," << s.feet[f].y() << "," << (s.contact[f] ? 1 : 0) << "," << s.foot_tangential[f];
+    out << "," << s.ee.x() << "," << s.ee.y() << "," << s.ee.z();
     out << "\n";
   }
 }

@@ -78,6 +78,10 @@ struct ConstraintSettings {
   bool arm_velocity_limits = true;    ///< (2.10) first row
   bool joint_position_limits = true;  ///< keep q_j inside the URDF limits
   bool door_frame = true;             ///< (2.10) third row: contact only inside the door frame
+  /// [N m] > 0: phi lambda <= this bound for planar objects (Scholtes' relaxation of the complementarity (2.11),
+  /// an inequality next to the penalised slack p1), so a pushing force needs contact; 0: off (the slack alone).
+  /// Experimental (docs/planner.md): 0.02 pushes in contact for the default door, diverges for other doors.
+  double complementarity_bound = 0.0;
   double joint_limit_margin = 0.05;   ///< [rad] inside the URDF range
   double bound_barrier_mu = 1e-2;     ///< relaxed barrier of the simple bounds (joint limits, arm velocities)
   double bound_barrier_delta = 1e-3;
