@@ -15,6 +15,7 @@ if(ALMA_BUILD_TESTS AND TARGET alma_runtime_testing AND TARGET alma_scenario_sta
     string(TOLOWER ${case} lower)
     add_test(NAME fault_kill_${lower} COMMAND fault_kill_test --gtest_filter=Kill.${case}
              WORKING_DIRECTORY ${PROJECT_BINARY_DIR})
-    set_tests_properties(fault_kill_${lower} PROPERTIES TIMEOUT 180 LABELS faults)
+    # RUN_SERIAL: four processes each; on an overloaded machine lost samples wait for their repair (heartbeat)
+    set_tests_properties(fault_kill_${lower} PROPERTIES TIMEOUT 180 LABELS faults RUN_SERIAL TRUE)
   endforeach()
 endif()

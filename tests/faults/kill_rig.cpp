@@ -246,12 +246,12 @@ void KillRig::RunUntil(std::uint64_t step) {
 }
 
 std::uint64_t KillRig::RunPacedUntil(std::uint64_t from, std::uint64_t max_steps,
-                                     const std::function<bool()>& recovered, std::chrono::milliseconds pace) {
+                                     const std::function<bool()>& recovered) {
   for (std::uint64_t k = from; k < from + max_steps; ++k) {
     if (recovered()) return k;
     RunUntil(k + 1);
     if (!WaitHolding(k + 1)) return 0;
-    std::this_thread::sleep_for(pace);
+    std::this_thread::sleep_for(std::chrono::milliseconds(k < from + 20 ? 10 : 100));
   }
   return recovered() ? from + max_steps : 0;
 }

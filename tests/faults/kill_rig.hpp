@@ -81,11 +81,11 @@ class KillRig {
 
   /// Lets the monitor answer every step below `step`; it holds (the simulation pauses) at `step`.
   void RunUntil(std::uint64_t step);
-  /// After a restart: advances one step at a time, giving DDS discovery `pace` of wall clock per step (a restarted
-  /// participant can need one announcement period to be matched by all its peers), until `recovered()` holds or
-  /// `max_steps` have passed. Returns the step at which it held (0: never).
-  std::uint64_t RunPacedUntil(std::uint64_t from, std::uint64_t max_steps, const std::function<bool()>& recovered,
-                              std::chrono::milliseconds pace = std::chrono::milliseconds(10));
+  /// After a restart: advances one step at a time, giving DDS discovery wall-clock time per step (10 ms for the
+  /// first 20 steps, then 100 ms: a restarted participant can need a discovery announcement period, seconds, before
+  /// every peer has matched it), until `recovered()` holds or `max_steps` have passed. Returns the step at which it
+  /// held (0: never).
+  std::uint64_t RunPacedUntil(std::uint64_t from, std::uint64_t max_steps, const std::function<bool()>& recovered);
   /// Waits until the monitor holds at `step` (every earlier step answered and recorded).
   bool WaitHolding(std::uint64_t step, std::chrono::milliseconds timeout = std::chrono::seconds(60));
   /// Waits until `process` has answered a lockstep step >= `step`.

@@ -129,8 +129,14 @@ TEST_F(Kill, Planner) {
               (unsigned long long)first_stand, (unsigned long long)(first_stand - last_plan),
               (unsigned long long)hold);
   ASSERT_GT(first_stand, 0u) << "the WBC never stood";
-  EXPECT_GT(first_stand, last_plan + hold) << "stood before plan_hold_s";
-  EXPECT_LE(first_stand, last_plan + hold + 6) << "the hold is bounded by plan_hold_s (+ arrival and one WBC cycle)";
+  // The WBC counts the hold from the newest plan's arrival (>= its t0; the last plan may also not have reached it).
+  std::vector<std::uint64_t> sorted = plans;
+  std::sort(sorted.begin(), sorted.end());
+  const std::uint64_t previous_plan = sorted.size() > 1 ? sorted[sorted.size() - 2] : sorted.back();
+  EXPECT_GT(first_stand, previous_plan + hold) << "stood before plan_hold_s";
+  EXPECT_LE(first_stand, last_plan + hold + 50)
+      << "the hold is bounded: plan_hold_s after the last plan's arrival (delivery takes wall-clock time while the "
+         "simulation runs, up to the reliable repair of a lost fragment)";
   EXPECT_TRUE(rig.WaitStatus("wbc", kWbcFaultBase + static_cast<int>(wbc::WbcFault::kPlanLost), kKillStep));
   for (std::uint64_t k = kKillStep; k < end; ++k) EXPECT_FALSE(rig.Record(k).watchdog) << "step " << k;
   const double z_min = MinBaseZ(kKillStep, end);
@@ -141,7 +147,7 @@ TEST_F(Kill, Planner) {
   // Restart: the new planner rejoins the lockstep (the sim waits for it again) and plans; the WBC tracks again.
   rig.Start("planner");
   ASSERT_TRUE(rig.WaitAnswered("planner", end)) << "the restarted planner answers the held step";
-  const std::uint64_t back = rig.RunPacedUntil(end, 3000, [&] { return rig.PlanSteps().size() > plans.size(); });
+  const std::uint64_t back = rig.RunPacedUntil(end, 300, [&] { return rig.PlanSteps().size() > plans.size(); });
   std::printf("restarted planner: first plan by step %llu (%llu steps after the restart)\n",
               (unsigned long long)back, (unsigned long long)(back - end));
   ASSERT_GT(back, 0u) << "no plan from the restarted planner";
@@ -193,20 +199,23 @@ TEST_F(Kill, Wbc) {
   // Restart: commands flow again, the driver leaves damping.
   rig.Start("wbc");
   ASSERT_TRUE(rig.WaitAnswered("wbc", end)) << "the restarted WBC answers the held step";
-  // Its first commands may be damping (no RobotState matched yet), then the start-up hold and tracking.
-  const std::uint64_t active_by = rig.RunPacedUntil(end, 3000, [&] {
+  // Its first commands may be damping (no RobotState matched yet), then the start-up hold (no plan matched yet),
+  // then tracking: paced until it tracks (its inputs matched by DDS discovery).
+  const std::uint64_t tracking_at = rig.RunPacedUntil(end, 300, [&] {
     const std::uint64_t k = rig.Newest();
-    return k > end + 1 && !rig.DampingAt(k - 1) && !rig.Record(k - 1).watchdog;
+    return k > end + 1 && rig.Record(k - 1).command == CommandKind::kTrack;
   });
-  ASSERT_GT(active_by, 0u) << "the driver stays in damping";
-  const std::uint64_t first_active = active_by - 1;
-  std::uint64_t first_new = 0;
-  for (std::uint64_t k = end; k <= first_active && first_new == 0; ++k)
+  ASSERT_GT(tracking_at, 0u) << "the restarted WBC never tracks";
+  std::uint64_t first_new = 0, first_active = 0;
+  for (std::uint64_t k = end; k < tracking_at && first_new == 0; ++k)
     if (rig.Record(k).command != CommandKind::kNone) first_new = k;
-  std::printf("restarted wbc: first command stamped %llu, the driver leaves damping at step %llu\n",
-              (unsigned long long)first_new, (unsigned long long)first_active);
+  for (std::uint64_t k = first_new + 1; k <= tracking_at && first_active == 0; ++k)
+    if (!rig.DampingAt(k)) first_active = k;
+  std::printf("restarted wbc: first command stamped %llu, the driver leaves damping at step %llu, tracking at %llu\n",
+              (unsigned long long)first_new, (unsigned long long)first_active, (unsigned long long)tracking_at);
   ASSERT_GT(first_new, 0u) << "no command from the restarted WBC";
-  const std::uint64_t resume_end = first_active + 300;
+  ASSERT_GT(first_active, 0u) << "the driver stays in damping";
+  const std::uint64_t resume_end = tracking_at + 300;
   RunTo(resume_end);
   for (std::uint64_t k = first_new + 1; k < resume_end - 1; ++k) {
     EXPECT_FALSE(rig.Record(k).watchdog) << "step " << k << ": commands flow, the watchdog is off";
@@ -216,7 +225,7 @@ TEST_F(Kill, Wbc) {
   }
   EXPECT_TRUE(rig.WaitStatus("joint_driver", 0, end));
   EXPECT_TRUE(rig.WaitStatus("sim", 0, end));
-  ExpectTracking(resume_end - 100, resume_end - 1);
+  ExpectTracking(tracking_at + 10, resume_end - 1);
   std::printf("base height lowest %.4f m (kill to restart + 0.3 s)\n", MinBaseZ(kKillStep, resume_end));
   EXPECT_GT(MinBaseZ(kKillStep, resume_end), 0.3);
 }
@@ -257,7 +266,7 @@ TEST_F(Kill, Estimator) {
   rig.Start("estimator");
   ASSERT_TRUE(rig.WaitAnswered("estimator", end)) << "the restarted estimator answers the held step";
   // The WBC hears the new estimator (converging first: damping), then tracks again.
-  const std::uint64_t back = rig.RunPacedUntil(end, 3000, [&] {
+  const std::uint64_t back = rig.RunPacedUntil(end, 300, [&] {
     const std::uint64_t k = rig.Newest();
     return k > end + 1 && rig.Record(k - 1).command == CommandKind::kTrack;
   });
