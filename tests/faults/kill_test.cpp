@@ -33,10 +33,14 @@ class Kill : public ::testing::Test {
     if (!std::filesystem::exists(runtime::testkit::AlmaExecutable())) GTEST_SKIP() << "alma executable not built";
   }
   void TearDown() override {
-    if (rig_ && HasFailure()) {
+    if (!rig_) return;
+    const std::string dir = rig_->Dir();
+    if (HasFailure()) {
       for (const char* p : KillRig::kProcesses) std::fprintf(stderr, "%s", rig_->LogTail(p).c_str());
-      std::fprintf(stderr, "run directory: %s\n", rig_->Dir().c_str());
+      std::fprintf(stderr, "run directory: %s\n", dir.c_str());
     }
+    rig_.reset();  // stops the processes
+    if (!HasFailure()) std::filesystem::remove_all(dir);  // logs are kept for failed runs only
   }
   KillRig& Rig(const std::string& name) {
     RigOptions o;
