@@ -20,7 +20,7 @@ ProfileSpec Spec(QosProfile profile) {
   switch (profile) {
     case QosProfile::kSensor: return {false, false, 5, 5, false};
     case QosProfile::kCommand: return {false, false, 1, 1, false};
-    case QosProfile::kState: return {true, false, 32, 1, false};  // 32 ms at 1 kHz
+    case QosProfile::kState: return {true, false, 256, 1, false};  // 256 ms at 1 kHz (like plan)
     case QosProfile::kPlan: return {true, true, 16, 1, true};     // 256 ms at 62.5 Hz; a late joiner gets up to 16
     case QosProfile::kStatus: return {true, true, 32, 32, false};
     case QosProfile::kDefault: return {true, false, 10, 10, false};

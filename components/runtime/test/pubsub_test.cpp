@@ -138,7 +138,7 @@ TEST(PubSub, LateJoinerGetsNewestPlanFromABoundedHistory) {
 
 TEST(PubSub, ReliableStatePublishNeverBlocksOnAStalledReader) {
   // A reliable reader in a stopped process (SIGSTOP: a descheduled recorder or component): the state writer's
-  // history (32) fills with unacknowledged samples and KEEP_LAST replaces the oldest; Publish() never waits. Once
+  // history (256) fills with unacknowledged samples and KEEP_LAST replaces the oldest; Publish() never waits. Once
   // the reader runs again it catches up to the newest sample. (A separate process: within one process Fast DDS
   // delivers on the writer's thread.)
   testkit::ShmGuard shm;

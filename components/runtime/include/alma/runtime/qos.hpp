@@ -10,7 +10,7 @@ namespace alma::runtime {
 enum class QosProfile {
   kSensor,   ///< best effort, volatile, keep last 5: Imu, JointState (1 kHz)
   kCommand,  ///< best effort, volatile, keep last 1: JointCommand (newest wins, never stale)
-  kState,    ///< reliable (non-blocking), volatile, writer keeps 32, reader 1: RobotState, ObjectState
+  kState,    ///< reliable (non-blocking), volatile, writer keeps 256, reader 1: RobotState, ObjectState
   kPlan,     ///< reliable (non-blocking), transient local, writer keeps 16, reader 1, asynchronous publishing:
              ///< MpcPlan, TaskReference, GaitCommand (a late joiner gets up to the last 16, the newest last)
   kStatus,   ///< reliable (non-blocking), transient local, keep last 32: ComponentStatus, SimClock
