@@ -52,12 +52,20 @@ std::string DescribeNode(const YAML::Node& node) {
   }
 }
 
+// The value of the dotted key parts[i..] under `node`: nested maps ({door: {enabled: true}}), a flat dotted key
+// ({door.enabled: true}, which the validation accepts too) or a mix of both.
 YAML::Node Lookup(const YAML::Node& node, const std::vector<std::string>& parts, size_t i) {
   if (i == parts.size()) return node;
   if (!node.IsMap()) return YAML::Node(YAML::NodeType::Undefined);
-  const YAML::Node child = node[parts[i]];
-  if (!child.IsDefined()) return YAML::Node(YAML::NodeType::Undefined);
-  return Lookup(child, parts, i + 1);
+  std::string key;
+  for (size_t j = i; j < parts.size(); ++j) {
+    key += (j > i ? "." : "") + parts[j];
+    const YAML::Node child = node[key];
+    if (!child.IsDefined()) continue;
+    const YAML::Node found = Lookup(child, parts, j + 1);
+    if (found.IsDefined()) return found;
+  }
+  return YAML::Node(YAML::NodeType::Undefined);
 }
 
 bool ParseBool(const YAML::Node& node, bool& out) {

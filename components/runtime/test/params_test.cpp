@@ -61,6 +61,14 @@ TEST(Params, ValidFileWithDefaults) {
   EXPECT_EQ(p.Source(), path);
 }
 
+// A flat dotted key is the same parameter as the nested form (the validation accepted it, but its value used to be
+// ignored in favour of the default: the scenario runner's estimator door parameters were silently dropped).
+TEST(Params, FlatDottedKeyIsTheNestedParameter) {
+  const Params p = Schema().LoadFile(WriteFile("flat.yaml", "backend: sim\ngains.kd: 0.25\n"));
+  EXPECT_DOUBLE_EQ(p.Get<double>("gains.kd"), 0.25);
+  EXPECT_NE(ErrorOf("backend: sim\ngains.kd: -1\n"), "");  // validated like the nested form
+}
+
 TEST(Params, IntegerLiteralIsANumber) {
   EXPECT_EQ(ErrorOf("backend: can\nrate_hz: 5000\n"), "");
 }
