@@ -34,7 +34,13 @@ void ObjectEstimator::Acceleration(const Vector& q, const Vector& v, const plann
   Q_.setZero();
   for (int c = 0; c < count; ++c) {
     if (!active_[c]) continue;
-    model_->EvaluatePair(q.data(), v.data(), contacts[c], pair_);
+    if (model_->IsGeometric()) {  // the pushing normal part, fixed at the start of the step (Step)
+      normal_contact_ = contacts[c];
+      normal_contact_.force = normal_force_[c];
+      model_->EvaluatePair(q.data(), v.data(), normal_contact_, pair_);
+    } else {
+      model_->EvaluatePair(q.data(), v.data(), contacts[c], pair_);
+    }
     Q_ += pair_.generalized_force;  // Q = -J_o^T f (2.18)
   }
   Q_ -= free_.bias;
@@ -64,6 +70,16 @@ EstimatorStatus ObjectEstimator::Step(const planner::ContactKinematics* contacts
       const Eigen::Vector2d size = model_->ContactFrameSize();
       const Eigen::Vector3d& r = pair_.frame_coordinates;  // x along the panel, z up
       on = r.x() >= 0.0 && r.x() <= size.x() && r.z() >= 0.0 && r.z() <= size.y();
+    }
+    if (on && model_->IsGeometric()) {
+      // A planar object's contact is frictionless and can only push (2.12): lambda = n . f >= 0 along the normal
+      // n = d lambda / d f (on the mirrored side the push is lambda <= 0). The arm's force estimate also sees the
+      // arm's own accelerations; without this a quick retraction near the panel read as a pull and the estimate
+      // ran backwards. Only the normal part acts.
+      const double lambda = pair_.normal_force;
+      on = mirrored_ ? lambda < 0.0 : lambda > 0.0;
+      const Eigen::Vector3d n = pair_.dlambda_df.transpose();
+      normal_force_[c] = on ? Eigen::Vector3d((lambda / n.squaredNorm()) * n) : Eigen::Vector3d::Zero();
     }
     active_[c] = on;
   }

@@ -131,6 +131,35 @@ TEST(ObjectEstimator, GatedContactsFarFromTheDoorDoNotAct) {
   EXPECT_GT(gated.q()[0], p.rest_angle + 0.01);
 }
 
+// A planar contact is frictionless and only pushes (2.12): a pull (the arm's own acceleration read as a force while
+// it retracts near the panel) and the tangential part of a force do not act on the door.
+TEST(ObjectEstimator, DoorContactOnlyPushesAlongItsNormal) {
+  const planner::DoorParameters p = TestDoor();
+  ObjectEstimator est(planner::MakeDoor(p), 0.0025), reference(planner::MakeDoor(p), 0.0025);
+  for (auto* e : {&est, &reference}) e->Reset(Scalar(p.rest_angle), Scalar(0.0));
+  const Vector3d x_o(std::cos(p.yaw - p.rest_angle), std::sin(p.yaw - p.rest_angle), 0.0);
+  const Vector3d y_o(-x_o.y(), x_o.x(), 0.0);
+  planner::ContactKinematics c;
+  c.velocity.setZero();
+  c.position = p.hinge_position + 0.6 * x_o + 0.5 * p.thickness * y_o + Vector3d(0, 0, 1.0);  // on the face
+  c.force = -20.0 * y_o;  // a pull: the robot would be drawn towards the door
+  for (int k = 0; k < 100; ++k) ASSERT_EQ(est.Step(&c, 1), EstimatorStatus::kOk);
+  EXPECT_NEAR(est.q()[0], p.rest_angle, 1e-12);
+  // A push on the face, with and without a tangential part along the panel and up (panel axes of each estimate).
+  for (int k = 0; k < 100; ++k) {
+    for (auto* e : {&est, &reference}) {
+      const double angle = p.yaw - e->q()[0];
+      const Vector3d xo(std::cos(angle), std::sin(angle), 0.0), yo(-std::sin(angle), std::cos(angle), 0.0);
+      planner::ContactKinematics push = c;
+      push.position = p.hinge_position + 0.6 * xo + 0.5 * p.thickness * yo + Vector3d(0, 0, 1.0);
+      push.force = 20.0 * yo + (e == &est ? Vector3d(15.0 * xo + Vector3d(0, 0, 10.0)) : Vector3d::Zero());
+      ASSERT_EQ(e->Step(&push, 1), EstimatorStatus::kOk);
+    }
+  }
+  EXPECT_GT(reference.q()[0], p.rest_angle + 0.01);
+  EXPECT_NEAR(est.q()[0], reference.q()[0], 1e-12);
+}
+
 TEST(ObjectEstimator, MirroredDoorGatesOnTheOtherSide) {
   const planner::DoorParameters p = TestDoor();
   ObjectEstimator est(planner::MakeDoor(p), 0.0025);

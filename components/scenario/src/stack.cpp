@@ -281,9 +281,23 @@ YAML::Node MakeLaunch(const planner::Scenario& s, const std::vector<std::string>
     e["contact_source"] = "force";
     for (const auto& o : s.planner.objects) {
       if (o.kind != planner::ObjectKind::kDoor) continue;
-      e["world"] = world_file;  // the open-loop estimate integrates the first door (thesis 3.5)
-      e["door.enabled"] = true;
-      e["door.name"] = o.id;
+      // The open-loop estimate integrates the first door (thesis 3.5) with the planner's model of it, in the
+      // planner's convention (robot on the +y_O side of the panel; /alma/object_state carries this convention).
+      const auto& d = o.door;
+      YAML::Node door;
+      door["enabled"] = true;
+      door["name"] = o.id;
+      door["hinge_position"] = Vec(d.hinge_position);
+      door["yaw"] = d.yaw;
+      door["width"] = d.width;
+      door["height"] = d.height;
+      door["thickness"] = d.thickness;
+      door["mass"] = d.mass;
+      door["stiffness"] = d.stiffness;
+      door["damping"] = d.damping;
+      door["rest_angle"] = d.rest_angle;
+      door["initial_angle"] = o.initial_position.size() > 0 ? o.initial_position[0] : 0.0;
+      e["door"] = door;
       e["manipulation_frame"] = s.planner.manipulation_frames.empty() ? "" : s.planner.manipulation_frames[0];
       break;
     }

@@ -58,6 +58,8 @@ class ObjectEstimator {
   ObjectIntegrator integrator_;
   double max_gap_ = std::numeric_limits<double>::infinity();
   bool mirrored_ = false;
+  planner::ContactKinematics normal_contact_;  ///< a planar contact with its force reduced to the pushing normal part
+  std::array<Eigen::Vector3d, 8> normal_force_{};  ///< per contact: that normal force, at the start of the step
   std::array<bool, 8> active_{};  ///< gate result per contact at the start of the step (first 8 contacts)
   Vector q_, v_, k1q_, k1v_, k2q_, k2v_, k3q_, k3v_, k4q_, k4v_, qs_, vs_, Q_;
   planner::FreeDynamics free_;
