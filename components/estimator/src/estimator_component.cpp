@@ -102,6 +102,8 @@ void EstimatorComponent::DeclareParams(runtime::ParamSchema& s) {
   s.Double("ground_height").Default(0.03).Range(-10, 10).Doc("foot frame height on flat ground (foot radius), m");
   s.Double("foot_radius").Default(0.03).Range(0, 1).Doc("spherical foot radius for the rolling correction, m");
   s.String("contact_source").Default("schedule").OneOf({"schedule", "force"});
+  s.String("truth_door_convention").Default("sim").OneOf({"sim", "planner"})
+      .Doc("use_ground_truth: door angles on the truth topic turn about +z (the simulator's) or -z (the planner's)");
   s.IntList("contact").Default(runtime::ParamValue(std::vector<int64_t>{1, 1, 1, 1})).Size(4).Range(0, 1)
       .Doc("schedule: stance flags LF RF LH RH");
   s.Double("contact_force_threshold").Default(e.contact_force_threshold).Range(0, 1e4).Doc("force: stance if f_z > N");
@@ -189,7 +191,7 @@ void EstimatorComponent::OnConfigure(const runtime::Params& p) {
     d.rest_angle = -d.rest_angle;
     initial_angle = -initial_angle;
   }
-  door_sign_ = from_world ? -1.0 : 1.0;
+  door_sign_ = p.Get<std::string>("truth_door_convention") == "sim" ? -1.0 : 1.0;
   if (door_enabled) {
     if (!from_world) {
       const auto h = p.Get<std::vector<double>>("door.hinge_position");

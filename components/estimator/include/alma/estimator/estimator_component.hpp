@@ -43,7 +43,7 @@ class EstimatorComponent : public runtime::Component {
   std::unique_ptr<StateEstimator> estimator_;
   std::unique_ptr<ObjectEstimator> door_;
   std::string door_name_;
-  double door_sign_ = 1.0;  ///< -1: door from a sim world file (theta_sim = -theta_planner)
+  double door_sign_ = -1.0;  ///< -1: truth doors in the simulator's convention (theta_sim = -theta_planner)
   std::unique_ptr<runtime::Subscription<msg::Imu>> imu_sub_;
   std::unique_ptr<runtime::Subscription<msg::JointState>> joint_sub_;
   std::unique_ptr<runtime::Subscription<msg::RobotState>> truth_robot_sub_;
