@@ -297,6 +297,9 @@ YAML::Node MakeLaunch(const planner::Scenario& s, const std::vector<std::string>
       door["damping"] = d.damping;
       door["rest_angle"] = d.rest_angle;
       door["initial_angle"] = o.initial_position.size() > 0 ? o.initial_position[0] : 0.0;
+      // ALMA C's gripper box (8 cm) reaches 4 cm beside the ARM_EE point, and it is what touches the panel when the
+      // arm comes in at an angle: count contacts within 7 cm of the panel (0.03 missed every push in Bullet).
+      door["contact_gap"] = 0.07;
       e["door"] = door;
       e["manipulation_frame"] = s.planner.manipulation_frames.empty() ? "" : s.planner.manipulation_frames[0];
       break;
