@@ -6,8 +6,9 @@
 // through the participant's discovery callbacks while it runs; for each selected topic a reader of a generic
 // "raw CDR" type is created with the discovered type name and QoS compatible with the writer (reliable for
 // reliable writers, transient-local for transient-local writers, keep-all history), so no sample is dropped on
-// the recorder's side. The DDS callback only copies the payload into a batch; a writer thread writes batches
-// and flushes (chunk closed, fdatasync) every flush_interval.
+// the recorder's side. The DDS callback only appends the payloads to a batch (one reused byte arena, no
+// allocation once warmed up); a writer thread writes batches and flushes (chunk closed, fdatasync) every
+// flush_interval. Zero loss needs the publishers' QoS too (docs/bag.md, "Zero loss").
 #include "alma/recorder/mcap.hpp"
 
 #include <atomic>
