@@ -1,4 +1,7 @@
 alma_add_gtest(recorder_mcap_test SOURCES mcap_test.cpp LIBS alma_recorder LABELS recorder TIMEOUT 120)
+# The take path's byte arena (private raw_type.hpp): exact appends, no allocation once warm.
+alma_add_gtest(recorder_arena_test SOURCES arena_test.cpp LIBS alma_test_allocation fastrtps fastcdr LABELS recorder TIMEOUT 60)
+target_include_directories(recorder_arena_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../dds/src)
 alma_add_fuzzer(fuzz_mcap_reader SOURCES fuzz_mcap_reader.cpp LIBS alma_recorder
   CORPUS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_corpus SECONDS 30)
 
