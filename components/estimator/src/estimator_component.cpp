@@ -113,6 +113,8 @@ void EstimatorComponent::DeclareParams(runtime::ParamSchema& s) {
   s.Double("initial_base_y").Default(0.0).Range(-1e3, 1e3);
   s.String("manipulation_frame").Default("ARM_EE").Doc("frame whose force drives the object estimate (empty: none)");
   s.Double("manipulation_force_threshold").Default(e.manipulation_force_threshold).Range(0, 1e4).Doc("N");
+  s.Double("manipulation_observer_gain").Default(e.manipulation_observer_gain).Range(0, 1e4)
+      .Doc("1/s, momentum observer of the arm's external torques (0: quasi-static)");
   s.Int("max_rejected_samples").Default(100).Range(1, 1000000).Doc("consecutive bad samples before a step error");
   // Open-loop door estimate (planner door model, thesis 3.1).
   s.String("world").Default("").Doc("sim world file: its door (named door.name, else the first) replaces door.*");
@@ -171,6 +173,7 @@ void EstimatorComponent::OnConfigure(const runtime::Params& p) {
   ep.initial_base_y = p.Get<double>("initial_base_y");
   ep.manipulation_frame = p.Get<std::string>("manipulation_frame");
   ep.manipulation_force_threshold = p.Get<double>("manipulation_force_threshold");
+  ep.manipulation_observer_gain = p.Get<double>("manipulation_observer_gain");
   estimator_ = std::make_unique<StateEstimator>(model, ep);
 
   door_.reset();

@@ -63,6 +63,11 @@ StateEstimator::StateEstimator(std::shared_ptr<const model::Model> model, const 
   q_ = m.Neutral();
   v_ = Eigen::VectorXd::Zero(m.nv());
   J_ = Eigen::Matrix<double, 6, Eigen::Dynamic>::Zero(6, m.nv());
+  if (!(params_.manipulation_observer_gain >= 0.0) || !std::isfinite(params_.manipulation_observer_gain)) {
+    throw std::invalid_argument("estimator parameter 'manipulation_observer_gain': expected a finite number >= 0");
+  }
+  M_ = M_prev_ = Eigen::MatrixXd::Zero(m.nv(), m.nv());
+  observer_integral_ = observer_residual_ = observer_tau_ = observer_work_ = Eigen::VectorXd::Zero(m.nv());
   for (int i = 0; i < kNumFeet; ++i) {
     state_.foot_position[i].setZero();
     state_.contact_force[i].setZero();
@@ -74,6 +79,7 @@ StateEstimator::StateEstimator(std::shared_ptr<const model::Model> model, const 
 void StateEstimator::Reset() {
   filter_ = LinearKalmanFilter(params_.kalman);
   state_.converged = false;
+  observer_started_ = false;
 }
 
 EstimatorStatus StateEstimator::Update(const ImuSample& imu, const JointSample& joints,
@@ -129,7 +135,34 @@ EstimatorStatus StateEstimator::Update(const ImuSample& imu, const JointSample& 
     manip_rel_vel = model::FrameVelocity(*model_, data_, manipulation_frame_).head<3>();
     model::FrameJacobian(*model_, data_, manipulation_frame_, J_);
     const Eigen::Matrix<double, 3, 6> Ja = J_.block<3, 6>(0, 6 + 12);  // arm joints 12..17
-    const Eigen::Matrix<double, 6, 1> rhs = g.segment<6>(6 + 12) - joints.tau.segment<6>(12);
+    Eigen::Matrix<double, 6, 1> rhs = g.segment<6>(6 + 12) - joints.tau.segment<6>(12);
+    if (params_.manipulation_observer_gain > 0.0 && dt > 0.0) {
+      // Generalized-momentum observer (De Luca et al.): p = M(q) v, pdot = tau + tau_ext + Mdot v - n(q, v) with
+      // n = C v + g, so r = K (p - p_0 - sum (tau + Mdot v - n + r) dt) follows tau_ext with bandwidth K and
+      // needs no accelerations: the arm's own accelerations are not read as a contact force. The base velocity is
+      // the filter's (previous update); the base rows of r carry the foot forces and are not used.
+      v_.segment<3>(0) = filter_.initialized() ? filter_.base_velocity() : Eigen::Vector3d::Zero();
+      M_ = model::Crba(*model_, data_, q_);
+      const Eigen::VectorXd& n = model::NonlinearEffects(*model_, data_, q_, v_);
+      observer_tau_.setZero();
+      observer_tau_.tail<kNumJoints>() = joints.tau;
+      if (!observer_started_) {
+        observer_integral_.noalias() = M_ * v_;
+        observer_residual_.setZero();
+        M_prev_ = M_;
+        observer_started_ = true;
+      }
+      observer_work_.noalias() = (M_ - M_prev_) * v_;  // Mdot v dt
+      observer_integral_ += observer_work_;
+      observer_integral_ += (observer_tau_ - n + observer_residual_) * dt;
+      observer_residual_.noalias() = M_ * v_;
+      observer_residual_ -= observer_integral_;
+      observer_residual_ *= params_.manipulation_observer_gain;
+      M_prev_ = M_;
+      rhs = observer_residual_.segment<6>(6 + 12);  // tau_ext of the arm = J_arm^T f
+      v_.segment<3>(0).setZero();
+      model::ForwardKinematics(*model_, data_, q_, v_);  // restore the relative kinematics (Crba/nle overwrote them)
+    }
     // f = (J J^T + eps I)^-1 J (g - tau): least squares of J^T f = g - tau (2.3), lightly damped.
     const Eigen::Matrix3d JJt = Ja * Ja.transpose() + 1e-9 * Eigen::Matrix3d::Identity();
     manip_force = JJt.ldlt().solve(Ja * rhs);

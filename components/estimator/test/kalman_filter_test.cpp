@@ -475,16 +475,68 @@ TEST(StateEstimator, NanJointsReturnBadInputAndKeepTheState) {
   EXPECT_EQ(est.filter().state(), x);
 }
 
-TEST(StateEstimator, UpdateDoesNotAllocate) {
-  EstimatorParameters ep;
-  ep.contact_source = ContactSource::kForce;
-  StateEstimator est(AlmaC(), ep);
+// The momentum observer (manipulation_observer_gain) reads the push of a fast-moving arm: the arm swings at 2 Hz
+// with no contact (its joint torques from inverse dynamics), where the quasi-static J^T f = g - tau reads the arm's
+// own accelerations as tens of newtons; then a 25 N push on ARM_EE is added and found.
+TEST(StateEstimator, MomentumObserverSeparatesArmDynamicsFromThePush) {
+  const auto m = AlmaC();
   const StandingTruth t = Standing(Eigen::Quaterniond::Identity(), 0.0, Vector3d(0, 0, 100));
-  ASSERT_EQ(est.Update(t.imu, t.joints, kAllStance), EstimatorStatus::kOk);
-  ASSERT_EQ(est.Update(t.imu, t.joints, kAllStance), EstimatorStatus::kOk);
-  alma::testing::StartCountingAllocations();
-  for (int k = 0; k < 100; ++k) est.Update(t.imu, t.joints, kAllStance);
-  EXPECT_EQ(alma::testing::StopCountingAllocations(), 0u);
+  EstimatorParameters observer_params, static_params;
+  observer_params.manipulation_observer_gain = 50.0;
+  for (auto* ep : {&observer_params, &static_params}) ep->initial_base_x = 0.2, ep->initial_base_y = -0.1;
+  StateEstimator observer(m, observer_params), quasi_static(m, static_params);
+  model::Data<double> d(*m);
+  Eigen::VectorXd q = m->Neutral(), v = Eigen::VectorXd::Zero(m->nv()), a = Eigen::VectorXd::Zero(m->nv());
+  q.segment<3>(0) = t.base;
+  Eigen::Matrix<double, 6, Eigen::Dynamic> J = Eigen::Matrix<double, 6, Eigen::Dynamic>::Zero(6, m->nv());
+  const int ee = m->FrameIndex("ARM_EE");
+  const double dt = 0.001, w = 2.0 * M_PI * 2.0, amplitude = 0.3;
+  const Vector3d push(-25.0, 0.0, 0.0);
+  double worst_observer = 0.0, worst_static = 0.0;
+  for (int k = 0; k < 1200; ++k) {
+    const double time = k * dt;
+    JointSample js = t.joints;
+    for (int j : {13, 14}) {  // shoulder and elbow flexion swing
+      js.q[j] = t.joints.q[j] + amplitude * std::sin(w * time);
+      js.qd[j] = amplitude * w * std::cos(w * time);
+      a[6 + j] = -amplitude * w * w * std::sin(w * time);
+    }
+    q.segment<18>(7) = js.q;
+    v.segment<18>(6) = js.qd;
+    const Eigen::VectorXd tau = model::Rnea(*m, d, q, v, a);
+    js.tau.segment<6>(12) = tau.segment<6>(18);
+    const bool pushing = k >= 800;
+    if (pushing) {
+      model::ForwardKinematics(*m, d, q);
+      J.setZero();
+      model::FrameJacobian(*m, d, ee, J);
+      js.tau.segment<6>(12) -= J.block<3, 6>(0, 18).transpose() * push;  // tau_arm + J^T f = ID
+    }
+    ASSERT_EQ(observer.Update(t.imu, js, kAllStance, dt), EstimatorStatus::kOk);
+    ASSERT_EQ(quasi_static.Update(t.imu, js, kAllStance, dt), EstimatorStatus::kOk);
+    if (k >= 300 && k < 800) {  // swinging freely, after the observer's start-up
+      worst_observer = std::max(worst_observer, observer.state().manipulation_force.norm());
+      worst_static = std::max(worst_static, quasi_static.state().manipulation_force.norm());
+    }
+  }
+  EXPECT_GT(worst_static, 10.0) << "the swing should fool the quasi-static estimate";
+  EXPECT_LT(worst_observer, 2.0);
+  EXPECT_LT((observer.state().manipulation_force - push).norm(), 2.5) << observer.state().manipulation_force.transpose();
+}
+
+TEST(StateEstimator, UpdateDoesNotAllocate) {
+  for (const double observer_gain : {0.0, 50.0}) {
+    EstimatorParameters ep;
+    ep.contact_source = ContactSource::kForce;
+    ep.manipulation_observer_gain = observer_gain;
+    StateEstimator est(AlmaC(), ep);
+    const StandingTruth t = Standing(Eigen::Quaterniond::Identity(), 0.0, Vector3d(0, 0, 100));
+    ASSERT_EQ(est.Update(t.imu, t.joints, kAllStance, 0.001), EstimatorStatus::kOk);
+    ASSERT_EQ(est.Update(t.imu, t.joints, kAllStance, 0.001), EstimatorStatus::kOk);
+    alma::testing::StartCountingAllocations();
+    for (int k = 0; k < 100; ++k) est.Update(t.imu, t.joints, kAllStance, 0.001);
+    EXPECT_EQ(alma::testing::StopCountingAllocations(), 0u) << "observer gain " << observer_gain;
+  }
 }
 
 TEST(StateEstimator, RejectsAModelWithoutTheFootFrames) {

@@ -279,6 +279,9 @@ YAML::Node MakeLaunch(const planner::Scenario& s, const std::vector<std::string>
     // Contact flags from the estimated foot forces: with a fixed all-stance schedule a swinging foot drags the base
     // height estimate by the swing height (8 cm when trotting), and the WBC then pushes the robot off the ground.
     e["contact_source"] = "force";
+    // The arm's push from a momentum observer: the quasi-static J^T f = g - tau read the arm's accelerations as
+    // forces (docs/estimator.md).
+    e["manipulation_observer_gain"] = 50.0;
     for (const auto& o : s.planner.objects) {
       if (o.kind != planner::ObjectKind::kDoor) continue;
       // The open-loop estimate integrates the first door (thesis 3.5) with the planner's model of it, in the

@@ -37,6 +37,9 @@ struct EstimatorParameters {
   /// Manipulation contact frame whose force is estimated from the arm torques (empty: none).
   std::string manipulation_frame = "ARM_EE";
   double manipulation_force_threshold = 5.0;  ///< [N], contact flag of the manipulation frame
+  /// [1/s] bandwidth K of the generalized-momentum observer that estimates the external joint torques of the arm
+  /// (the manipulation force, docs/estimator.md); 0: quasi-static J^T f = g - tau (no arm dynamics).
+  double manipulation_observer_gain = 0.0;
 };
 
 /// One IMU sample (alma::msg::Imu): R_IB, omega in B, specific force in B.
@@ -94,6 +97,11 @@ class StateEstimator {
   model::Data<double> data_;
   Eigen::VectorXd q_, v_;
   Eigen::Matrix<double, 6, Eigen::Dynamic> J_;
+  // Generalized-momentum observer (manipulation_observer_gain > 0): M(q) of the previous update, the integral
+  // p_0 + sum (tau + Mdot v - n + r) dt, the residual r -> tau_ext, and work vectors (all sized at construction).
+  Eigen::MatrixXd M_, M_prev_;
+  Eigen::VectorXd observer_integral_, observer_residual_, observer_tau_, observer_work_;
+  bool observer_started_ = false;
   std::array<int, kNumFeet> frame_;
   int manipulation_frame_ = -1;
   KalmanInput input_;
