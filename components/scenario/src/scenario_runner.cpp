@@ -209,13 +209,16 @@ ObjectSummary Summarize(const planner::PlannerConfig& c, int j, const std::vecto
     out.target.push_back(i < o.target_position.size() ? o.target_position[i] : kNaN);
   }
   // Largest estimate error over the run relative to the largest motion of the object (thesis fig. 3.13).
+  // The motion is measured from the first sample that has a truth (the simulator's first truth arrives after the
+  // monitor's first sample; measuring from that NaN left the range at its 0.05 floor).
   double err = 0, range = 0;
   bool any = false;
+  std::vector<double> start(o.Dofs(), kNaN);
   for (const auto& s : samples) {
     for (int i = 0; i < o.Dofs(); ++i) {
       const double tr = s.truth[off + i], es = s.estimate[off + i];
-      if (std::isfinite(tr) && std::isfinite(samples.front().truth[off + i]))
-        range = std::max(range, std::abs(tr - samples.front().truth[off + i]));
+      if (!std::isfinite(start[i]) && std::isfinite(tr)) start[i] = tr;
+      if (std::isfinite(tr) && std::isfinite(start[i])) range = std::max(range, std::abs(tr - start[i]));
       if (std::isfinite(tr) && std::isfinite(es)) {
         err = std::max(err, std::abs(es - tr));
         any = true;
