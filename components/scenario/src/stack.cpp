@@ -282,6 +282,7 @@ YAML::Node MakeLaunch(const planner::Scenario& s, const std::vector<std::string>
     // The arm's push from a momentum observer: the quasi-static J^T f = g - tau read the arm's accelerations as
     // forces (docs/estimator.md).
     e["manipulation_observer_gain"] = 50.0;
+    e["manipulation_force_threshold"] = 2.0;  // the observer's error on a swinging arm stays below 2 N (its test)
     for (const auto& o : s.planner.objects) {
       if (o.kind != planner::ObjectKind::kDoor) continue;
       // The open-loop estimate integrates the first door (thesis 3.5) with the planner's model of it, in the
