@@ -150,6 +150,24 @@ planner::PlannerConfig ResolvedConfig(const planner::Scenario& s, const model::M
   return planner::ResolveRobotDefaults(model, s.planner);
 }
 
+namespace {
+/// A door's shared description for the simulator's world file and the estimator's parameters: the hinge position
+/// under `position_key`, the panel and its dynamics; angles with `angle_sign` (-1: the simulator's convention).
+void AddDoorDescription(YAML::Node& n, const planner::ObjectConfig& o, const char* position_key, double angle_sign) {
+  const auto& d = o.door;
+  n[position_key] = Vec(d.hinge_position);
+  n["yaw"] = d.yaw;
+  n["width"] = d.width;
+  n["height"] = d.height;
+  n["thickness"] = d.thickness;
+  n["mass"] = d.mass;
+  n["stiffness"] = d.stiffness;
+  n["damping"] = d.damping;
+  n["rest_angle"] = angle_sign * d.rest_angle;
+  n["initial_angle"] = o.initial_position.size() > 0 ? angle_sign * o.initial_position[0] : 0.0;
+}
+}  // namespace
+
 YAML::Node MakeWorld(const planner::Scenario& s, const planner::PlannerConfig& c, const StackSettings& settings) {
   YAML::Node w;
   w["world"]["dt"] = 0.001;
@@ -175,19 +193,9 @@ YAML::Node MakeWorld(const planner::Scenario& s, const planner::PlannerConfig& c
     YAML::Node n;
     n["name"] = o.id;
     if (o.kind == planner::ObjectKind::kDoor) {
-      const auto& d = o.door;
       n["kind"] = "door";
-      n["position"] = Vec(d.hinge_position);
-      n["yaw"] = d.yaw;
-      n["width"] = d.width;
-      n["height"] = d.height;
-      n["thickness"] = d.thickness;
-      n["mass"] = d.mass;
-      n["stiffness"] = d.stiffness;
-      n["damping"] = d.damping;
+      AddDoorDescription(n, o, "position", -1.0);
       n["coulomb"] = settings.door_coulomb;
-      n["rest_angle"] = -d.rest_angle;
-      n["initial_angle"] = o.initial_position.size() > 0 ? -o.initial_position[0] : 0.0;
       YAML::Node range(YAML::NodeType::Sequence);
       range.push_back(-2.5);  // planner angles up to 2.5 rad, and 0.1 rad towards the robot
       range.push_back(0.1);
@@ -287,20 +295,10 @@ YAML::Node MakeLaunch(const planner::Scenario& s, const std::vector<std::string>
       if (o.kind != planner::ObjectKind::kDoor) continue;
       // The open-loop estimate integrates the first door (thesis 3.5) with the planner's model of it, in the
       // planner's convention (robot on the +y_O side of the panel; /alma/object_state carries this convention).
-      const auto& d = o.door;
       YAML::Node door;
       door["enabled"] = true;
       door["name"] = o.id;
-      door["hinge_position"] = Vec(d.hinge_position);
-      door["yaw"] = d.yaw;
-      door["width"] = d.width;
-      door["height"] = d.height;
-      door["thickness"] = d.thickness;
-      door["mass"] = d.mass;
-      door["stiffness"] = d.stiffness;
-      door["damping"] = d.damping;
-      door["rest_angle"] = d.rest_angle;
-      door["initial_angle"] = o.initial_position.size() > 0 ? o.initial_position[0] : 0.0;
+      AddDoorDescription(door, o, "hinge_position", 1.0);
       // ALMA C's gripper box (8 cm) reaches 4 cm beside the ARM_EE point, and it is what touches the panel when the
       // arm comes in at an angle: count contacts within 7 cm of the panel (0.03 missed every push in Bullet).
       door["contact_gap"] = 0.07;
