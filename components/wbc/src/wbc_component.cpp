@@ -238,14 +238,7 @@ void WbcComponent::FillStartupHold() {
     hold_q_ = q_.tail(kNumJoints);
     hold_set_ = true;
   }
-  for (int j = 0; j < kNumJoints; ++j) {
-    out_.mode()[j] = msg::JOINT_MODE_ACTIVE;
-    out_.q_des()[j] = hold_q_(j);
-    out_.qd_des()[j] = 0.0;
-    out_.tau_ff()[j] = 0.0;
-    out_.kp()[j] = hold_kp_;
-    out_.kd()[j] = hold_kd_;
-  }
+  FillJointHold(hold_q_);
   damping_cycles_.fetch_add(1, std::memory_order_relaxed);
 }
 
@@ -255,15 +248,19 @@ void WbcComponent::FillStand() {
     stand_q_ = q_.tail(kNumJoints);
     stand_set_ = true;
   }
+  FillJointHold(stand_q_);
+  stand_cycles_.fetch_add(1, std::memory_order_relaxed);
+}
+
+void WbcComponent::FillJointHold(const Eigen::VectorXd& q_hold) {
   for (int j = 0; j < kNumJoints; ++j) {
     out_.mode()[j] = msg::JOINT_MODE_ACTIVE;
-    out_.q_des()[j] = stand_q_(j);
+    out_.q_des()[j] = q_hold(j);
     out_.qd_des()[j] = 0.0;
     out_.tau_ff()[j] = 0.0;
     out_.kp()[j] = hold_kp_;
     out_.kd()[j] = hold_kd_;
   }
-  stand_cycles_.fetch_add(1, std::memory_order_relaxed);
 }
 
 void WbcComponent::FillActive() {

@@ -87,6 +87,7 @@ class WbcComponent : public runtime::Component {
   void FillStartupHold();
   /// Planner lost (plan_hold_s): joint PD on the joints measured when the stand began.
   void FillStand();
+  void FillJointHold(const Eigen::VectorXd& q_hold);  ///< joint PD to q_hold with the start-up hold gains
 
   std::unique_ptr<model::Model> model_;
   std::unique_ptr<WholeBodyController> wbc_;
