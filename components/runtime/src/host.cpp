@@ -13,6 +13,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cerrno>
 #include <condition_variable>
 #include <cstdio>
@@ -104,6 +105,7 @@ struct ComponentHost::SimClockDriver {
   std::condition_variable ticked;
   alma::msg::SimClock latest{};
   uint64_t ticks = 0;
+  std::atomic<uint64_t> answers{0};
   std::thread thread;
   Publisher<alma::msg::SimClock> ack;
   alma::msg::SimClock answer{};
@@ -211,6 +213,16 @@ Component* ComponentHost::Find(const std::string& name) {
 
 size_t ComponentHost::Size() const { return entries_.size(); }
 
+uint64_t ComponentHost::SimClockTicksReceived() const {
+  if (!sim_clock_) return 0;
+  std::lock_guard<std::mutex> lock(sim_clock_->mutex);
+  return sim_clock_->ticks;
+}
+
+uint64_t ComponentHost::SimClockAnswersSent() const {
+  return sim_clock_ ? sim_clock_->answers.load(std::memory_order_relaxed) : 0;
+}
+
 namespace {
 // One step's loop statistics (the ComponentStatus window).
 // `started`: when this component's Step() began (later than `woke` when one thread steps several components).
@@ -272,6 +284,7 @@ void ComponentHost::RunSimClock() {
       d.answer.step_size(tick.step_size());
       d.ack.Publish(d.answer);
     }
+    d.answers.fetch_add(1, std::memory_order_relaxed);
   }
 }
 

@@ -256,7 +256,7 @@ TEST(Host, SimClockStepsInOrderAndAnswersEveryTick) {
                         {}, "<test>", "wall"),
                std::invalid_argument);
   host.Start();
-  ASSERT_TRUE(testkit::WaitUntil([&] { return acks.MatchedPublishers() > 0; }));
+  ASSERT_TRUE(testkit::WaitUntil([&] { return acks.MatchedPublishers() > 0 && clock.MatchedSubscriptions() > 0; }));
   // Lockstep: tick k is sent again until the host answers it (it does not before both components are active).
   alma::msg::SimClock tick{};
   const int kTicks = 40;
@@ -271,7 +271,9 @@ TEST(Host, SimClockStepsInOrderAndAnswersEveryTick) {
           return !acked.empty() && acked.back() == static_cast<uint64_t>(k);
         },
         testkit::kGenerousTimeout, std::chrono::milliseconds(30)))
-        << "no answer for tick " << k;
+        << "no answer for tick " << k << " (host received " << host.SimClockTicksReceived() << " ticks, sent "
+        << host.SimClockAnswersSent() << " answers; fast " << LifecycleStateName(fast_ptr->State()) << ", slow "
+        << LifecycleStateName(slow_ptr->State()) << "; clock subscribers " << clock.MatchedSubscriptions() << ")";
   }
   host.RequestStop();
   host.Join();

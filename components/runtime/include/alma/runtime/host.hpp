@@ -89,6 +89,9 @@ class ComponentHost {
 
   Component* Find(const std::string& name);
   size_t Size() const;
+  /// `clock: sim` diagnostics: ticks received on the simulation clock topic, and lockstep answers sent.
+  uint64_t SimClockTicksReceived() const;
+  uint64_t SimClockAnswersSent() const;
 
  private:
   struct Entry;
