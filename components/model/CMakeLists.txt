@@ -6,6 +6,7 @@ alma_add_library(alma_model
     src/algorithms_ad.cpp
     src/centroidal_kinematics.cpp
     src/derivatives.cpp
+    src/static_torques.cpp
   PUBLIC_LIBS Eigen3::Eigen
   PRIVATE_LIBS urdfdom::urdfdom_model ${console_bridge_LIBRARIES})
 target_include_directories(alma_model PRIVATE ${urdfdom_INCLUDE_DIRS})

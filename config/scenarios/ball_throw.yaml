@@ -15,9 +15,10 @@ objects:
     target: [1.6, 0.0, 0.05]
     position_weight: 0.0   # no cost on the ball's position: only on where it lands
     velocity_weight: 0.0
-    landing_weight: 300    # running cost on the ballistic landing point, from landing_time on
+    landing_weight: 1000   # running cost on the ballistic landing point, from landing_time on
     landing_time: 1.0      # [s] the ball must be on its way by then (absolute: the horizon cannot postpone it)
     rest_weight: 300       # terminal landing-point weight
+    release_gap: 0.03      # [m] once the hand is this far from the ball it is thrown: no force on it from then on
 planner:
   horizon: 1.0
   dt: 0.0166666667

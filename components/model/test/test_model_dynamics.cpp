@@ -8,6 +8,7 @@
 #include "alma/model/autodiff.hpp"
 #include "alma/model/centroidal_kinematics.hpp"
 #include "alma/model/derivatives.hpp"
+#include "alma/model/static_torques.hpp"
 #include "test_util.hpp"
 
 namespace alma::model::test {
@@ -294,6 +295,49 @@ TEST_P(ModelInvariants, RneaDerivativesMatchFiniteDifferences) {
       dv_fd.col(k) = (tp - Rnea(m, d, q, vm, a)) / (2 * eps);
     }
     EXPECT_LT(RelError(rd.dtau_dv, dv_fd), 1e-6) << c.name;
+  }
+}
+
+// Static torques (planner (2.10)): tau = g(q) - sum_c J_c^T f_c on the chosen joints, analytical derivatives
+// against central finite differences on q (+) dq and against -J_c^T.
+TEST_P(ModelInvariants, StaticTorquesMatchGravityJacobiansAndFiniteDifferences) {
+  const Case& c = GetParam();
+  const Model m = Model::FromUrdfFile(c.path, c.options);
+  std::vector<int> joints;
+  for (int b = 1; b < m.num_bodies(); ++b)
+    if (m.bodies()[b].type == JointType::kRevolute && m.bodies()[b].idx_v >= 0) joints.push_back(m.bodies()[b].idx_v);
+  ASSERT_FALSE(joints.empty());
+  const int nf = static_cast<int>(m.frames().size());
+  const int frames[2] = {nf - 1, nf / 2};
+  StaticTorques st(m, joints, 2);
+  Data<double> d(m);
+  Matrix6X<double> J(6, m.nv());
+  std::mt19937 rng(23);
+  std::normal_distribution<double> n(0.0, 20.0);
+  for (int trial = 0; trial < 5; ++trial) {
+    const Eigen::VectorXd q = RandomConfiguration(m, rng);
+    Eigen::Matrix3Xd f(3, 2);
+    for (int k = 0; k < 6; ++k) f(k % 3, k / 3) = n(rng);
+    auto reference = [&](const Eigen::VectorXd& x) {
+      Eigen::VectorXd tau = Gravity(m, d, x);
+      for (int k = 0; k < 2; ++k) {
+        FrameJacobian(m, d, frames[k], J);
+        tau -= J.topRows<3>().transpose() * f.col(k);
+      }
+      Eigen::VectorXd out(static_cast<int>(joints.size()));
+      for (size_t s = 0; s < joints.size(); ++s) out[static_cast<int>(s)] = tau[joints[s]];
+      return out;
+    };
+    st.Compute(q, frames, f);
+    EXPECT_LT(RelError(st.tau, reference(q)), 1e-12) << c.name;
+    EXPECT_LT(RelError(st.dtau_dq, TangentFiniteDifference(m, q, reference)), 1e-6) << c.name;
+    Gravity(m, d, q);
+    for (int k = 0; k < 2; ++k) {
+      FrameJacobian(m, d, frames[k], J);
+      for (size_t s = 0; s < joints.size(); ++s)
+        EXPECT_LT((st.dtau_df.block<1, 3>(static_cast<int>(s), 3 * k) + J.block<3, 1>(0, joints[s]).transpose()).norm(),
+                  1e-12) << c.name;
+    }
   }
 }
 

@@ -4,6 +4,7 @@
 
 #include "alma/model/algorithms.hpp"
 #include "alma/model/centroidal_kinematics.hpp"
+#include "alma/model/static_torques.hpp"
 #include "alma/model/model.hpp"
 #include "alma/ocp_solver/penalty.hpp"
 #include "alma/planner/euler.hpp"
@@ -25,9 +26,13 @@ using Vector6d = Eigen::Matrix<double, 6, 1>;
 
 struct ContactImplicitProblem::Workspace {
   Workspace(const model::Model& model, const std::vector<std::string>& frames, const Layout& layout,
-            const std::vector<std::unique_ptr<ObjectModel>>& objects)
-      : kin(model, frames), kd(kin.MakeOutput()), data(model) {
+            const std::vector<std::unique_ptr<ObjectModel>>& objects, const std::vector<int>& torque_joints_v)
+      : kin(model, frames), kd(kin.MakeOutput()), data(model),
+        torque(model, torque_joints_v, std::max(1, layout.NumManipulationPoints())) {
     const int nx = layout.nx(), nu = layout.nu(), nv = model.nv(), nf = static_cast<int>(frames.size());
+    point_forces.setZero(3, layout.NumManipulationPoints());
+    point_model_frames.assign(std::max(1, layout.NumManipulationPoints()), 0);
+
     q.setZero(model.nq());
     v.setZero(nv);
     dvb_dx.setZero(6, nx);
@@ -52,6 +57,7 @@ struct ContactImplicitProblem::Workspace {
     zero_joint_velocity.setZero(layout.NumJoints());
     zero_input.setZero(nu);
     pairs.resize(layout.NumPairs());
+    gap_rows.assign(layout.NumPairs(), -1);
     for (int k = 0; k < layout.NumPairs(); ++k) ResizeFor(objects[layout.PairObject(k)]->Dofs(), pairs[k]);
     free.resize(objects.size());
     for (size_t j = 0; j < objects.size(); ++j) ResizeFor(objects[j]->Dofs(), free[j]);
@@ -74,6 +80,10 @@ struct ContactImplicitProblem::Workspace {
   VectorXd f;
   VectorXd zero_joint_velocity, zero_input;
   std::vector<PairQuantities> pairs;
+  std::vector<int> gap_rows;  ///< per pair: its phi >= 0 row in h, or -1
+  model::StaticTorques torque;                ///< arm torque rows of (2.10) and their derivatives
+  Eigen::Matrix3Xd point_forces;              ///< total manipulation force per contact point (on the robot)
+  std::vector<int> point_model_frames;        ///< model frame index per contact point
   std::vector<FreeDynamics> free;
 };
 
@@ -182,6 +192,9 @@ ContactImplicitProblem::ContactImplicitProblem(std::shared_ptr<const model::Mode
   const int npairs = layout_.NumPairs();
   max_equalities_ = 4 * kNumFeet + 7 * npairs;
   max_inequalities_ = kNumFeet + 5 * npairs;
+  if (config_.constraints.arm_torque_limits) max_inequalities_ += 2 * static_cast<int>(arm_joints_.size());
+  open_at_first_node_.assign(npairs, 0);
+  released_.assign(layout_.NumObjects(), 0);
 
   gait_ = Gait::FromName(config_.gait, config_.paw_height);
   gait_.SetLeadIn(config_.gait_lead_in);
@@ -197,8 +210,14 @@ ContactImplicitProblem::ContactImplicitProblem(std::shared_ptr<const model::Mode
     targets_.object_position.push_back(object.target_position);
     targets_.object_velocity.push_back(object.target_velocity);
   }
-  for (int w = 0; w < std::max(1, workers) + 1; ++w)
-    workspaces_.push_back(std::make_unique<Workspace>(*model_, frames_, layout_, objects_));
+  std::vector<int> torque_joints_v;
+  if (config_.constraints.arm_torque_limits)
+    for (int i : arm_joints_) torque_joints_v.push_back(6 + i);
+  for (int w = 0; w < std::max(1, workers) + 1; ++w) {
+    workspaces_.push_back(std::make_unique<Workspace>(*model_, frames_, layout_, objects_, torque_joints_v));
+    for (int p = 0; p < layout_.NumManipulationPoints(); ++p)
+      workspaces_.back()->point_model_frames[p] = workspaces_.back()->kin.frame_indices()[manipulation_frame_[p]];
+  }
 }
 
 ContactImplicitProblem::~ContactImplicitProblem() = default;
@@ -322,12 +341,12 @@ VectorXd ContactImplicitProblem::StaticInput(double t) const {
 
 bool ContactImplicitProblem::EvaluateStage(int k, const VectorXd& x, const VectorXd& u, int worker,
                                            ocp::StageValues& out) {
-  return Evaluate(t0_ + k * config_.dt, x, u, *workspaces_[worker], false, out, nullptr, false);
+  return Evaluate(t0_ + k * config_.dt, x, u, *workspaces_[worker], false, out, nullptr, k == 0);
 }
 
 bool ContactImplicitProblem::LinearizeStage(int k, const VectorXd& x, const VectorXd& u, int worker,
                                             ocp::StageApproximation& out) {
-  return Evaluate(t0_ + k * config_.dt, x, u, *workspaces_[worker], true, out, &out, false);
+  return Evaluate(t0_ + k * config_.dt, x, u, *workspaces_[worker], true, out, &out, k == 0);
 }
 
 bool ContactImplicitProblem::EvaluateTerminal(const VectorXd& x, int worker, ocp::TerminalValues& out) {
@@ -401,7 +420,7 @@ bool ContactImplicitProblem::RobotKinematics(const VectorXd& x, const Eigen::Ref
 }
 
 bool ContactImplicitProblem::Evaluate(double t, const VectorXd& x, const VectorXd& u, Workspace& ws, bool deriv,
-                                      ocp::StageValues& out, ocp::StageApproximation* ap, bool) const {
+                                      ocp::StageValues& out, ocp::StageApproximation* ap, bool initial_node) const {
   const int na = layout_.NumJoints();
   const double dt = config_.dt;
   if (!u.allFinite()) return false;
@@ -555,6 +574,18 @@ bool ContactImplicitProblem::Evaluate(double t, const VectorXd& x, const VectorX
       ne += 2;
       continue;
     }
+    if (KnownOpen(initial_node ? 0 : 1, k)) {
+      // A contact known open (the first node's measured gap, or a ball thrown for good): (2.11) holds exactly,
+      // f_m = 0 and p = 0 (linear in u; the slack relaxation is for the predicted contact changes).
+      out.g.segment<3>(ne) = u.segment<3>(fk);
+      out.g.segment<2>(ne + 3) = u.segment<2>(sk);
+      if (deriv) {
+        ap->D.block<3, 3>(ne, fk).setIdentity();
+        ap->D.block<2, 2>(ne + 3, sk).setIdentity();
+      }
+      ne += 5;
+      continue;
+    }
     if (objects_[j]->IsGeometric()) {
       // Frictionless hard contact with a surface: the manipulation force acts along the normal only, so the
       // complementarity on lambda (2.11) governs the whole force (no force at a distance through tangential parts).
@@ -609,6 +640,7 @@ bool ContactImplicitProblem::Evaluate(double t, const VectorXd& x, const VectorX
     }
     ++ni;
   }
+  std::fill(ws.gap_rows.begin(), ws.gap_rows.end(), -1);
   for (int k = 0; k < layout_.NumPairs(); ++k) {
     const int j = layout_.PairObject(k), f = manipulation_frame_[layout_.PairPoint(k)];
     if (config_.contact_model == ContactModel::kMultiPhase) continue;
@@ -625,6 +657,7 @@ bool ContactImplicitProblem::Evaluate(double t, const VectorXd& x, const VectorX
       ap->Hx.row(ni + 1).segment(iq, n) = pq.dlambda_dq;
       ap->Hu.block<1, 3>(ni + 1, fk) = pq.dlambda_df;
     }
+    ws.gap_rows[k] = ni;
     if (objects_[j]->HasContactFrame()) {
       // The panel is finite: outside its frame the contact point may pass the panel's plane (e.g. the arm above a
       // low door reaching a door behind it). phi + k o >= 0, o = smoothed distance outside the frame (softplus of
@@ -684,6 +717,31 @@ bool ContactImplicitProblem::Evaluate(double t, const VectorXd& x, const VectorX
       }
     }
   }
+  if (cs.arm_torque_limits && !arm_joints_.empty()) {
+    // Arm torque limits (2.10): -tau_max <= g(q) + J_m^T f_m <= tau_max, with f_m the force the arm applies
+    // (here f on the robot, so tau = g(q) - J^T f), static as in the thesis.
+    ws.point_forces.setZero();
+    for (int k = 0; k < layout_.NumPairs(); ++k)
+      ws.point_forces.col(layout_.PairPoint(k)) += u.segment<3>(layout_.ManipulationForce(k));
+    ws.torque.Compute(ws.q, ws.point_model_frames.data(), ws.point_forces);
+    for (size_t s = 0; s < arm_joints_.size(); ++s) {
+      const int row = static_cast<int>(s);
+      const double tau = ws.torque.tau[row], limit = cs.arm_torque_scale * model_->effort_limit()[arm_joints_[s]];
+      out.h[ni] = limit - tau;
+      out.h[ni + 1] = limit + tau;
+      if (deriv) {
+        ap->Hx.row(ni).setZero();
+        TangentToState(-ws.torque.dtau_dq.row(row), ws.T, na, ap->Hx.row(ni));
+        ap->Hx.row(ni + 1) = -ap->Hx.row(ni);
+        for (int k = 0; k < layout_.NumPairs(); ++k) {
+          const int fk = layout_.ManipulationForce(k), c = layout_.PairPoint(k);
+          ap->Hu.block<1, 3>(ni, fk) = -ws.torque.dtau_df.block<1, 3>(row, 3 * c);
+          ap->Hu.block<1, 3>(ni + 1, fk) = ws.torque.dtau_df.block<1, 3>(row, 3 * c);
+        }
+      }
+      ni += 2;
+    }
+  }
   out.num_inequalities = ni;
 
   // ---- cost (2.4) ------------------------------------------------------------------------------------------------
@@ -693,6 +751,19 @@ bool ContactImplicitProblem::Evaluate(double t, const VectorXd& x, const VectorX
   if (config_.contact_model == ContactModel::kComplementarity)
     for (int k = 0; k < layout_.NumPairs(); ++k)
       if (!objects_[layout_.PairObject(k)]->IsGeometric()) AddPointMassContactCost(k, x, u, ws, deriv, dt, cost, ap);
+  const double wp = dt * config_.weights.penetration;
+  if (config_.contact_model == ContactModel::kComplementarity && wp > 0.0) {
+    for (int k = 0; k < layout_.NumPairs(); ++k) {
+      const int row = ws.gap_rows[k];
+      if (row < 0 || out.h[row] >= 0.0) continue;
+      // w min(0, phi)^2 on the gap row of (2.11) (with the panel-edge relaxation), Gauss-Newton Hessian.
+      const double phi = out.h[row];
+      cost += wp * phi * phi;
+      if (!deriv) continue;
+      ap->q.noalias() += (2.0 * wp * phi) * ap->Hx.row(row).transpose();
+      ap->Q.noalias() += (2.0 * wp) * ap->Hx.row(row).transpose() * ap->Hx.row(row);
+    }
+  }
   out.cost = cost;
   return std::isfinite(cost) && out.g.head(ne).allFinite() && out.h.head(ni).allFinite();
 }
@@ -981,6 +1052,47 @@ void ContactImplicitProblem::Diagnose(const VectorXd& x, const VectorXd& u, std:
     d.force = contact.force;
     d.frame_coordinates = pq.frame_coordinates;
   }
+}
+
+void ContactImplicitProblem::ObserveMeasuredState(const VectorXd& x) {
+  const int npairs = layout_.NumPairs();
+  std::fill(open_at_first_node_.begin(), open_at_first_node_.end(), 0);
+  if (config_.contact_model != ContactModel::kComplementarity) return;
+  Workspace& ws = *workspaces_.back();
+  if (!RobotKinematics(x, ws.zero_joint_velocity, ws, false)) return;
+  for (int k = 0; k < npairs; ++k) {
+    const int j = layout_.PairObject(k), f = manipulation_frame_[layout_.PairPoint(k)];
+    ContactKinematics contact{ws.kd.frame_position[f], ws.frame_velocity[f], Vector3d::Zero()};
+    objects_[j]->EvaluatePair(x.data() + layout_.ObjectPosition(j), x.data() + layout_.ObjectVelocity(j), contact,
+                              ws.pairs[k]);
+    if (objects_[j]->IsGeometric()) ws.pairs[k].gap -= ManipulationRadius(layout_.PairPoint(k));
+    const double open_gap = config_.constraints.open_contact_gap;
+    open_at_first_node_[k] = open_gap > 0.0 && ws.pairs[k].gap > open_gap;
+  }
+  for (int j = 0; j < layout_.NumObjects(); ++j) {
+    const double release_gap = config_.objects[j].release_gap;
+    if (release_gap <= 0.0 || released_[j]) continue;
+    bool all_apart = true;
+    for (int i = 0; i < layout_.NumManipulationPoints(); ++i)
+      all_apart = all_apart && ws.pairs[layout_.Pair(i, j)].gap > release_gap;
+    released_[j] = all_apart;
+  }
+}
+
+bool ContactImplicitProblem::KnownOpen(int k, int pair) const {
+  return released_[layout_.PairObject(pair)] || (k == 0 && open_at_first_node_[pair]);
+}
+
+bool ContactImplicitProblem::ZeroKnownOpenContacts(int k, VectorXd& u) const {
+  bool changed = false;
+  for (int pair = 0; pair < layout_.NumPairs(); ++pair) {
+    if (!KnownOpen(k, pair)) continue;
+    changed = changed || !u.segment<3>(layout_.ManipulationForce(pair)).isZero(0.0) ||
+              !u.segment<2>(layout_.Slack(pair)).isZero(0.0);
+    u.segment<3>(layout_.ManipulationForce(pair)).setZero();
+    u.segment<2>(layout_.Slack(pair)).setZero();
+  }
+  return changed;
 }
 
 Vector3d ContactImplicitProblem::FramePosition(const VectorXd& x, const std::string& frame) const {

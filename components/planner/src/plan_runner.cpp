@@ -217,7 +217,17 @@ PlanRunResult RunPlan(const Scenario& scenario, bool verbose) {
         std::cerr << "t " << t << " solve " << mpc.statistics().solve_ms.back() << " ms, status "
                   << ocp::ToString(mpc.statistics().last_status) << ", cost " << mpc.LastResult().cost << ", merit "
                   << mpc.LastResult().merit << ", |g| " << mpc.LastResult().max_equality_violation << ", h- "
-                  << mpc.LastResult().max_inequality_violation << ", dep " << mpc.LastResult().dependent_equalities << ", z " << x[Layout::kBasePosition + 2] << "\n";
+                  << mpc.LastResult().max_inequality_violation << ", dep " << mpc.LastResult().dependent_equalities << ", z " << x[Layout::kBasePosition + 2];
+      if (verbose && l.NumPairs() > 0) {
+        std::vector<ContactImplicitProblem::PairDiagnostics> d0, d1, d2;
+        const Plan& p = mpc.plan();
+        problem->Diagnose(p.x[0], p.u[0], d0);
+        problem->Diagnose(p.x[1], p.u[1], d1);
+        problem->Diagnose(p.x[2], p.u[2], d2);
+        std::cerr << ", first pair gap/force at plan nodes 0 " << d0[0].gap << "/" << d0[0].normal_force << ", 1 " << d1[0].gap << "/"
+                  << d1[0].normal_force << ", 2 " << d2[0].gap << "/" << d2[0].normal_force << ", step " << (mpc.LastResult().iteration_timings.empty() ? -1.0 : mpc.LastResult().iteration_timings.back().step);
+      }
+      if (verbose) std::cerr << "\n";
     }
     if (!mpc.plan().valid) throw std::runtime_error("planner: the first MPC solve failed");
     if (run.feedback) {

@@ -194,6 +194,8 @@ ObjectConfig ReadObject(MapReader r) {
   o.landing_time = r.Number("landing_time", o.landing_time, 0, 1e4);
   if (o.landing_time > 0 && o.kind != ObjectKind::kBall) r.Fail("landing_time", "only balls have a landing point");
   o.attached_to = r.String("attached_to", "");
+  o.release_gap = r.Number("release_gap", o.release_gap, 0, 10);
+  if (o.release_gap > 0 && o.kind != ObjectKind::kBall) r.Fail("release_gap", "only balls are released");
   if (!o.attached_to.empty() && o.kind != ObjectKind::kBall) r.Fail("attached_to", "only balls can start attached to a contact frame");
   r.Finish();
   return o;
@@ -221,6 +223,7 @@ void ReadWeights(MapReader r, CostWeights& w) {
   w.arm_joint_velocity = r.Number("arm_joint_velocity", w.arm_joint_velocity, 0, 1e8);
   w.slack = r.Number("slack", w.slack, 0, 1e12);
   w.slack_l1 = r.Number("slack_l1", w.slack_l1, 0, 1e12);
+  w.penetration = r.Number("penetration", w.penetration, 0, 1e12);
   w.slack_l1_smoothing = r.Number("slack_l1_smoothing", w.slack_l1_smoothing, 1e-9, 10);
   w.terminal_scale = r.Number("terminal_scale", w.terminal_scale, 0, 1e6);
   r.Finish();
@@ -393,7 +396,10 @@ Scenario LoadScenario(const std::string& name_or_file, const std::vector<std::st
     cs.arm_velocity_limits = c.Bool("arm_velocity_limits", cs.arm_velocity_limits);
     cs.joint_position_limits = c.Bool("joint_position_limits", cs.joint_position_limits);
     cs.door_frame = c.Bool("door_frame", cs.door_frame);
+    cs.arm_torque_limits = c.Bool("arm_torque_limits", cs.arm_torque_limits);
     cs.complementarity_bound = c.Number("complementarity_bound", cs.complementarity_bound, 0, 100);
+    cs.open_contact_gap = c.Number("open_contact_gap", cs.open_contact_gap, 0, 10);
+    cs.arm_torque_scale = c.Number("arm_torque_scale", cs.arm_torque_scale, 0.01, 10);
     cs.joint_limit_margin = c.Number("joint_limit_margin", cs.joint_limit_margin, 0, 0.5);
     cs.bound_barrier_mu = c.Number("bound_barrier_mu", cs.bound_barrier_mu, 1e-8, 10);
     cs.bound_barrier_delta = c.Number("bound_barrier_delta", cs.bound_barrier_delta, 1e-8, 1);

@@ -107,6 +107,14 @@ class ContactImplicitProblem final : public ocp::Problem {
     Eigen::Vector3d frame_coordinates = Eigen::Vector3d::Zero();
   };
   void Diagnose(const Eigen::VectorXd& x, const Eigen::VectorXd& u, std::vector<PairDiagnostics>& pairs) const;
+  /// Contact modes known from the measured state x before a solve: marks balls released for good (release_gap)
+  /// and records which pairs are open at the first node (constraints.open_contact_gap). Allocation-free.
+  void ObserveMeasuredState(const Eigen::VectorXd& x);
+  /// Zeroes the manipulation forces and slacks of the pairs known to be open at node k (see ObserveMeasuredState),
+  /// so that a warm start already satisfies that node's exact (2.11). Returns true if u changed.
+  bool ZeroKnownOpenContacts(int k, Eigen::VectorXd& u) const;
+  /// Whether pair `pair` is known open at node k: (2.11) then holds exactly there, f_m = 0, p = 0.
+  bool KnownOpen(int k, int pair) const;
   /// World position of a frame at state x (for plots and metrics).
   Eigen::Vector3d FramePosition(const Eigen::VectorXd& x, const std::string& frame) const;
   /// Continuous-time flow map f(x, u) at time t (used by the planner-model plant of `alma plan`).
@@ -119,7 +127,7 @@ class ContactImplicitProblem final : public ocp::Problem {
   bool RobotKinematics(const Eigen::VectorXd& x, const Eigen::Ref<const Eigen::VectorXd>& vj, Workspace& ws,
                        bool derivatives) const;
   bool Evaluate(double t, const Eigen::VectorXd& x, const Eigen::VectorXd& u, Workspace& ws, bool derivatives,
-                ocp::StageValues& values, ocp::StageApproximation* approx, bool terminal_cost_only) const;
+                ocp::StageValues& values, ocp::StageApproximation* approx, bool initial_node) const;
   void AddCost(double t, const Eigen::VectorXd& x, const Eigen::VectorXd& u, Workspace& ws, bool derivatives,
                double scale, bool state_terms_only, double& cost, Eigen::VectorXd* q, Eigen::VectorXd* r,
                Eigen::MatrixXd* Q, Eigen::MatrixXd* R) const;
@@ -140,6 +148,8 @@ class ContactImplicitProblem final : public ocp::Problem {
   Gait gait_;
   TaskTargets targets_;
   double t0_ = 0.0;
+  std::vector<char> open_at_first_node_;  ///< per pair, from ObserveMeasuredState
+  std::vector<char> released_;            ///< per object: a ball thrown for good
   int nodes_ = 0;
   int max_equalities_ = 0, max_inequalities_ = 0;
   // Frames evaluated by the kinematics: feet, manipulation points, end-effector (unique list).

@@ -37,6 +37,10 @@ struct ObjectConfig {
   double landing_time = 0.0;
   /// Ball only: start held at this contact frame (initial position = the frame's position), e.g. ARM_EE.
   std::string attached_to;
+  /// Ball only, [m] > 0: once the measured gap of every pair on the ball exceeds this, the ball is thrown for good:
+  /// no manipulation force on it at any node from then on (a flying ball is not caught back). The release time
+  /// itself stays the planner's choice. 0: off.
+  double release_gap = 0.0;
   /// Weight of this object's complementarity slacks (2.11); < 0 means planner.weights.slack. The gap and force
   /// scales differ between objects (a held ball against a pushed door), and so does the price of force at a distance.
   double slack_weight = -1.0;
@@ -68,6 +72,9 @@ struct CostWeights {
   double slack = 1e3;               ///< R on the complementarity slacks p (2.11)
   double slack_l1 = 0.0;            ///< weight of a smoothed l1 (exact) penalty on the slacks
   double slack_l1_smoothing = 1e-3; ///< its smoothing [N m]
+  /// One-sided quadratic penalty w min(0, phi)^2 on the gap of planar objects, next to the barrier of phi >= 0
+  /// (2.11): the force is an input, so nothing else makes a penetration cost anything.
+  double penetration = 1e9;
   double terminal_scale = 10.0;     ///< Phi_f = terminal_scale * (state terms of Phi)
 };
 
@@ -78,10 +85,16 @@ struct ConstraintSettings {
   bool arm_velocity_limits = true;    ///< (2.10) first row
   bool joint_position_limits = true;  ///< keep q_j inside the URDF limits
   bool door_frame = true;             ///< (2.10) third row: contact only inside the door frame
+  bool arm_torque_limits = true;      ///< (2.10) second row: |g(q) + J_m^T f_m| <= tau_max on the arm joints
+  double arm_torque_scale = 1.0;      ///< tau_max = this * the URDF effort limit
   /// [N m] > 0: phi lambda <= this bound for planar objects (Scholtes' relaxation of the complementarity (2.11),
   /// an inequality next to the penalised slack p1), so a pushing force needs contact; 0: off (the slack alone).
   /// Experimental (docs/planner.md): 0.02 pushes in contact for the default door, diverges for other doors.
   double complementarity_bound = 0.0;
+  /// [m] > 0: at the first node, whose state is the measured one, a pair whose gap exceeds this is open and
+  /// (2.11) holds exactly there: f_m = 0 and p = 0 (linear in u, nothing to relax). The slack relaxation stays on
+  /// the predicted nodes, where it lets the solver find the contact. 0: off.
+  double open_contact_gap = 0.01;
   double joint_limit_margin = 0.05;   ///< [rad] inside the URDF range
   double bound_barrier_mu = 1e-2;     ///< relaxed barrier of the simple bounds (joint limits, arm velocities)
   double bound_barrier_delta = 1e-3;
