@@ -196,7 +196,8 @@ ContactImplicitProblem::ContactImplicitProblem(std::shared_ptr<const model::Mode
   open_at_first_node_.assign(npairs, 0);
   released_.assign(layout_.NumObjects(), 0);
 
-  gait_ = Gait::FromName(config_.gait, config_.paw_height);
+  gait_ = config_.gait_phases.empty() ? Gait::FromName(config_.gait, config_.paw_height)
+                                     : Gait(config_.gait, config_.gait_phases, config_.gait_swing_height);
   gait_.SetLeadIn(config_.gait_lead_in);
   targets_.alpha = config_.weights.alpha;
   targets_.base_position = config_.base_target_position;

@@ -74,6 +74,10 @@ void PlannerComponent::OnCleanup() {
   started_ = false;
 }
 
+namespace {
+constexpr int kSolveFaultCodeBase = 800;
+}  // namespace
+
 runtime::StepStatus PlannerComponent::Step(const runtime::StepContext& step_in) {
   runtime::StepContext step = step_in;
   if (sim_clock_) {  // simulation time: wait for the first tick
@@ -143,6 +147,17 @@ runtime::StepStatus PlannerComponent::Step(const runtime::StepContext& step_in) 
   const Eigen::VectorXd x = problem_->StateFromMeasurement(pos, quat, v, w, qj, qdj, object_q_, object_v_);
   const double t = (step.now_ns - start_ns_) * 1e-9;
   const bool ok = mpc_->Update(t, x);
+  // A failed update keeps the last good plan (published below) and shows on ComponentStatus:
+  // error_code 800 + the solver status, last_error the status name; the next good update clears it.
+  if (ok) {
+    ReportFault(0, nullptr);
+  } else {
+    const ocp::SolveStatus st = mpc_->LastResult().status;
+    const bool solver_failed = st == ocp::SolveStatus::kNumericalFailure || st == ocp::SolveStatus::kInvalidInput ||
+                               st == ocp::SolveStatus::kLineSearchFailed;
+    ReportFault(kSolveFaultCodeBase + static_cast<int>(st),
+                solver_failed ? ocp::ToString(st) : "MPC update rejected (cost jump or non-finite plan)");
+  }
   if (!mpc_->plan().valid) return runtime::StepStatus::Ok();  // nothing good to publish yet
   FillPlan(start_ns_ + static_cast<uint64_t>(mpc_->plan().t0 * 1e9), step.cycle, ok);
   return plan_pub_->Publish(plan_) ? runtime::StepStatus::Ok()

@@ -362,14 +362,37 @@ Scenario LoadScenario(const std::string& name_or_file, const std::vector<std::st
   p.horizon = planner.Number("horizon", p.horizon, 0.05, 10);
   p.dt = planner.Number("dt", p.dt, 1e-3, 0.2);
   if (p.Nodes() < 2) planner.Fail("dt", "the horizon must hold at least 2 nodes");
-  p.gait = planner.String("gait", p.gait);
+  if (const YAML::Node g = planner.Raw("gait"); g && g.IsMap()) {
+    // Custom mode schedule (2.9): gait: {phases: [{stance: [LF, RF, LH, RH], duration: s}, ...], swing_height: m}
+    MapReader gait = planner.Child("gait");
+    const YAML::Node phases = gait.Raw("phases");
+    if (!phases || !phases.IsSequence() || phases.size() == 0)
+      gait.Fail("phases", "expected a non-empty list of {stance: [LF, RF, LH, RH], duration: s}");
+    for (size_t i = 0; i < phases.size(); ++i) {
+      MapReader phase(phases[i], gait.Path("phases[" + std::to_string(i) + "]"), file);
+      const Eigen::VectorXd stance = phase.Vector("stance", Eigen::VectorXd(), kNumFeet, true);
+      GaitPhase gp;
+      for (int f = 0; f < kNumFeet; ++f) {
+        if (stance[f] != 0.0 && stance[f] != 1.0) phase.Fail("stance", "expected 0 (swing) or 1 (stance) per foot");
+        gp.stance[f] = stance[f] == 1.0;
+      }
+      gp.duration = phase.Number("duration", 0.0, 1e-3, 100, true);
+      phase.Finish();
+      p.gait_phases.push_back(gp);
+    }
+    p.gait = "custom";
+    p.gait_swing_height = gait.Number("swing_height", p.gait_swing_height, 0, 0.5);
+    gait.Finish();
+  } else {
+    p.gait = planner.String("gait", p.gait);
+    try {
+      Gait::FromName(p.gait);
+    } catch (const std::invalid_argument& e) {
+      planner.Fail("gait", e.what());
+    }
+  }
   p.gait_lead_in = planner.Number("gait_lead_in", p.gait_lead_in, 0, 100);
   p.paw_height = planner.Number("paw_height", p.paw_height, 0, 0.5);
-  try {
-    Gait::FromName(p.gait);
-  } catch (const std::invalid_argument& e) {
-    planner.Fail("gait", e.what());
-  }
   p.manipulation_frames = planner.Strings("contacts", p.manipulation_frames);
   {
     const Eigen::VectorXd radii = planner.Vector("contact_radii", Eigen::VectorXd(), -1);

@@ -10,6 +10,9 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <cmath>
+#include <limits>
+#include <mutex>
 #include <thread>
 
 ALMA_REGISTER_COMPONENT(alma::planner::PlannerComponent, "planner", "contact-implicit MPC (test registration)");
@@ -97,6 +100,63 @@ TEST(PlannerComponent, FollowsSimulationTime) {
   msg::MpcPlan plan;
   ASSERT_TRUE(plan_sub.Latest(plan));
   EXPECT_NEAR(static_cast<double>(plan.t0_ns()), 7e9, 1.0);  // stamped in simulation time
+  host.RequestStop();
+  host.Join();
+  EXPECT_FALSE(host.AnyFailed());
+}
+
+// A failed update (here: a non-finite measurement) keeps the last good plan, reports the failure in the plan's
+// solver_status and on ComponentStatus, and the next good measurement clears it.
+TEST(PlannerComponent, FailedUpdateKeepsTheLastPlanAndIsReported) {
+  testkit::ShmGuard shm;
+  Participant test_side("test", testkit::IsolatedTransport());
+  Publisher<msg::RobotState> state_pub(test_side, "/alma/robot_state", QosProfile::kState);
+  Subscription<msg::MpcPlan> plan_sub(test_side, "/alma/mpc_plan", QosProfile::kPlan);
+  std::mutex status_mutex;
+  msg::ComponentStatus status{};
+  Subscription<msg::ComponentStatus> status_sub(test_side, kComponentStatusTopic, QosProfile::kStatus,
+                                                [&](const msg::ComponentStatus& st) {
+                                                  if (std::string(st.name()) != "planner") return;
+                                                  std::lock_guard<std::mutex> lock(status_mutex);
+                                                  status = st;
+                                                });
+  Participant host_side("host", testkit::IsolatedTransport());
+  ComponentHost host(host_side);
+  host.Add({"planner", "planner", YAML::Load("scenario: door_push_arm"), "<test>", ""});
+  host.Start();
+  const PlannerConfig c = StandingConfig();
+  const msg::RobotState good = StandingRobotState(c);
+  ASSERT_TRUE(testkit::WaitUntil([&] { return state_pub.MatchedSubscriptions() > 0; }));
+  ASSERT_TRUE(testkit::WaitUntil([&] {
+    state_pub.Publish(good);
+    return plan_sub.Count() >= 2;
+  }, std::chrono::seconds(60)));
+  msg::MpcPlan last_good;
+  ASSERT_TRUE(plan_sub.Latest(last_good));
+  msg::RobotState bad = good;
+  bad.q()[3] = std::numeric_limits<double>::quiet_NaN();
+  msg::MpcPlan plan;
+  ASSERT_TRUE(testkit::WaitUntil([&] {
+    state_pub.Publish(bad);
+    return plan_sub.Latest(plan) && plan.solver_status() < 0;
+  }, testkit::kGenerousTimeout)) << "no failed update reported in MpcPlan.solver_status";
+  for (size_t i = 0; i < plan.x().size(); ++i) EXPECT_TRUE(std::isfinite(plan.x()[i])) << i;
+  EXPECT_LE(plan.t0_ns(), last_good.t0_ns() + 20'000'000ull);  // still a plan from before the bad state
+  ASSERT_TRUE(testkit::WaitUntil([&] {
+    state_pub.Publish(bad);
+    std::lock_guard<std::mutex> lock(status_mutex);
+    return status.error_code() >= 800 && status.error_code() < 900;
+  }, testkit::kGenerousTimeout)) << "no planner fault on ComponentStatus";
+  {
+    std::lock_guard<std::mutex> lock(status_mutex);
+    EXPECT_EQ(status.state(), msg::LIFECYCLE_ACTIVE);
+    EXPECT_FALSE(std::string(status.last_error()).empty());
+  }
+  ASSERT_TRUE(testkit::WaitUntil([&] {
+    state_pub.Publish(good);
+    std::lock_guard<std::mutex> lock(status_mutex);
+    return status.error_code() == 0;
+  }, testkit::kGenerousTimeout)) << "the fault was not cleared by a good update";
   host.RequestStop();
   host.Join();
   EXPECT_FALSE(host.AnyFailed());

@@ -123,6 +123,49 @@ TEST(Scenario, UnknownContactFrameIsAClearErrorWhenTheProblemIsBuilt) {
   }
 }
 
+// A custom mode schedule (2.9) from the file: a crawl that lifts one foot at a time.
+TEST(Scenario, CustomGaitScheduleFromTheFile) {
+  const std::string crawl = R"(
+name: crawl
+robot: {urdf: config/robot/alma_c.urdf}
+planner:
+  horizon: 1.0
+  dt: 0.02
+  gait:
+    swing_height: 0.05
+    phases:
+      - {stance: [0, 1, 1, 1], duration: 0.3}
+      - {stance: [1, 1, 1, 1], duration: 0.1}
+      - {stance: [1, 1, 1, 0], duration: 0.3}
+      - {stance: [1, 1, 1, 1], duration: 0.1}
+run: {duration: 1.0}
+)";
+  const Scenario s = LoadScenario(Write("crawl", crawl));
+  ASSERT_EQ(s.planner.gait_phases.size(), 4u);
+  EXPECT_EQ(s.planner.gait, "custom");
+  EXPECT_DOUBLE_EQ(s.planner.gait_swing_height, 0.05);
+  auto model = std::make_shared<const model::Model>(
+      model::Model::FromUrdfFile(s.planner.urdf_path, model::ModelOptions::AlmaC()));
+  const ContactImplicitProblem problem(model, ResolveRobotDefaults(*model, s.planner));
+  EXPECT_EQ(problem.Stance(0.1), (StanceFlags{false, true, true, true}));
+  EXPECT_EQ(problem.Stance(0.35), (StanceFlags{true, true, true, true}));
+  EXPECT_EQ(problem.Stance(0.5), (StanceFlags{true, true, true, false}));
+  EXPECT_EQ(problem.Stance(0.9), (StanceFlags{false, true, true, true}));  // periodic: 0.8 s
+  // Bad schedules name the entry.
+  std::string bad = crawl;
+  bad.replace(bad.find("[0, 1, 1, 1]"), 12, "[0, 2, 1, 1]");
+  ExpectError(Write("crawl_bad", bad), {}, "planner.gait.phases[0].stance: expected 0 (swing) or 1 (stance) per foot");
+  std::string no_duration = crawl;
+  no_duration.replace(no_duration.find(", duration: 0.3}"), 16, "}");
+  ExpectError(Write("crawl_nodur", no_duration), {}, "planner.gait.phases[0].duration: missing required key");
+  std::string empty = R"(
+name: crawl
+robot: {urdf: config/robot/alma_c.urdf}
+planner: {gait: {phases: []}}
+)";
+  ExpectError(Write("crawl_empty", empty), {}, "planner.gait.phases: expected a non-empty list");
+}
+
 TEST(Scenario, BuiltinsLoad) {
   const auto names = BuiltinScenarios();
   EXPECT_FALSE(names.empty());

@@ -115,7 +115,9 @@ struct PlannerConfig {
 
   double horizon = 1.0;  ///< T [s]
   double dt = 1.0 / 60;  ///< node spacing [s]; N = round(T / dt)
-  std::string gait = "stance";
+  std::string gait = "stance";  ///< a named gait (Gait::FromName), or "custom" with gait_phases
+  std::vector<GaitPhase> gait_phases;  ///< custom mode schedule (gait: {phases: [...]}), one period
+  double gait_swing_height = 0.08;     ///< [m] custom schedule: apex of a swinging foot
   double gait_lead_in = 0.0;  ///< [s] all feet stand this long before the gait starts (Gait::SetLeadIn)
   double paw_height = 0.0;    ///< [m] paw-up gaits: height the lifted foot is raised to
 
