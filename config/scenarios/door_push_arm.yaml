@@ -40,3 +40,4 @@ criteria:
   - {name: max_penetration_m, metric: max_penetration, object: door, threshold: 0.005}
   - {name: max_pulling_force_n, metric: max_pulling_force, object: door, threshold: 0.5}
   - {name: peak_push_force_n, metric: peak_normal_force, object: door, threshold: 2.0, at_least: true}
+  - {name: force_weighted_gap_m, metric: force_weighted_gap, object: door, threshold: 0.005}  # pushes in contact

@@ -30,3 +30,4 @@ run:
 criteria:
   - {name: door_angle_error, metric: object_final_error, object: door, threshold: 0.05}
   - {name: max_penetration_m, metric: max_penetration, object: door, threshold: 0.005}
+  - {name: force_weighted_gap_m, metric: force_weighted_gap, object: door, threshold: 0.005}  # pushes in contact

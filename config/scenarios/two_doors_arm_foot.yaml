@@ -48,3 +48,5 @@ run:
 criteria:
   - {name: door1_angle_error, metric: object_final_error, object: door1, threshold: 0.05}
   - {name: door2_angle_error, metric: object_final_error, object: door2, threshold: 0.05}
+  - {name: door1_force_weighted_gap_m, metric: force_weighted_gap, object: door1, threshold: 0.005}
+  - {name: door2_force_weighted_gap_m, metric: force_weighted_gap, object: door2, threshold: 0.005}

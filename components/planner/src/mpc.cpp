@@ -44,7 +44,6 @@ bool Mpc::Update(double t, const Eigen::VectorXd& x) {
   const double dt = problem_->config().dt;
   ocp::SolverSettings s = solver_->Settings();
   double t_solve = t;
-  problem_->ObserveMeasuredState(x);  // contact modes known from the measurement (open gaps, thrown balls)
   if (!started_) {
     // Cold start: hold the current state, static inputs (weight on the stance feet, everything else zero).
     std::vector<Eigen::VectorXd> xs(N + 1, x), us(N);
@@ -69,6 +68,8 @@ bool Mpc::Update(double t, const Eigen::VectorXd& x) {
     RepairShiftedStages(source_t0, shift);
     // The first node's state is the measured x: open pairs get no force there (exact (2.11), see
     // constraints.open_contact_gap), already in the warm start, so that a shortened line-search step keeps it.
+    // (The cold start keeps the relaxed rows: its static inputs have no manipulation force.)
+    problem_->ObserveMeasuredState(x);
     for (int k = 0; k < N; ++k) {
       tail_input_ = solver_->Solution().u[k];
       if (problem_->ZeroKnownOpenContacts(k, tail_input_)) solver_->SetSolutionInput(k, tail_input_);

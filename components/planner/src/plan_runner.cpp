@@ -132,6 +132,19 @@ double Metric(const Criterion& c, const Scenario& s, const ContactImplicitProble
       }
     return worst;
   }
+  if (c.metric == "force_weighted_gap") {
+    // Mean gap while force acts, weighted by the normal force (m): 0 for pushes in contact only (2.11).
+    double weighted = 0.0, total = 0.0;
+    for (const auto& sample : r.samples)
+      for (int k = 0; k < l.NumPairs(); ++k) {
+        if (!pair_selected(k)) continue;
+        const auto& d = sample.pairs[k];
+        const double f = std::max(0.0, d.normal_force);
+        weighted += f * std::max(0.0, d.gap);
+        total += f;
+      }
+    return total > 0.0 ? weighted / total : 0.0;
+  }
   if (c.metric == "landing_error") {
     if (object < 0 || p.object(object).Kind() != ObjectKind::kBall)
       throw ScenarioError(s.file + ": criterion '" + c.name + "': landing_error needs a ball object");
@@ -162,7 +175,8 @@ double Metric(const Criterion& c, const Scenario& s, const ContactImplicitProble
   }
   throw ScenarioError(s.file + ": criterion '" + c.name + "': unknown metric '" + c.metric +
                       "' (known: object_final_error, max_penetration, max_pulling_force, peak_normal_force, "
-                      "max_complementarity, max_force_at_distance, landing_error, release_time, final_base_error)");
+                      "max_complementarity, max_force_at_distance, force_weighted_gap, landing_error, release_time, "
+                      "final_base_error)");
 }
 
 }  // namespace

@@ -77,10 +77,8 @@ TEST(PlannerClosedLoop, TrotKeepsItsNodeGridUnderUpdateJitter) {
   EXPECT_LT(max_height_error, 0.03);
 }
 
-// Ball throw (thesis 3.4.2): the contact-implicit planner chooses the release itself (> 0) and the ball lands within
-// 0.1 m of the target. Asserts those two criteria of the scenario; its force-at-a-distance criterion (0.5 N) is
-// not met yet and only printed (the throw is an impulse in one 60 Hz node, plus corrections of 2-3 N at ~6 cm after
-// the release; docs/planner.md).
+// Ball throw (thesis 3.4.2): the contact-implicit planner chooses the release itself (> 0), the ball lands within
+// 0.1 m of the target, and no force acts on it from more than 1 cm (all three criteria of the scenario).
 void ExpectBallThrow(std::vector<std::string> overrides) {
   if (const char* extra = std::getenv("ALMA_TEST_SETS")) {  // as in ExpectScenarioSucceeds
     std::istringstream in(extra);
@@ -89,15 +87,9 @@ void ExpectBallThrow(std::vector<std::string> overrides) {
   const Scenario s = LoadScenario("ball_throw", overrides);
   const PlanRunResult r = RunPlan(s, std::getenv("ALMA_TEST_VERBOSE") != nullptr);
   EXPECT_LT(r.diverged_at, 0.0);
-  int checked = 0;
-  for (const auto& c : r.criteria) {
-    std::cout << "ball_throw: " << c.name << " = " << c.value << (c.pass ? " (pass)" : " (fail)") << "\n";
-    if (c.name == "landing_error_m" || c.name == "release_time_s") {
-      EXPECT_TRUE(c.pass) << c.name << " = " << c.value << " (threshold " << c.threshold << ")";
-      ++checked;
-    }
-  }
-  EXPECT_EQ(checked, 2);
+  for (const auto& c : r.criteria)
+    EXPECT_TRUE(c.pass) << "ball_throw: " << c.name << " = " << c.value << " (threshold " << c.threshold << ")";
+  EXPECT_EQ(r.criteria.size(), 3u);
   // The throw is over: the hand let go before the ball touched down, and the landed ball rests near the target
   // (the ball model has ground friction), i.e. nothing blew up after the landing.
   const auto name = std::find(r.state_names.begin(), r.state_names.end(), "ball_q0");
