@@ -765,6 +765,37 @@ bool ContactImplicitProblem::Evaluate(double t, const VectorXd& x, const VectorX
       ap->Q.noalias() += (2.0 * wp) * ap->Hx.row(row).transpose() * ap->Hx.row(row);
     }
   }
+  const double wa = dt * config_.weights.approach_speed;
+  if (config_.contact_model == ContactModel::kComplementarity && wa > 0.0) {
+    // Approach speed near a planar object: w exp(-phi / l) min(0, phidot)^2. The arm is kinematic in (2.3) (joint
+    // velocities are inputs), so nothing else prices the momentum a real arm brings into the contact.
+    const double ell = config_.weights.approach_distance;
+    for (int k = 0; k < layout_.NumPairs(); ++k) {
+      const int row = ws.gap_rows[k];
+      if (row < 0) continue;
+      const PairQuantities& pq = ws.pairs[k];
+      const double m = std::min(0.0, pq.gap_rate);
+      if (m == 0.0) continue;
+      const double e = std::exp(-std::max(0.0, out.h[row]) / ell);
+      cost += wa * e * m * m;
+      if (!deriv) continue;
+      const int j = layout_.PairObject(k), f = manipulation_frame_[layout_.PairPoint(k)];
+      const int n = layout_.ObjectDofs(j), iq = layout_.ObjectPosition(j), iv = layout_.ObjectVelocity(j);
+      ws.row_x.setZero();
+      ws.row_x.segment(iq, n) = pq.dgaprate_dq;
+      ws.row_x.segment(iv, n) = pq.dgaprate_dv;
+      ws.row_x.noalias() += pq.dgaprate_dr * ws.dr_dx[f];
+      ws.row_x.noalias() += pq.dgaprate_drdot * ws.dvf_dx[f];
+      ws.row_u.noalias() = pq.dgaprate_drdot * ws.dvf_du[f];
+      const double g = 2.0 * wa * e * m, hh = 2.0 * wa * e;  // d/dphidot; Gauss-Newton weight
+      ap->q.noalias() += g * ws.row_x.transpose();
+      if (out.h[row] > 0.0) ap->q.noalias() += (-wa * e * m * m / ell) * ap->Hx.row(row).transpose();
+      ap->r.noalias() += g * ws.row_u.transpose();
+      ap->Q.noalias() += hh * ws.row_x.transpose() * ws.row_x;
+      ap->R.noalias() += hh * ws.row_u.transpose() * ws.row_u;
+      ap->P.noalias() += hh * ws.row_u.transpose() * ws.row_x;
+    }
+  }
   out.cost = cost;
   return std::isfinite(cost) && out.g.head(ne).allFinite() && out.h.head(ni).allFinite();
 }

@@ -224,6 +224,8 @@ void ReadWeights(MapReader r, CostWeights& w) {
   w.slack = r.Number("slack", w.slack, 0, 1e12);
   w.slack_l1 = r.Number("slack_l1", w.slack_l1, 0, 1e12);
   w.penetration = r.Number("penetration", w.penetration, 0, 1e12);
+  w.approach_speed = r.Number("approach_speed", w.approach_speed, 0, 1e12);
+  w.approach_distance = r.Number("approach_distance", w.approach_distance, 1e-4, 10);
   w.slack_l1_smoothing = r.Number("slack_l1_smoothing", w.slack_l1_smoothing, 1e-9, 10);
   w.terminal_scale = r.Number("terminal_scale", w.terminal_scale, 0, 1e6);
   r.Finish();

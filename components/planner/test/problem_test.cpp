@@ -115,6 +115,26 @@ TEST(PlannerProblem, DerivativesMatchFiniteDifferencesWithComplementarityBound) 
   }
 }
 
+// The approach-speed term w exp(-phi / l) min(0, phidot)^2 and the penetration penalty of planar pairs.
+TEST(PlannerProblem, DerivativesMatchFiniteDifferencesWithApproachSpeedTerm) {
+  PlannerConfig c = test::DoorConfig({"ARM_EE", "ARM_ELBOW"}, 1);
+  c.weights.approach_speed = 1e3;
+  c.weights.approach_distance = 0.5;
+  c.weights.penetration = 1e4;
+  ContactImplicitProblem p(test::AlmaC(), c);
+  std::mt19937 rng(29);
+  int approaching = 0;
+  for (int trial = 0; trial < 6; ++trial) {
+    VectorXd x, u;
+    RandomPoint(p, rng, x, u);
+    std::vector<ContactImplicitProblem::PairDiagnostics> d;
+    p.Diagnose(x, u, d);
+    for (const auto& pair : d) approaching += pair.gap_rate < 0.0;
+    CheckDerivatives(p, x, u, 2, 2e-5);
+  }
+  EXPECT_GT(approaching, 0) << "no sampled point exercised the term";
+}
+
 TEST(PlannerProblem, DerivativesMatchFiniteDifferencesTrotTwoDoorsEndEffectorCost) {
   PlannerConfig c = test::DoorConfig({"ARM_EE", "LF_FOOT"}, 2);
   c.gait = "trot";

@@ -75,6 +75,10 @@ struct CostWeights {
   /// One-sided quadratic penalty w min(0, phi)^2 on the gap of planar objects, next to the barrier of phi >= 0
   /// (2.11): the force is an input, so nothing else makes a penetration cost anything.
   double penetration = 1e9;
+  /// Approach speed near planar objects: approach_speed * exp(-phi / approach_distance) * min(0, phidot)^2. The arm
+  /// is kinematic in (2.3); on the robot its momentum at impact is real (docs/planner.md). 0: off.
+  double approach_speed = 0.0;
+  double approach_distance = 0.05;  ///< [m]
   double terminal_scale = 10.0;     ///< Phi_f = terminal_scale * (state terms of Phi)
 };
 
