@@ -16,6 +16,10 @@ StaticTorques::StaticTorques(const Model& model, std::vector<int> joints_v, int 
       data_(model),
       com_(model.num_bodies(), Vector3d::Zero()),
       gravity_(model.num_bodies(), Vector3d::Zero()) {
+  nb_ = model.num_bodies();
+  subtree_.assign(static_cast<size_t>(nb_) * nb_, 0);
+  for (int body = 0; body < nb_; ++body)
+    for (int b = body; b >= 0; b = model.bodies()[b].parent) subtree_[static_cast<size_t>(b) * nb_ + body] = 1;
   for (int v : joints_v) {
     int body = -1;
     for (int b = 1; b < model.num_bodies(); ++b)
@@ -25,12 +29,6 @@ StaticTorques::StaticTorques(const Model& model, std::vector<int> joints_v, int 
                        " is not a revolute joint");
     joint_body_.push_back(body);
   }
-}
-
-bool StaticTorques::InSubtree(int body, int root) const {
-  for (int b = body; b >= 0; b = model_->bodies()[b].parent)
-    if (b == root) return true;
-  return false;
 }
 
 void StaticTorques::Compute(const Eigen::VectorXd& q, const int* frames, const Eigen::Matrix3Xd& forces) {

@@ -26,9 +26,11 @@ class StaticTorques {
   Eigen::MatrixXd dtau_df;
 
  private:
-  bool InSubtree(int body, int root) const;  ///< body is root or one of its descendants
+  bool InSubtree(int body, int root) const { return subtree_[root * nb_ + body] != 0; }  ///< root or a descendant
   const Model* model_;
   Data<double> data_;
+  int nb_ = 0;
+  std::vector<char> subtree_;              ///< nb x nb: subtree_[root * nb + body]
   std::vector<int> joint_body_;            ///< body index of each joint
   std::vector<Eigen::Vector3d> com_;       ///< world CoM per body
   std::vector<Eigen::Vector3d> gravity_;   ///< m_b g per body
