@@ -35,6 +35,16 @@ planner:
     slack: 3000
 run:
   duration: 4.0
+  sim:
+    # On the full stack the arm is a dynamic body: a kinematic-arm plan that swings at 2-3 m/s and kicks the door
+    # delivers several times the planned impulse in Bullet. So the full stack asks for a sustained push: the door
+    # reference moves at 0.6 rad/s (objects.<id>.target_speed), arm joint speeds cost more, and the planner knows
+    # the 2.5 cm radius of the ARM_EE sphere (docs/scenarios.md, "Status").
+    set:
+      - objects.door.target_speed=0.6
+      - planner.weights.arm_joint_velocity=100
+      - planner.contact_radii=[0.025]
+      - run.duration=5
 criteria:
   - {name: door_angle_error, metric: object_final_error, object: door, threshold: 0.05}
   - {name: max_penetration_m, metric: max_penetration, object: door, threshold: 0.005}

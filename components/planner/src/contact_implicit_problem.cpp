@@ -210,6 +210,9 @@ ContactImplicitProblem::ContactImplicitProblem(std::shared_ptr<const model::Mode
   for (const auto& object : config_.objects) {
     targets_.object_position.push_back(object.target_position);
     targets_.object_velocity.push_back(object.target_velocity);
+    targets_.object_start.push_back(object.initial_position);
+    targets_.object_speed.push_back(object.target_speed);
+    targets_.object_start_time.push_back(0.0);
   }
   std::vector<int> torque_joints_v;
   if (config_.constraints.arm_torque_limits)
@@ -254,13 +257,39 @@ Eigen::Vector3d TaskTargets::BaseVelocityReference(double t) const {
   return v;
 }
 
+namespace {
+/// Fraction of the straight path from start to target covered at time t by a reference moving at `speed`, and
+/// the path length (0 when there is no ramp).
+std::pair<double, double> RampProgress(const Eigen::VectorXd& start, const Eigen::VectorXd& target, double speed,
+                                       double start_time, double t) {
+  if (!(speed > 0.0) || start.size() != target.size()) return {1.0, 0.0};
+  const double length = (target - start).norm();
+  if (!(length > 0.0)) return {1.0, 0.0};
+  return {std::min(1.0, speed * std::max(0.0, t - start_time) / length), length};
+}
+}  // namespace
+
+double TaskTargets::ObjectReference(int j, int i, double t) const {
+  const auto [s, length] = RampProgress(object_start[j], object_position[j], object_speed[j], object_start_time[j], t);
+  return s >= 1.0 ? object_position[j][i] : object_start[j][i] + s * (object_position[j][i] - object_start[j][i]);
+}
+
+double TaskTargets::ObjectVelocityReference(int j, int i, double t) const {
+  const auto [s, length] = RampProgress(object_start[j], object_position[j], object_speed[j], object_start_time[j], t);
+  if (s >= 1.0 || t < object_start_time[j]) return object_velocity[j][i];
+  return object_speed[j] * (object_position[j][i] - object_start[j][i]) / length;
+}
+
 void ContactImplicitProblem::SetTargets(const TaskTargets& targets) {
   if (targets.object_position.size() != objects_.size() || targets.object_velocity.size() != objects_.size())
     throw std::invalid_argument("planner: task targets name " + std::to_string(targets.object_position.size()) +
                                 " objects, the problem has " + std::to_string(objects_.size()));
+  if (targets.object_start.size() != objects_.size() || targets.object_speed.size() != objects_.size() ||
+      targets.object_start_time.size() != objects_.size())
+    throw std::invalid_argument("planner: task targets: the object reference ramps name a different number of objects");
   for (size_t j = 0; j < objects_.size(); ++j)
     if (targets.object_position[j].size() != objects_[j]->Dofs() ||
-        targets.object_velocity[j].size() != objects_[j]->Dofs())
+        targets.object_velocity[j].size() != objects_[j]->Dofs() || targets.object_start[j].size() != objects_[j]->Dofs())
       throw std::invalid_argument("planner: target of object '" + config_.objects[j].id + "' has the wrong size");
   targets_ = targets;
 }
@@ -869,9 +898,9 @@ void ContactImplicitProblem::AddCost(double t, const VectorXd& x, const VectorXd
       const auto& oc = config_.objects[j];
       for (int i = 0; i < layout_.ObjectDofs(j); ++i) {
         diagonal_state(layout_.ObjectPosition(j) + i, alpha[2] * oc.position_weight,
-                       x[layout_.ObjectPosition(j) + i] - targets_.object_position[j][i]);
+                       x[layout_.ObjectPosition(j) + i] - targets_.ObjectReference(j, i, t));
         diagonal_state(layout_.ObjectVelocity(j) + i, alpha[2] * oc.velocity_weight,
-                       x[layout_.ObjectVelocity(j) + i] - targets_.object_velocity[j][i]);
+                       x[layout_.ObjectVelocity(j) + i] - targets_.ObjectVelocityReference(j, i, t));
       }
     }
   }
@@ -894,7 +923,8 @@ void ContactImplicitProblem::AddCost(double t, const VectorXd& x, const VectorXd
       if (oc.kind != ObjectKind::kDoor || oc.door.stiffness > 0.0 || !(oc.door.damping > 0.0)) continue;
       const double coast = oc.door.HingeInertia() / oc.door.damping;
       const int iq = layout_.ObjectPosition(j), iv = layout_.ObjectVelocity(j);
-      const double e = x[iq] + coast * x[iv] - targets_.object_position[j][0];
+      // Compared with where the reference will be after the coast time (the target once a ramp has arrived).
+      const double e = x[iq] + coast * x[iv] - targets_.ObjectReference(j, 0, t + coast);
       const double w = scale * alpha[2] * oc.RestWeight();
       cost += w * e * e;
       if (deriv) {

@@ -119,8 +119,15 @@ runtime::StepStatus PlannerComponent::Step(const runtime::StepContext& step_in) 
     for (uint32_t k = 0; k < std::min<uint32_t>(task_.object_count(), msg::MAX_OBJECT_TARGETS); ++k) {
       const auto& t = task_.objects()[k];
       if (t.object_id() >= targets.object_position.size()) continue;
-      auto& tq = targets.object_position[t.object_id()];
-      for (int i = 0; i < tq.size() && i < static_cast<int>(t.nq()); ++i) tq[i] = t.q()[i];
+      const int j = static_cast<int>(t.object_id());
+      Eigen::VectorXd target = targets.object_position[j];
+      for (int i = 0; i < target.size() && i < static_cast<int>(t.nq()); ++i) target[i] = t.q()[i];
+      if (target != targets.object_position[j]) {  // a ramped reference restarts from where it is now
+        const double now = (step.now_ns - start_ns_) * 1e-9;
+        for (int i = 0; i < target.size(); ++i) targets.object_start[j][i] = targets.ObjectReference(j, i, now);
+        targets.object_start_time[j] = now;
+        targets.object_position[j] = target;
+      }
     }
     problem_->SetTargets(targets);
   }
@@ -194,7 +201,7 @@ void PlannerComponent::FillPlan(uint64_t t0_ns, uint64_t seq, bool ok) {
   plan_.has_gains(!p.K.empty());
   plan_.gain_nodes(plan_.has_gains() ? gain_nodes : 0);
   plan_.gains().resize(plan_.has_gains() ? static_cast<size_t>(gain_nodes) * nu * nx : 0);
-  for (int k = 0; k < plan_.gain_nodes(); ++k)  // row-major nu x nx per node
+  for (int k = 0; k < static_cast<int>(plan_.gain_nodes()); ++k)  // row-major nu x nx per node
     for (int a = 0; a < nu; ++a)
       for (int b = 0; b < nx; ++b) plan_.gains()[(static_cast<size_t>(k) * nu + a) * nx + b] = p.K[k](a, b);
   const auto& result = mpc_->LastResult();

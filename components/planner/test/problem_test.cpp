@@ -135,6 +135,47 @@ TEST(PlannerProblem, DerivativesMatchFiniteDifferencesWithApproachSpeedTerm) {
   EXPECT_GT(approaching, 0) << "no sampled point exercised the term";
 }
 
+TEST(PlannerProblem, ObjectReferenceRampsToTheTarget) {
+  PlannerConfig c = test::DoorConfig({"ARM_EE"}, 1);
+  c.objects[0].initial_position = VectorXd::Constant(1, 0.1);
+  c.objects[0].target_position = VectorXd::Constant(1, 1.1);
+  c.objects[0].target_speed = 0.5;
+  ContactImplicitProblem p(test::AlmaC(), c);
+  const TaskTargets& t = p.targets();
+  EXPECT_DOUBLE_EQ(t.ObjectReference(0, 0, 0.0), 0.1);
+  EXPECT_DOUBLE_EQ(t.ObjectReference(0, 0, 1.0), 0.6);
+  EXPECT_DOUBLE_EQ(t.ObjectVelocityReference(0, 0, 1.0), 0.5);
+  EXPECT_DOUBLE_EQ(t.ObjectReference(0, 0, 2.5), 1.1);  // arrived: the target, at rest
+  EXPECT_DOUBLE_EQ(t.ObjectVelocityReference(0, 0, 2.5), 0.0);
+  // A step (speed 0) is the target at all times.
+  TaskTargets step = t;
+  step.object_speed[0] = 0.0;
+  EXPECT_DOUBLE_EQ(step.ObjectReference(0, 0, 0.0), 1.1);
+  // A ramp restarted from elsewhere moves from there; a target behind the start ramps backwards.
+  step.object_speed[0] = 1.0;
+  step.object_start[0][0] = 1.5;
+  step.object_start_time[0] = 2.0;
+  EXPECT_DOUBLE_EQ(step.ObjectReference(0, 0, 2.2), 1.3);
+  EXPECT_DOUBLE_EQ(step.ObjectVelocityReference(0, 0, 2.2), -1.0);
+  p.SetTargets(step);
+  step.object_start.clear();
+  EXPECT_THROW(p.SetTargets(step), std::invalid_argument);
+}
+
+TEST(PlannerProblem, DerivativesMatchFiniteDifferencesWithObjectRamp) {
+  PlannerConfig c = test::DoorConfig({"ARM_EE"}, 1);
+  c.objects[0].target_position = VectorXd::Constant(1, 1.5);
+  c.objects[0].target_speed = 0.6;
+  c.manipulation_radii = {0.025};
+  ContactImplicitProblem p(test::AlmaC(), c);
+  std::mt19937 rng(31);
+  for (int trial = 0; trial < 3; ++trial) {
+    VectorXd x, u;
+    RandomPoint(p, rng, x, u);
+    CheckDerivatives(p, x, u, 5, 2e-5);  // node 5 (t = 0.25 s): the ramp is under way
+  }
+}
+
 TEST(PlannerProblem, DerivativesMatchFiniteDifferencesTrotTwoDoorsEndEffectorCost) {
   PlannerConfig c = test::DoorConfig({"ARM_EE", "LF_FOOT"}, 2);
   c.gait = "trot";

@@ -64,6 +64,7 @@ TEST(Scenario, BadValuesNameFileKeyAndExpectation) {
   ExpectError(file, {"planer.horizon=1"}, "planer: unknown key");
   ExpectError(file, {"robot.urdf=missing.urdf"}, "robot.urdf: file 'missing.urdf' does not exist");
   ExpectError(file, {"planner.gait=gallop"}, "unknown gait 'gallop'");
+  ExpectError(file, {"objects.door.target_speed=-0.5"}, "objects[0].target_speed: value -0.5 out of range");
   ExpectError("no_such_scenario", {}, "no built-in scenario of that name");
 }
 

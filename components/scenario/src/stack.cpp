@@ -80,7 +80,17 @@ StackSettings ReadStackSettings(const planner::Scenario& s) {
   if (sim && !sim.IsNull() && !sim.IsMap()) throw ScenarioError(s.file + ": key 'run.sim': expected a map");
   bool have_criteria = false;
   if (sim && sim.IsMap()) {
-    CheckKeys(s, sim, "", {"mode", "backend", "estimator", "wbc", "door_coulomb", "solver_iterations", "criteria", "params"});
+    CheckKeys(s, sim, "",
+              {"mode", "backend", "estimator", "wbc", "door_coulomb", "solver_iterations", "criteria", "params", "set"});
+    if (const YAML::Node set = sim["set"]) {
+      if (!set.IsSequence()) Fail(s, "set", "expected a list of key=value overrides");
+      for (size_t i = 0; i < set.size(); ++i) {
+        const std::string key = "set[" + std::to_string(i) + "]";
+        if (!set[i].IsScalar() || set[i].as<std::string>().find('=') == std::string::npos)
+          Fail(s, key, "expected key=value (as alma scenario run --set)");
+        out.set.push_back(set[i].as<std::string>());
+      }
+    }
     if (const YAML::Node extra = sim["params"]) {
       if (!extra.IsMap()) Fail(s, "params", "expected a map {component: {parameter: value}}");
       CheckKeys(s, extra, "params.", {"sim", "joint_driver", "can_emulator", "estimator", "planner", "wbc"});
@@ -144,6 +154,25 @@ StackSettings ReadStackSettings(const planner::Scenario& s) {
     out.criteria.push_back({"base_height_min_m", "base_height_min", "", "", 0.3, true});
   }
   return out;
+}
+
+planner::Scenario LoadFullStackScenario(const std::string& name_or_file, const std::vector<std::string>& overrides,
+                                        std::vector<std::string>* all_overrides) {
+  const planner::Scenario file_only = planner::LoadScenario(name_or_file, overrides);
+  std::vector<std::string> all = ReadStackSettings(file_only).set;
+  if (all.empty()) {
+    if (all_overrides) *all_overrides = overrides;
+    return file_only;
+  }
+  all.insert(all.end(), overrides.begin(), overrides.end());
+  planner::Scenario s;
+  try {
+    s = planner::LoadScenario(name_or_file, all);
+  } catch (const planner::ScenarioError& e) {
+    throw planner::ScenarioError(std::string(e.what()) + " (with the overrides of run.sim.set)");
+  }
+  if (all_overrides) *all_overrides = all;
+  return s;
 }
 
 planner::PlannerConfig ResolvedConfig(const planner::Scenario& s, const model::Model& model) {
@@ -299,9 +328,9 @@ YAML::Node MakeLaunch(const planner::Scenario& s, const std::vector<std::string>
       door["enabled"] = true;
       door["name"] = o.id;
       AddDoorDescription(door, o, "hinge_position", 1.0);
-      // ALMA C's gripper box (8 cm) reaches 4 cm beside the ARM_EE point, and it is what touches the panel when the
-      // arm comes in at an angle: count contacts within 7 cm of the panel (0.03 missed every push in Bullet).
-      door["contact_gap"] = 0.07;
+      // ALMA C's push tool ends in the 2.5 cm ARM_EE sphere (the shaft behind it cannot touch first): count a
+      // contact while the sphere's centre is within its radius + 2 cm of the panel.
+      door["contact_gap"] = 0.045;
       e["door"] = door;
       e["manipulation_frame"] = s.planner.manipulation_frames.empty() ? "" : s.planner.manipulation_frames[0];
       break;

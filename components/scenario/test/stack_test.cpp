@@ -115,3 +115,35 @@ TEST(Stack, FurtherComponentParametersAreMerged) {
     EXPECT_NE(std::string(e.what()).find("run.sim.params.nobody"), std::string::npos) << e.what();
   }
 }
+
+TEST(Stack, FullStackOverridesComeBeforeTheCommandLine) {
+  // door_push_arm's run.sim.set asks the full stack for a ramped door reference and slower arm joints.
+  std::vector<std::string> all;
+  const auto s = scenario::LoadFullStackScenario("door_push_arm", {"objects.door.target_speed=0.3"}, &all);
+  ASSERT_GE(all.size(), 2u);
+  EXPECT_EQ(all.back(), "objects.door.target_speed=0.3");  // the command line's, last: it wins
+  EXPECT_DOUBLE_EQ(s.planner.objects[0].target_speed, 0.3);
+  EXPECT_DOUBLE_EQ(s.planner.weights.arm_joint_velocity, 100.0);
+  ASSERT_EQ(s.planner.manipulation_radii.size(), 1u);
+  EXPECT_DOUBLE_EQ(s.planner.manipulation_radii[0], 0.025);
+  const auto settings = scenario::ReadStackSettings(s);
+  const YAML::Node l = scenario::MakeLaunch(s, all, "/tmp/world.yaml", settings);
+  const YAML::Node planner_set = l["processes"][1]["components"][1]["params"]["set"];
+  ASSERT_EQ(planner_set.size(), all.size());
+  EXPECT_EQ(planner_set[0].as<std::string>(), all[0]);
+  // The planner's own model (alma plan) does not see them.
+  EXPECT_DOUBLE_EQ(Load().planner.objects[0].target_speed, 0.0);
+}
+
+TEST(Stack, BadFullStackOverridesNameTheKey) {
+  auto expect_error = [](const std::vector<std::string>& set, const std::string& what) {
+    try {
+      scenario::LoadFullStackScenario("door_push_arm", set, nullptr);
+      FAIL() << set.back();
+    } catch (const planner::ScenarioError& e) {
+      EXPECT_NE(std::string(e.what()).find(what), std::string::npos) << e.what();
+    }
+  };
+  expect_error({"run.sim.set=[no_equals_sign]"}, "run.sim.set[0]");
+  expect_error({"run.sim.set=[objects.door.target_speed=-1]"}, "target_speed");
+}

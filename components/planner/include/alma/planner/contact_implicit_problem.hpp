@@ -43,7 +43,15 @@ struct TaskTargets {
   Eigen::Vector3d BaseVelocityReference(double t) const;
   Eigen::Vector3d ee_position{0.8, 0, 0.6};
   Eigen::Matrix3d ee_rotation = Eigen::Matrix3d::Identity();
-  std::vector<Eigen::VectorXd> object_position, object_velocity;  ///< per object, n_dof each
+  std::vector<Eigen::VectorXd> object_position, object_velocity;  ///< per object, n_dof each (the targets)
+  /// Object reference trajectories: object j's reference moves from object_start[j] at object_start_time[j]
+  /// towards object_position[j] at object_speed[j] (0: object_position[j] at all times).
+  std::vector<Eigen::VectorXd> object_start;
+  std::vector<double> object_speed, object_start_time;
+  /// DoF i of object j's position reference at time t, and its velocity reference (object_velocity once the ramp
+  /// has arrived). Allocation-free.
+  double ObjectReference(int j, int i, double t) const;
+  double ObjectVelocityReference(int j, int i, double t) const;
 };
 
 /// Per-node mode information (also published in MpcPlan): stance feet and, in the multi-phase baseline, whether

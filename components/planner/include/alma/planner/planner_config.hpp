@@ -24,6 +24,11 @@ struct ObjectConfig {
   Eigen::VectorXd target_position, target_velocity;    ///< n_dof each
   double position_weight = 200.0;                      ///< Q_o (position part), per DoF
   double velocity_weight = 5.0;                        ///< Q_o (velocity part), per DoF
+  /// > 0: the position reference moves from the initial position to the target at this speed (DoF units per
+  /// second, along the straight line in the object's coordinates), the velocity reference along with it; 0: the
+  /// target at all times (a step). A step makes the optimal push a kick and a coast (the door's rest angle then
+  /// depends on the impulse alone); a ramp makes it a sustained push that the MPC can stop at the target.
+  double target_speed = 0.0;
   /// Terminal weight on where the object comes to rest if released after the horizon (door without spring: coast
   /// angle; ball: ballistic landing point on the ground); < 0 means position_weight.
   double rest_weight = -1.0;

@@ -36,6 +36,9 @@ struct StackSettings {
   double door_coulomb = 0.0;
   int solver_iterations = 20;  ///< Bullet's constraint-solver iterations per step (world.solver_iterations)
   std::vector<planner::Criterion> criteria;  ///< full-stack success criteria
+  /// `run.sim.set`: scenario overrides (key=value, as --set) for the full-stack run only, applied before the
+  /// command line's; `alma plan` ignores them.
+  std::vector<std::string> set;
   /// Further parameters per component (sim, joint_driver, estimator, planner, wbc), merged over the generated
   /// ones and validated by the component's schema when the launch file is loaded.
   YAML::Node params;
@@ -44,6 +47,11 @@ struct StackSettings {
 /// Reads `run.sim` (throws planner::ScenarioError naming the file and key). Without `run.sim.criteria` the
 /// planner criteria are used with the stack's looser thresholds where the thesis reports them (door angle 0.1 rad).
 StackSettings ReadStackSettings(const planner::Scenario& scenario);
+
+/// The scenario as the full stack runs it: loaded with `run.sim.set` and then `overrides` (the command line's
+/// --set, which win). `all_overrides` receives both lists in that order (what the planner component is given).
+planner::Scenario LoadFullStackScenario(const std::string& name_or_file, const std::vector<std::string>& overrides,
+                                        std::vector<std::string>* all_overrides);
 
 /// The robot configuration of the scenario after the planner's defaults (standing pose, standing height).
 planner::PlannerConfig ResolvedConfig(const planner::Scenario& scenario, const model::Model& model);
