@@ -100,7 +100,9 @@ void ExpectBallThrow(std::vector<std::string> overrides) {
     if (r.samples[i - 1].x[iq + 2] > 0.05 && r.samples[i].x[iq + 2] <= 0.05) touchdown = r.samples[i].t;
   ASSERT_GT(touchdown, 0.0) << "the ball never landed";
   for (const auto& c : r.criteria) {
-    if (c.name == "release_time_s") EXPECT_LT(c.value, touchdown) << "force on the ball after it landed";
+    if (c.name == "release_time_s") {
+      EXPECT_LT(c.value, touchdown) << "force on the ball after it landed";
+    }
   }
   ASSERT_FALSE(r.objects.empty());
   const Eigen::Vector2d rest = r.objects[0].final_position.head<2>(), target = r.objects[0].target.head<2>();
