@@ -11,8 +11,9 @@ alma_add_gtest(test_joint_law
 
 if(TARGET alma_runtime)
   alma_add_library(alma_joint_driver_component
-    SOURCES src/joint_driver_component.cpp src/sim_backend.cpp src/can_backend.cpp
-    PUBLIC_LIBS alma_joint_driver alma_runtime alma_can)
+    SOURCES src/joint_driver_component.cpp src/sim_backend.cpp src/can_backend.cpp src/joint_inertia.cpp
+    PUBLIC_LIBS alma_joint_driver alma_runtime alma_can
+    PRIVATE_LIBS alma_model)
   alma_add_cli_sources(SOURCES src/register_joint_driver.cpp LIBS alma_joint_driver_component)
   alma_add_gtest(test_joint_driver_component
     SOURCES test/test_joint_driver_component.cpp
@@ -25,4 +26,9 @@ if(TARGET alma_runtime)
     LIBS alma_joint_driver_component alma_can_emulator alma_runtime_testing alma_test_allocation
     LABELS can
     TIMEOUT 300)
+endif()
+if(TARGET alma_joint_driver_component)
+  alma_add_gtest(test_joint_inertia
+    SOURCES test/test_joint_inertia.cpp
+    LIBS alma_joint_driver_component)
 endif()

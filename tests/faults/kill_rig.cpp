@@ -1,6 +1,7 @@
 #include "kill_rig.hpp"
 
 #include "alma/joint_driver/joint_driver_component.hpp"
+#include "alma/joint_driver/joint_inertia.hpp"
 #include "alma/joint_driver/limits.hpp"
 #include "alma/model/model.hpp"
 #include "alma/planner/scenario.hpp"
@@ -190,6 +191,12 @@ void KillRig::WriteFiles() {
       joint_driver::JointLawConfig limits =
           joint_driver::LimitsFromUrdf(p["urdf"].as<std::string>(), joint_driver::AlmaJointNames(), kd_damping_);
       if (p["velocity_limit_gain"]) limits.velocity_limit_gain = p["velocity_limit_gain"].as<double>();
+      // The driver's stable PD (backend sim, joint_law.hpp): the same period and URDF inertias.
+      const double period = p["sim.stable_pd_period_s"] ? p["sim.stable_pd_period_s"].as<double>() : 0.001;
+      if (period > 0.0) {
+        limits.period_s = period;
+        limits.inertia = joint_driver::JointInertiasFromUrdf(p["urdf"].as<std::string>(), joint_driver::AlmaJointNames());
+      }
       if (p["tau_max"] || p["qd_max"]) throw std::runtime_error("kill rig: explicit driver limits not supported");
       law_ = std::make_unique<joint_driver::JointLaw>(limits);
     }

@@ -1,4 +1,5 @@
 #include "alma/joint_driver/joint_driver_component.hpp"
+#include "alma/joint_driver/joint_inertia.hpp"
 
 #include <cstdio>
 #include <filesystem>
@@ -18,6 +19,8 @@ void JointDriverComponent::DeclareParams(runtime::ParamSchema& s) {
   s.DoubleList("qd_max").Size(msg::NUM_JOINTS).Min(0.0).Doc("velocity limits, rad/s (overrides the URDF)");
   s.Double("kd_damping").Default(2.0).Range(0.0, 1000.0).Doc("damping-mode gain, N m s / rad");
   s.Double("velocity_limit_gain").Default(5.0).Range(0.0, 1e4).Doc("brake gain beyond qd_max, N m s / rad");
+  s.Double("sim.stable_pd_period_s").Default(0.001).Range(0.0, 0.1)
+      .Doc("backend sim: the law's PD taken implicitly over this period with the URDF's joint inertias (0 or no urdf: explicit)");
   s.Double("command_timeout_s").Default(0.25).Range(0.0, 60.0)
       .Doc("no new JointCommand for this long (measurement time) -> damping; 0: no command watchdog at all");
   s.Int("command_timeout_cycles").Default(3).Range(0, 1000000)
@@ -60,6 +63,14 @@ void JointDriverComponent::OnConfigure(const runtime::Params& p) {
   if (p.Has("tau_max")) c.tau_max = Eigen::Map<const Eigen::VectorXd>(p.Get<std::vector<double>>("tau_max").data(), n);
   if (p.Has("qd_max")) c.qd_max = Eigen::Map<const Eigen::VectorXd>(p.Get<std::vector<double>>("qd_max").data(), n);
   c.velocity_limit_gain = p.Get<double>("velocity_limit_gain");
+  // backend sim: the law runs here once per simulator step and its torque is held for the step, an explicit PD
+  // that the wrist's small inertia makes unstable at the WBC's default gains (joint_law.hpp, "Stable PD"). On the
+  // robot (backend can) the actuators run the PD themselves.
+  const double stable_period = p.Get<double>("sim.stable_pd_period_s");
+  if (p.Get<std::string>("backend") == "sim" && stable_period > 0.0 && !urdf.empty()) {  // inertias from the URDF
+    c.period_s = stable_period;
+    c.inertia = JointInertiasFromUrdf(urdf, AlmaJointNames());
+  }
   law_ = std::make_unique<JointLaw>(c);  // validates (throws naming the field)
   idle_mode_ = p.Get<std::string>("idle_mode") == "disabled" ? JointMode::kDisabled : JointMode::kDamping;
   timeout_ns_ = static_cast<std::uint64_t>(p.Get<double>("command_timeout_s") * 1e9);

@@ -19,6 +19,13 @@ void JointLawConfig::Validate() const {
     }
   }
   if (!(velocity_limit_gain >= 0.0)) throw std::invalid_argument("joint law: velocity_limit_gain must be >= 0");
+  if (!(period_s >= 0.0 && period_s < 1.0)) throw std::invalid_argument("joint law: period_s must be in [0, 1) s");
+  if (period_s > 0.0) {
+    if (inertia.size() != n) throw std::invalid_argument("joint law: stable PD needs one inertia per joint");
+    for (Eigen::Index j = 0; j < n; ++j)
+      if (!(inertia[j] > 0.0) || !std::isfinite(inertia[j]))
+        throw std::invalid_argument("joint law: inertia[" + std::to_string(j) + "] must be > 0");
+  }
 }
 
 JointTarget::JointTarget(int n)
@@ -37,7 +44,11 @@ void JointLaw::Compute(const JointTarget& t, const Eigen::Ref<const Eigen::Vecto
                        const Eigen::Ref<const Eigen::VectorXd>& qd, Eigen::Ref<Eigen::VectorXd> tau,
                        std::uint16_t* faults) const noexcept {
   const int nj = n();
+  const double h = config_.period_s;
   for (int j = 0; j < nj; ++j) {
+    // Stable PD: the factor 1 / (1 + a (Kd + h Kp)) of a gain pair, a = h / I (1 for the explicit law).
+    const double a = h > 0.0 ? h / config_.inertia[j] : 0.0;
+    auto implicit = [a, h](double kp, double kd) { return 1.0 / (1.0 + a * (kd + h * kp)); };
     std::uint16_t f = 0;
     JointMode mode = t.mode[j];
     double u = 0.0;
@@ -45,7 +56,13 @@ void JointLaw::Compute(const JointTarget& t, const Eigen::Ref<const Eigen::Vecto
       const bool ok = std::isfinite(t.q_des[j]) && std::isfinite(t.qd_des[j]) && std::isfinite(t.tau_ff[j]) &&
                       std::isfinite(t.kp[j]) && std::isfinite(t.kd[j]) && t.kp[j] >= 0.0 && t.kd[j] >= 0.0;
       if (ok) {
-        u = t.tau_ff[j] + t.kp[j] * (t.q_des[j] - q[j]) + t.kd[j] * (t.qd_des[j] - qd[j]);  // (2.19)
+        // (2.19); with the stable PD the position error is the one at the end of the period.
+        if (h > 0.0) {
+          const double pd = t.kp[j] * (t.q_des[j] - q[j] - h * qd[j]) + t.kd[j] * (t.qd_des[j] - qd[j]);
+          u = t.tau_ff[j] + implicit(t.kp[j], t.kd[j]) * pd;
+        } else {
+          u = t.tau_ff[j] + t.kp[j] * (t.q_des[j] - q[j]) + t.kd[j] * (t.qd_des[j] - qd[j]);
+        }
       } else {
         f |= kFaultBadCommand;
         mode = JointMode::kDamping;
@@ -54,7 +71,7 @@ void JointLaw::Compute(const JointTarget& t, const Eigen::Ref<const Eigen::Vecto
       f |= kFaultBadCommand;
       mode = JointMode::kDamping;
     }
-    if (mode == JointMode::kDamping) u = -config_.kd_damping[j] * qd[j];
+    if (mode == JointMode::kDamping) u = -implicit(0.0, config_.kd_damping[j]) * config_.kd_damping[j] * qd[j];
     if (mode == JointMode::kDisabled) {
       tau[j] = 0.0;
       faults[j] = f;
@@ -62,11 +79,12 @@ void JointLaw::Compute(const JointTarget& t, const Eigen::Ref<const Eigen::Vecto
     }
     // Velocity limit: beyond qd_max only braking torque.
     const double vmax = config_.qd_max[j];
+    const double kv = implicit(0.0, config_.velocity_limit_gain) * config_.velocity_limit_gain;
     if (qd[j] > vmax) {
-      u = std::min(u, -config_.velocity_limit_gain * (qd[j] - vmax));
+      u = std::min(u, -kv * (qd[j] - vmax));
       f |= kFaultVelocityLimited;
     } else if (qd[j] < -vmax) {
-      u = std::max(u, -config_.velocity_limit_gain * (qd[j] + vmax));
+      u = std::max(u, -kv * (qd[j] + vmax));
       f |= kFaultVelocityLimited;
     }
     const double tmax = config_.tau_max[j];

@@ -113,6 +113,72 @@ TEST(JointLaw, ConfigValidation) {
   EXPECT_THROW(JointLaw{c}, std::invalid_argument);
 }
 
+/// One joint of inertia I under the law, held over h per step (what the simulator does with the driver's torque):
+/// the largest |qd| over the last of `steps` steps from qd0.
+double HeldLawResponse(const JointLaw& law, double I, double h, double kp, double kd, double qd0, int steps) {
+  JointTarget t(1);
+  t.SetMode(JointMode::kActive);
+  t.kp[0] = kp;
+  t.kd[0] = kd;
+  Eigen::VectorXd q = Eigen::VectorXd::Zero(1), qd = Eigen::VectorXd::Constant(1, qd0), tau(1);
+  std::uint16_t f[1];
+  double last = 0.0;
+  for (int k = 0; k < steps; ++k) {
+    law.Compute(t, q, qd, tau, f);
+    qd[0] += h * tau[0] / I;  // semi-implicit Euler of I qdd = tau
+    q[0] += h * qd[0];
+    last = std::abs(qd[0]);
+  }
+  return last;
+}
+
+TEST(JointLaw, StablePdDampsASmallInertiaAtTheStepRate) {
+  // ALMA C's wrist roll: I = 0.75e-3 kg m^2, the WBC's kd = 2 N m s/rad, a 1 kHz law: kd h / I = 2.7 > 2.
+  const double I = 0.75e-3, h = 1e-3;
+  JointLawConfig explicit_config = Config(1);
+  explicit_config.tau_max[0] = 1e6;  // no saturation: the instability itself
+  const JointLaw explicit_law(explicit_config);
+  EXPECT_GT(HeldLawResponse(explicit_law, I, h, 0.0, 2.0, 1.0, 200), 10.0) << "the explicit damper should diverge";
+  JointLawConfig stable = explicit_config;
+  stable.period_s = h;
+  stable.inertia = Eigen::VectorXd::Constant(1, I);
+  const JointLaw stable_law(stable);
+  EXPECT_LT(HeldLawResponse(stable_law, I, h, 0.0, 2.0, 1.0, 200), 1e-6);
+  EXPECT_LT(HeldLawResponse(stable_law, I, h, 400.0, 40.0, 1.0, 200), 1e-3);  // stiff gains too
+  // A large inertia sees the plain law (2.19) within a per mille.
+  JointLawConfig heavy = Config(1);
+  heavy.period_s = h;
+  heavy.inertia = Eigen::VectorXd::Constant(1, 50.0);
+  const JointLaw heavy_law(heavy), plain_law(Config(1));
+  JointTarget t(1);
+  t.SetMode(JointMode::kActive);
+  t.q_des[0] = 0.3, t.qd_des[0] = 0.1, t.kp[0] = 20.0, t.kd[0] = 2.0, t.tau_ff[0] = 1.0;
+  Eigen::VectorXd q = Eigen::VectorXd::Constant(1, 0.1), qd = Eigen::VectorXd::Constant(1, -0.2), a(1), b(1);
+  std::uint16_t f[1];
+  heavy_law.Compute(t, q, qd, a, f);
+  plain_law.Compute(t, q, qd, b, f);
+  EXPECT_NEAR(a[0], b[0], 1e-3 * std::abs(b[0]));
+  // The damping mode is damped the same way.
+  JointTarget d(1);
+  d.SetMode(JointMode::kDamping);
+  stable_law.Compute(d, q, Eigen::VectorXd::Constant(1, 1.0), a, f);
+  EXPECT_LT(std::abs(a[0]), stable.kd_damping[0]);
+  EXPECT_LT(h * std::abs(a[0]) / I, 1.0) << "one step must not reverse the joint";
+}
+
+TEST(JointLaw, StablePdConfigValidation) {
+  JointLawConfig c = Config(2);
+  c.period_s = 1e-3;
+  EXPECT_THROW(JointLaw{c}, std::invalid_argument);  // no inertias
+  c.inertia = Eigen::VectorXd::Constant(2, 1e-3);
+  c.inertia[1] = 0.0;
+  EXPECT_THROW(JointLaw{c}, std::invalid_argument);
+  c.inertia[1] = 1e-3;
+  EXPECT_NO_THROW(JointLaw{c});
+  c.period_s = -1.0;
+  EXPECT_THROW(JointLaw{c}, std::invalid_argument);
+}
+
 TEST(JointLaw, LimitsFromAlmaUrdf) {
   const std::string urdf = std::string(ALMA_SOURCE_DIR) + "/config/robot/alma_c.urdf";
   if (!std::filesystem::exists(urdf)) GTEST_SKIP() << urdf << " missing";

@@ -6,6 +6,14 @@
 //   disabled: tau = 0                                                 (actuator off)
 // then the limits: |tau| <= tau_max; beyond |qd| > qd_max only braking torque is let through, at least
 // -k_v (qd - qd_max sign(qd)) (velocity limit).
+//
+// Stable PD (optional, `period_s` > 0 and a joint inertia I): a law evaluated every period_s and held in between
+// is an explicit damper; it is unstable once kd period_s / I > 2 (ALMA C's wrist roll, I = 0.75e-3 kg m^2,
+// goes unstable at 1 kHz from kd = 1.5 N m s/rad, an actuator's own kHz loop does not). The PD part is then
+// taken implicitly for the joint alone: with a = period_s / I, the torque that holds over the period is
+//   u_pd = [Kp (q* - q - period_s qd) + Kd (qd* - qd)] / (1 + a (Kd + period_s Kp))
+// (backward Euler of I qdd = u_pd, the feed-forward left out), the same for the damping mode and the velocity
+// limiter's gain. Slow motions see the continuous PD; no gain makes the joint oscillate.
 #include <Eigen/Core>
 
 #include <cstdint>
@@ -23,6 +31,10 @@ struct JointLawConfig {
   Eigen::VectorXd qd_max;      ///< velocity limit (rad/s), > 0
   Eigen::VectorXd kd_damping;  ///< damping-mode gain (N m s / rad), >= 0
   double velocity_limit_gain = 5.0;  ///< k_v (N m s / rad) of the velocity limiter
+  /// Stable PD: the period the law is held for (s, 0: the plain explicit law) and each joint's effective inertia
+  /// (kg m^2, > 0; e.g. JointInertiasFromUrdf in limits.hpp). Both set, or period_s = 0.
+  double period_s = 0.0;
+  Eigen::VectorXd inertia;
   /// Throws std::invalid_argument naming the field if sizes differ or values are out of range.
   void Validate() const;
 };
