@@ -83,6 +83,7 @@ struct Trial {
   TerminalValues terminal;
   VectorXd dx;
   double alpha = 1.0;
+  double feedback_scale = 1.0;  ///< beta of u = u_nom + alpha k + beta K dx (1; alpha in the fallback trials)
   bool ok = false;
   NodeMerit merit_parts;
   double merit = 0;
@@ -192,6 +193,7 @@ struct SlqSolver::Impl {
   int dropped_rows = 0;
   void RunTrial(Trial& t, int worker, bool feedforward);
   int LineSearch();  // index of the accepted trial or -1
+  int LineSearchWithFeedback(bool scaled_feedback);
   int rollouts = 0;  // of the last line search
   double ExpectedDecrease(double alpha) const {
     // LQ model of the cost change plus the first-order decrease alpha * rho_eq * |g|_1 of the l1 term
@@ -809,7 +811,8 @@ void SlqSolver::Impl::RunTrial(Trial& t, int worker, bool feedforward) {
     if (feedforward) {
       t.dx = t.x[k] - x_nom[k];
       u = u_nom[k] + t.alpha * kff[k];
-      u.noalias() += K[k] * t.dx;
+      if (t.feedback_scale == 1.0) u.noalias() += K[k] * t.dx;
+      else u.noalias() += t.feedback_scale * (K[k] * t.dx);
     } else {
       u = u_nom[k];
     }
@@ -839,9 +842,18 @@ void SlqSolver::Impl::RunTrial(Trial& t, int worker, bool feedforward) {
 // Backtracking line search, several step sizes at a time (the largest accepted step wins, so the
 // result does not depend on the number of threads). A dynamically infeasible nominal (first iteration
 // from a guess or after a shift) has no comparable merit: if no step passes Armijo, the best trial is taken,
-// unless its merit exceeds kInfeasibleMeritGrowth max(1, |nominal merit|) (diverged rollouts: failure).
+// unless its merit exceeds kInfeasibleMeritGrowth max(1, |nominal merit|) (diverged rollouts). Every trial
+// carries the full feedback K (x - x_nom), so when the new x0 is far from the nominal's (an MPC whose robot did
+// not follow the last plan) no step size helps; then the trials are repeated with the feedback scaled by alpha
+// too (u = u_nom + alpha (k + K dx): towards the nominal inputs as alpha -> 0) before the search fails.
 int SlqSolver::Impl::LineSearch() {
   rollouts = 0;
+  const int found = LineSearchWithFeedback(false);
+  if (found >= 0 || !nominal_infeasible) return found;
+  return LineSearchWithFeedback(true);
+}
+
+int SlqSolver::Impl::LineSearchWithFeedback(bool scaled_feedback) {
   const int T = static_cast<int>(trials.size());
   const int count = static_cast<int>(alphas.size());
   int best = -1;
@@ -850,7 +862,10 @@ int SlqSolver::Impl::LineSearch() {
   // The full step alone first (usually accepted in MPC), then `threads` step sizes at a time.
   for (int start = 0; start < count;) {
     const int batch = start == 0 ? 1 : std::min(T, count - start);
-    for (int i = 0; i < batch; ++i) trials[i].alpha = alphas[start + i];
+    for (int i = 0; i < batch; ++i) {
+      trials[i].alpha = alphas[start + i];
+      trials[i].feedback_scale = scaled_feedback ? alphas[start + i] : 1.0;
+    }
     auto task = [this](int i, int worker) { RunTrial(trials[i], worker, true); };
     pool.Run(batch, task);
     rollouts += batch;
@@ -871,6 +886,7 @@ int SlqSolver::Impl::LineSearch() {
   }
   if (best_slot_alpha_index >= 0) {  // re-run the best step (its slot was overwritten by later batches)
     trials[0].alpha = alphas[best_slot_alpha_index];
+    trials[0].feedback_scale = scaled_feedback ? trials[0].alpha : 1.0;
     RunTrial(trials[0], 0, true);
     ++rollouts;
     if (trials[0].ok) best = 0;

@@ -44,13 +44,20 @@ bool Mpc::Update(double t, const Eigen::VectorXd& x) {
   const double dt = problem_->config().dt;
   ocp::SolverSettings s = solver_->Settings();
   double t_solve = t;
-  if (!started_) {
+  const bool restart = started_ && settings_.restart_after_failed_line_searches > 0 &&
+                       failed_line_searches_ >= settings_.restart_after_failed_line_searches;
+  if (!started_ || restart) {
     // Cold start: hold the current state, static inputs (weight on the stance feet, everything else zero).
     std::vector<Eigen::VectorXd> xs(N + 1, x), us(N);
     for (int k = 0; k < N; ++k) us[k] = problem_->StaticInput(t + k * dt);
     solver_->SetInitialGuess(xs, us);
     s.real_time_iteration = false;
-    s.max_iterations = settings_.initial_iterations;
+    s.max_iterations = restart ? settings_.restart_iterations : settings_.initial_iterations;
+    if (restart) {
+      stats_.restarts++;
+      failed_line_searches_ = 0;
+      solver_t0_ = t;
+    }
   } else {
     // The solver's stored solution starts at solver_t0_ (shifted on every update, also after a failure). Its node
     // grid stays fixed while the update times jitter (a clock of 1 ms ticks against dt = 1/60 s): the plan starts
@@ -83,6 +90,7 @@ bool Mpc::Update(double t, const Eigen::VectorXd& x) {
   stats_.solve_ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
   stats_.updates++;
   stats_.last_status = result.status;
+  failed_line_searches_ = result.status == ocp::SolveStatus::kLineSearchFailed ? failed_line_searches_ + 1 : 0;
   bool failed = result.status == ocp::SolveStatus::kNumericalFailure ||
                 result.status == ocp::SolveStatus::kInvalidInput || !std::isfinite(result.cost);
   // A real-time iteration from an infeasible (shifted) nominal takes its best trial even when every rollout
@@ -90,7 +98,8 @@ bool Mpc::Update(double t, const Eigen::VectorXd& x) {
   // A jump of the cost over the last good plan's is rejected, but at most kMaxJumpRejections times in a row: the
   // cost can also rise for real (a task time entering the horizon, the shifted tail of the last plan).
   const double reference = std::max(std::abs(last_good_cost_), kCostFloor);
-  if (started_ && !failed && std::abs(result.cost) > kCostJump * reference && jump_rejections_ < kMaxJumpRejections) {
+  if (started_ && !restart && !failed && std::abs(result.cost) > kCostJump * reference &&
+      jump_rejections_ < kMaxJumpRejections) {
     failed = true;
     ++jump_rejections_;
   } else if (!failed) {

@@ -3,6 +3,7 @@
 #include "alma/model/algorithms.hpp"
 #include "alma/model/model.hpp"
 
+#include <sstream>
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
@@ -193,6 +194,26 @@ PlannerConfig ResolveRobotDefaults(const model::Model& model, PlannerConfig conf
   return config;
 }
 
+std::string DescribeUpdate(const Mpc& mpc, const ContactImplicitProblem& problem, double t, const VectorXd& x) {
+  std::ostringstream s;
+  const auto& r = mpc.LastResult();
+  s << "t " << t << " solve " << (mpc.statistics().solve_ms.empty() ? 0.0 : mpc.statistics().solve_ms.back())
+    << " ms, status " << ocp::ToString(mpc.statistics().last_status) << ", cost " << r.cost << ", merit " << r.merit
+    << ", |g| " << r.max_equality_violation << ", h- " << r.max_inequality_violation << ", dep "
+    << r.dependent_equalities << ", z " << x[Layout::kBasePosition + 2];
+  const Plan& p = mpc.plan();
+  if (problem.layout().NumPairs() > 0 && p.valid && p.x.size() > 2 && p.u.size() > 2) {
+    std::vector<ContactImplicitProblem::PairDiagnostics> d0, d1, d2;
+    problem.Diagnose(p.x[0], p.u[0], d0);
+    problem.Diagnose(p.x[1], p.u[1], d1);
+    problem.Diagnose(p.x[2], p.u[2], d2);
+    s << ", first pair gap/force at plan nodes 0 " << d0[0].gap << "/" << d0[0].normal_force << ", 1 " << d1[0].gap
+      << "/" << d1[0].normal_force << ", 2 " << d2[0].gap << "/" << d2[0].normal_force;
+  }
+  s << ", step " << (r.iteration_timings.empty() ? -1.0 : r.iteration_timings.back().step);
+  return s.str();
+}
+
 PlanRunResult RunPlan(const Scenario& scenario, bool verbose) {
   auto model = std::make_shared<const model::Model>(
       model::Model::FromUrdfFile(scenario.planner.urdf_path, model::ModelOptions::AlmaC()));
@@ -202,6 +223,8 @@ PlanRunResult RunPlan(const Scenario& scenario, bool verbose) {
   MpcSettings ms;
   ms.iterations_per_update = run.iterations_per_update;
   ms.initial_iterations = run.initial_iterations;
+  ms.restart_after_failed_line_searches = run.restart_after_failed_line_searches;
+  ms.restart_iterations = run.restart_iterations;
   ms.threads = run.threads;
   Mpc mpc(problem, ms);
 
@@ -227,21 +250,7 @@ PlanRunResult RunPlan(const Scenario& scenario, bool verbose) {
     if (t >= next_update - 1e-9) {
       mpc.Update(t, x);
       next_update += period;
-      if (verbose)
-        std::cerr << "t " << t << " solve " << mpc.statistics().solve_ms.back() << " ms, status "
-                  << ocp::ToString(mpc.statistics().last_status) << ", cost " << mpc.LastResult().cost << ", merit "
-                  << mpc.LastResult().merit << ", |g| " << mpc.LastResult().max_equality_violation << ", h- "
-                  << mpc.LastResult().max_inequality_violation << ", dep " << mpc.LastResult().dependent_equalities << ", z " << x[Layout::kBasePosition + 2];
-      if (verbose && l.NumPairs() > 0) {
-        std::vector<ContactImplicitProblem::PairDiagnostics> d0, d1, d2;
-        const Plan& p = mpc.plan();
-        problem->Diagnose(p.x[0], p.u[0], d0);
-        problem->Diagnose(p.x[1], p.u[1], d1);
-        problem->Diagnose(p.x[2], p.u[2], d2);
-        std::cerr << ", first pair gap/force at plan nodes 0 " << d0[0].gap << "/" << d0[0].normal_force << ", 1 " << d1[0].gap << "/"
-                  << d1[0].normal_force << ", 2 " << d2[0].gap << "/" << d2[0].normal_force << ", step " << (mpc.LastResult().iteration_timings.empty() ? -1.0 : mpc.LastResult().iteration_timings.back().step);
-      }
-      if (verbose) std::cerr << "\n";
+      if (verbose) std::cerr << DescribeUpdate(mpc, *problem, t, x) << "\n";
     }
     if (!mpc.plan().valid) throw std::runtime_error("planner: the first MPC solve failed");
     if (run.feedback) {

@@ -13,6 +13,7 @@ void PlannerComponent::DeclareParams(runtime::ParamSchema& s) {
   s.String("scenario").Required().Doc("scenario name (config/scenarios) or YAML file: robot, objects, planner settings");
   s.StringList("set").Default(std::vector<std::string>{}).Doc("scenario overrides key=value");
   s.Int("threads").Default(1).Range(1, 16).Doc("solver threads");
+  s.Bool("verbose").Default(false).Doc("print every MPC update (as alma plan --verbose) on stderr");
   s.String("robot_state_topic").Default(std::string("/alma/robot_state"));
   s.String("object_state_topic").Default(std::string("/alma/object_state"));
   s.String("task_reference_topic").Default(std::string("/alma/task_reference"));
@@ -28,6 +29,7 @@ void PlannerComponent::OnConfigure(const runtime::Params& p) {
   auto model = std::make_shared<const model::Model>(
       model::Model::FromUrdfFile(scenario_.planner.urdf_path, model::ModelOptions::AlmaC()));
   const PlannerConfig config = ResolveRobotDefaults(*model, scenario_.planner);
+  verbose_ = p.Get<bool>("verbose");
   const int threads = static_cast<int>(p.Get<int64_t>("threads"));
   problem_ = std::make_shared<ContactImplicitProblem>(model, config, threads);
   if (problem_->layout().nx() > static_cast<int>(msg::MAX_PLAN_NX) ||
@@ -37,6 +39,8 @@ void PlannerComponent::OnConfigure(const runtime::Params& p) {
   MpcSettings ms;
   ms.iterations_per_update = scenario_.run.iterations_per_update;
   ms.initial_iterations = scenario_.run.initial_iterations;
+  ms.restart_after_failed_line_searches = scenario_.run.restart_after_failed_line_searches;
+  ms.restart_iterations = scenario_.run.restart_iterations;
   ms.threads = threads;
   mpc_ = std::make_unique<Mpc>(problem_, ms);
   for (const auto& o : config.objects) {
@@ -154,6 +158,7 @@ runtime::StepStatus PlannerComponent::Step(const runtime::StepContext& step_in) 
   const Eigen::VectorXd x = problem_->StateFromMeasurement(pos, quat, v, w, qj, qdj, object_q_, object_v_);
   const double t = (step.now_ns - start_ns_) * 1e-9;
   const bool ok = mpc_->Update(t, x);
+  if (verbose_) std::fprintf(stderr, "[planner] %s%s\n", DescribeUpdate(*mpc_, *problem_, t, x).c_str(), ok ? "" : " (rejected)");
   // A failed update keeps the last good plan (published below) and shows on ComponentStatus:
   // error_code 800 + the solver status, last_error the status name; the next good update clears it.
   if (ok) {

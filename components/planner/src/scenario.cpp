@@ -435,6 +435,9 @@ Scenario LoadScenario(const std::string& name_or_file, const std::vector<std::st
   run.mpc_rate = planner.Number("mpc_rate", run.mpc_rate, 1, 1000);
   run.iterations_per_update = planner.Integer("iterations_per_update", run.iterations_per_update, 1, 100);
   run.initial_iterations = planner.Integer("initial_iterations", run.initial_iterations, 1, 1000);
+  run.restart_after_failed_line_searches =
+      planner.Integer("restart_after_failed_line_searches", run.restart_after_failed_line_searches, 0, 1000);
+  run.restart_iterations = planner.Integer("restart_iterations", run.restart_iterations, 1, 1000);
   run.threads = planner.Integer("threads", run.threads, 1, 16);
   planner.Finish();
 

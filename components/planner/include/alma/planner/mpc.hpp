@@ -30,12 +30,19 @@ struct Plan {
 struct MpcSettings {
   int iterations_per_update = 1;  ///< real-time iteration count per cycle
   int initial_iterations = 30;    ///< first (cold) solve
+  /// After this many updates in a row whose line search failed (the real-time iteration kept the shifted plan:
+  /// every rollout from the measured state diverged), the next update restarts like the first one (hold the
+  /// state, static inputs, `restart_iterations` iterations). 0: never. Without it a plan that the robot no longer
+  /// follows stays stale: seen on the full stack, 89-259 failed updates in a row until the door was lost.
+  int restart_after_failed_line_searches = 3;
+  int restart_iterations = 10;
   int threads = 1;
   ocp::SolverSettings solver;     ///< remaining solver settings
 };
 
 struct MpcStatistics {
   int updates = 0, failures = 0;
+  int restarts = 0;  ///< re-initialisations after failed line searches (MpcSettings)
   std::vector<double> solve_ms;  ///< per update
   ocp::SolveStatus last_status = ocp::SolveStatus::kInvalidInput;
 };
@@ -69,6 +76,7 @@ class Mpc {
   static constexpr double kGridTolerance = 0.25;  ///< |t - grid time| / dt up to which the plan keeps the grid
   static constexpr int kMaxJumpRejections = 3;
   int jump_rejections_ = 0;
+  int failed_line_searches_ = 0;  ///< consecutive updates with kLineSearchFailed
   bool started_ = false;
   double solver_t0_ = 0.0;       ///< start time of the solver's stored solution
   double last_good_cost_ = 0.0;

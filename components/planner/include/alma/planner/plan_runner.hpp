@@ -54,6 +54,12 @@ PlannerConfig ResolveRobotDefaults(const model::Model& model, PlannerConfig conf
 /// Runs the scenario in the planner's own model. Throws ScenarioError/std::invalid_argument on bad config.
 PlanRunResult RunPlan(const Scenario& scenario, bool verbose = false);
 
+class Mpc;
+/// One line about the last MPC update at time t from state x (alma plan --verbose, the planner component's
+/// `verbose`): solve time, status, cost, merit, constraint violations, base height, the first pair's gap/force at
+/// plan nodes 0-2 and the accepted step.
+std::string DescribeUpdate(const Mpc& mpc, const ContactImplicitProblem& problem, double t, const Eigen::VectorXd& x);
+
 /// Writes trajectories.csv, contacts.csv, metrics.json and PNG plots (python3-matplotlib) to `dir`.
 /// Returns false (with a message on stderr) if plotting was not possible; CSV and JSON are always written.
 bool WritePlanOutputs(const PlanRunResult& result, const std::string& dir);

@@ -49,6 +49,7 @@ class PlannerComponent : public runtime::Component {
   std::vector<Eigen::VectorXd> object_q_, object_v_;
   uint64_t start_ns_ = 0;
   bool started_ = false;
+  bool verbose_ = false;  ///< print every update (parameter verbose)
   uint64_t last_task_seq_ = ~0ull, last_gait_seq_ = ~0ull;
 };
 

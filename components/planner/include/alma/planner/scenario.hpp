@@ -34,6 +34,8 @@ struct RunSettings {
   double mpc_rate = 60.0;     ///< re-planning rate [Hz]
   int iterations_per_update = 1;   ///< SLQ iterations per MPC cycle (real-time iteration)
   int initial_iterations = 30;     ///< iterations of the first, cold-started solve
+  int restart_after_failed_line_searches = 3;  ///< MpcSettings: restart after this many in a row (0: never)
+  int restart_iterations = 10;                 ///< iterations of such a restart
   int threads = 1;
   double plant_step = 0.001;  ///< integration step of the planner-model plant [s]
   /// Plant input: the plan's affine policy u_k + K_k (x - x*(t)) (true), or its feed-forward u_k only (false;
