@@ -10,6 +10,7 @@
 #include "alma/runtime/subscription.hpp"
 #include "alma/scenario/stack.hpp"
 
+#include <array>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -49,6 +50,7 @@ struct Sample {
   std::array<bool, kNumSlots> contact{};
   std::array<double, 4> foot_tangential{};        // |(f_x, f_y)| of each foot's contact force [N]
   Eigen::Vector3d ee = Eigen::Vector3d::Zero();   // ARM_EE position (FK of the true state)
+  std::array<double, 6> arm_q{}, arm_tau{};       // the last six joints (the arm): true position, measured torque
   std::array<Eigen::Vector3d, 4> feet;            // foot frame positions (FK of the true state)
 };
 
@@ -168,6 +170,10 @@ class Monitor {
     model::ForwardKinematics<double>(model_, data_, q);
     for (size_t f = 0; f < foot_frames_.size() && f < 4; ++f) s.feet[f] = data_.frame_position[foot_frames_[f]];
     s.ee = data_.frame_position[ee_frame_];
+    for (int i = 0; i < 6 && model_.nj() >= 6; ++i) {
+      s.arm_q[i] = m.q()[model_.nj() - 6 + i];
+      s.arm_tau[i] = m.tau()[model_.nj() - 6 + i];
+    }
     samples_.push_back(std::move(s));
   }
 
@@ -307,6 +313,8 @@ void WriteSeries(const std::string& path, const planner::PlannerConfig& config, 
   for (int f = 0; f < 4; ++f) out << "," << kContactSlots[f] << "_x," << kContactSlots[f] << "_y," << kContactSlots[f] << "_contact,"
                                   << kContactSlots[f] << "_tangential";
   out << ",ee_x,ee_y,ee_z,ARM_EE_force_est";
+  for (int i = 0; i < 6; ++i) out << ",arm_q" << i;
+  for (int i = 0; i < 6; ++i) out << ",arm_tau" << i;
   out << "\n";
   for (const auto& s : samples) {
     out << s.t << "," << s.base.x() << "," << s.base.y() << "," << s.base.z() << "," << s.yaw << ","
@@ -315,6 +323,8 @@ void WriteSeries(const std::string& path, const planner::PlannerConfig& config, 
     for (int k = 0; k < kNumSlots; ++k) out << "," << s.force[k];
     for (int f = 0; f < 4; ++f) out << "," << s.feet[f].x() << "," << s.feet[f].y() << "," << (s.contact[f] ? 1 : 0) << "," << s.foot_tangential[f];
     out << "," << s.ee.x() << "," << s.ee.y() << "," << s.ee.z() << "," << s.arm_force_estimate;
+    for (double v : s.arm_q) out << "," << v;
+    for (double v : s.arm_tau) out << "," << v;
     out << "\n";
   }
 }

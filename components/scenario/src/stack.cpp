@@ -81,7 +81,8 @@ StackSettings ReadStackSettings(const planner::Scenario& s) {
   bool have_criteria = false;
   if (sim && sim.IsMap()) {
     CheckKeys(s, sim, "",
-              {"mode", "backend", "estimator", "wbc", "door_coulomb", "solver_iterations", "criteria", "params", "set"});
+              {"mode", "backend", "estimator", "wbc", "door_coulomb", "door_friction", "solver_iterations", "criteria",
+               "params", "set"});
     if (const YAML::Node set = sim["set"]) {
       if (!set.IsSequence()) Fail(s, "set", "expected a list of key=value overrides");
       for (size_t i = 0; i < set.size(); ++i) {
@@ -104,6 +105,7 @@ StackSettings ReadStackSettings(const planner::Scenario& s) {
       out.ground_truth_estimator =
           OneOf(s, sim["estimator"], "estimator", {"open_loop", "ground_truth"}) == "ground_truth";
     if (sim["door_coulomb"]) out.door_coulomb = Number(s, sim["door_coulomb"], "door_coulomb", 0, 100);
+    if (sim["door_friction"]) out.door_friction = Number(s, sim["door_friction"], "door_friction", 0, 2);
     if (sim["solver_iterations"])
       out.solver_iterations = static_cast<int>(Number(s, sim["solver_iterations"], "solver_iterations", 1, 1000));
     if (const YAML::Node w = sim["wbc"]) {
@@ -225,6 +227,7 @@ YAML::Node MakeWorld(const planner::Scenario& s, const planner::PlannerConfig& c
       n["kind"] = "door";
       AddDoorDescription(n, o, "position", -1.0);
       n["coulomb"] = settings.door_coulomb;
+      n["friction"] = settings.door_friction;
       YAML::Node range(YAML::NodeType::Sequence);
       range.push_back(-2.5);  // planner angles up to 2.5 rad, and 0.1 rad towards the robot
       range.push_back(0.1);

@@ -123,7 +123,7 @@ TEST(Stack, FullStackOverridesComeBeforeTheCommandLine) {
   ASSERT_GE(all.size(), 2u);
   EXPECT_EQ(all.back(), "objects.door.target_speed=0.3");  // the command line's, last: it wins
   EXPECT_DOUBLE_EQ(s.planner.objects[0].target_speed, 0.3);
-  EXPECT_DOUBLE_EQ(s.planner.weights.arm_joint_velocity, 100.0);
+  EXPECT_DOUBLE_EQ(s.planner.weights.arm_joint_velocity, 30.0);
   ASSERT_EQ(s.planner.manipulation_radii.size(), 1u);
   EXPECT_DOUBLE_EQ(s.planner.manipulation_radii[0], 0.025);
   const auto settings = scenario::ReadStackSettings(s);

@@ -13,6 +13,7 @@
 ///       estimator: open_loop      # open_loop (thesis 3.5) | ground_truth (A/B)
 ///       wbc: {rate_hz: 500, mode: hierarchical, use_feedback: false}
 ///       door_coulomb: 0.0         # Coulomb friction of the simulated doors [N m] (the planner has none)
+///       door_friction: 0.8        # surface friction of the simulated door panels (the planner's contact has none)
 ///       params: {wbc: {joint_kp: [...]}, estimator: {...}}   # further component parameters (their schemas)
 ///       criteria: [...]           # full-stack criteria (same form as `criteria`); default: derived from them
 #include "alma/model/model.hpp"
@@ -34,6 +35,9 @@ struct StackSettings {
   std::string wbc_mode = "hierarchical";
   bool wbc_feedback = false;
   double door_coulomb = 0.0;
+  /// Surface friction of the simulated door panels (times the robot's 1.0, Bullet's rule); the planner's contact
+  /// is frictionless (2.12).
+  double door_friction = 0.8;
   int solver_iterations = 20;  ///< Bullet's constraint-solver iterations per step (world.solver_iterations)
   std::vector<planner::Criterion> criteria;  ///< full-stack success criteria
   /// `run.sim.set`: scenario overrides (key=value, as --set) for the full-stack run only, applied before the
