@@ -2,13 +2,19 @@
 # the loop through the component `can_emulator`).
 alma_add_library(alma_can_emulator
   SOURCES src/emulator.cpp
-  PUBLIC_LIBS alma_can)
+  PUBLIC_LIBS alma_can
+  PRIVATE_LIBS alma_joint_driver)
+
+alma_add_gtest(test_can_actuator
+  SOURCES test/test_actuator.cpp
+  LIBS alma_can_emulator
+  LABELS can)
 
 if(TARGET alma_runtime)
   alma_add_library(alma_can_emulator_component
     SOURCES src/emulator_component.cpp
     PUBLIC_LIBS alma_can_emulator alma_runtime
-    PRIVATE_LIBS alma_joint_driver)
+    PRIVATE_LIBS alma_joint_driver alma_joint_driver_component)
   alma_add_cli_sources(SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/cli/register_can_emulator.cpp LIBS alma_can_emulator_component)
 endif()
 

@@ -46,9 +46,8 @@ void JointLaw::Compute(const JointTarget& t, const Eigen::Ref<const Eigen::Vecto
   const int nj = n();
   const double h = config_.period_s;
   for (int j = 0; j < nj; ++j) {
-    // Stable PD: the factor 1 / (1 + a (Kd + h Kp)) of a gain pair, a = h / I (1 for the explicit law).
-    const double a = h > 0.0 ? h / config_.inertia[j] : 0.0;
-    auto implicit = [a, h](double kp, double kd) { return 1.0 / (1.0 + a * (kd + h * kp)); };
+    const double inertia = h > 0.0 ? config_.inertia[j] : 1.0;
+    auto implicit = [h, inertia](double kp, double kd) { return StablePdFactor(kp, kd, h, inertia); };
     std::uint16_t f = 0;
     JointMode mode = t.mode[j];
     double u = 0.0;

@@ -296,6 +296,7 @@ YAML::Node MakeLaunch(const planner::Scenario& s, const std::vector<std::string>
       YAML::Node emulator;
       emulator["config"] = can_config;
       emulator["mode"] = "hil";
+      emulator["urdf"] = s.planner.urdf_path;  // the actuators' stable PD (joint inertias)
       sim_process["components"].push_back(component("can_emulator", "can_emulator", emulator, false));
       d["backend"] = "can";
       d["can"]["config"] = can_config;

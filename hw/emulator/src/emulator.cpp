@@ -1,5 +1,7 @@
 #include "alma/emulator/emulator.hpp"
 
+#include "alma/joint_driver/joint_law.hpp"
+
 #include <poll.h>
 
 #include <algorithm>
@@ -57,13 +59,18 @@ double Actuator::Torque(std::uint64_t now_ns) {
   }
   const double tmax = config.scaling.tau_max;
   double u = 0.0;
+  const double h = stable_pd_period_s;
+  const double damping = joint_driver::StablePdFactor(0.0, config.damping_kd, h, stable_pd_inertia) * config.damping_kd;
   if (state == can::ActuatorState::kFault) {
-    u = -config.damping_kd * qd;
+    u = -damping * qd;
   } else if (state == can::ActuatorState::kEnabled) {
     const bool timed_out = command_ns != 0 && now_ns > command_ns + static_cast<std::uint64_t>(config.watchdog_ms * 1e6);
     if (timed_out) {
       faults |= can::kFaultCommandTimeout;
-      u = -config.damping_kd * qd;
+      u = -damping * qd;
+    } else if (h > 0.0) {  // position error at the end of the period, PD taken implicitly
+      u = command.tau + joint_driver::StablePdFactor(command.kp, command.kd, h, stable_pd_inertia) *
+                            (command.kp * (command.q - q - h * qd) + command.kd * (command.qd - qd));
     } else {
       u = command.tau + command.kp * (command.q - q) + command.kd * (command.qd - qd);
     }
@@ -121,6 +128,15 @@ int Emulator::IndexOf(const std::string& joint) const {
 void Emulator::SetTorqueCallback(TorqueCallback cb) {
   std::lock_guard<std::mutex> lock(mutex_);
   torque_cb_ = std::move(cb);
+}
+
+void Emulator::SetStablePd(int i, double period_s, double inertia) {
+  if (!(period_s >= 0.0) || !(inertia > 0.0))
+    throw std::invalid_argument("emulator: stable PD needs period >= 0 and inertia > 0 (actuator " + std::to_string(i) + ")");
+  std::lock_guard<std::mutex> lock(mutex_);
+  Actuator& a = actuators_.at(static_cast<size_t>(i)).actuator;
+  a.stable_pd_period_s = period_s;
+  a.stable_pd_inertia = inertia;
 }
 
 void Emulator::SetSilent(int i, bool silent) {

@@ -3,6 +3,7 @@
 #include <filesystem>
 #include <stdexcept>
 
+#include "alma/joint_driver/joint_inertia.hpp"
 #include "alma/joint_driver/limits.hpp"
 
 namespace alma::emulator {
@@ -15,6 +16,9 @@ void EmulatorComponent::DeclareParams(runtime::ParamSchema& s) {
       .Doc("hil: answer the simulator without the missing COMMANDs after this wall time");
   s.String("sim.encoders_topic").Default("/alma/sim/joint_encoders");
   s.String("sim.torque_topic").Default("/alma/sim/motor_torque");
+  s.String("urdf").Default("").Doc("hil: robot URDF whose joint inertias give the actuators' stable PD");
+  s.Double("stable_pd_period_s").Default(0.001).Range(0.0, 0.1)
+      .Doc("hil: the law is held for this period (the simulator step); its PD is taken implicitly (0: explicit)");
 }
 
 void EmulatorComponent::OnConfigure(const runtime::Params& p) {
@@ -43,6 +47,14 @@ void EmulatorComponent::OnConfigure(const runtime::Params& p) {
     if (it == names.end())
       throw std::runtime_error(path + ": joint '" + emulator_->JointOf(i) + "' is not an ALMA C joint (hil mode)");
     joint_of_actuator_[static_cast<size_t>(i)] = static_cast<int>(it - names.begin());
+  }
+  // The law runs once per simulator step and is held: stable PD with the joints' inertias (joint_law.hpp).
+  const std::string urdf = p.Get<std::string>("urdf");
+  const double period = p.Get<double>("stable_pd_period_s");
+  if (!urdf.empty() && period > 0.0) {
+    const Eigen::VectorXd inertia = joint_driver::JointInertiasFromUrdf(urdf, names);
+    for (int i = 0; i < emulator_->NumActuators(); ++i)
+      emulator_->SetStablePd(i, period, inertia[joint_of_actuator_[static_cast<size_t>(i)]]);
   }
   q_.assign(joint_of_actuator_.size(), 0.0);
   qd_ = tau_ = q_;

@@ -59,6 +59,7 @@ StandRun Stand(bool can, const std::string& prefix) {
     ep["config"] = kSrc + "/config/hw/alma_c_can.yaml";
     ep["mode"] = "hil";
     ep["user_prefix"] = prefix;
+    ep["urdf"] = kSrc + "/config/robot/alma_c.urdf";  // the same stable PD as the sim backend's driver
     EXPECT_TRUE(emu.Configure(ep, "<test>")) << emu.LastError();
     EXPECT_TRUE(emu.Activate()) << emu.LastError();
   }

@@ -22,6 +22,12 @@
 
 namespace alma::joint_driver {
 
+/// Stable PD factor 1 / (1 + a (kd + period_s kp)), a = period_s / inertia, of a gain pair held over period_s on
+/// a joint of that inertia (see "Stable PD" above); 1 when period_s = 0 (the explicit law).
+inline double StablePdFactor(double kp, double kd, double period_s, double inertia) {
+  return period_s > 0.0 ? 1.0 / (1.0 + (period_s / inertia) * (kd + period_s * kp)) : 1.0;
+}
+
 /// Per-joint mode; values equal alma::msg::JOINT_MODE_* of JointCommand.idl.
 enum class JointMode : std::uint8_t { kDisabled = 0, kDamping = 1, kActive = 2 };
 

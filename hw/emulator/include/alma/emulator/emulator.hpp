@@ -34,6 +34,10 @@ struct Actuator {
   double zero_offset = 0;         ///< set zero: reported q = raw q - offset
   std::uint8_t faults = 0;        ///< ActuatorFault bits currently raised
   std::uint8_t injected = 0;      ///< latching faults forced by a test
+  /// Hardware in the loop: the law is evaluated once per simulator step and held, so its PD is taken implicitly
+  /// over that period for the joint's effective inertia (alma/joint_driver/joint_law.hpp, "Stable PD"), as a
+  /// real actuator's kHz loop would hold it. 0: the explicit law (standalone: the rotor model integrates it).
+  double stable_pd_period_s = 0.0, stable_pd_inertia = 1.0;
 
   void OnControl(can::ControlOp op);
   void OnCommand(const can::ImpedanceCommand& c, std::uint64_t now_ns);
@@ -66,6 +70,8 @@ class Emulator {
   using TorqueCallback = std::function<void(std::uint64_t step, const double* tau, int n)>;
   void SetTorqueCallback(TorqueCallback cb);  ///< before Start()
   void SetStates(std::uint64_t step, std::uint64_t now_ns, const double* q, const double* qd, const double* tau_meas);
+  /// Hardware in the loop: the stable PD of actuator i (see Actuator). Before Start().
+  void SetStablePd(int i, double period_s, double inertia);
   /// True once any actuator was enabled (the simulator should not step before the driver took over).
   bool EverEnabled() const { return ever_enabled_.load(); }
 
