@@ -213,6 +213,7 @@ ContactImplicitProblem::ContactImplicitProblem(std::shared_ptr<const model::Mode
     targets_.object_start.push_back(object.initial_position);
     targets_.object_speed.push_back(object.target_speed);
     targets_.object_start_time.push_back(0.0);
+    targets_.object_settle_time.push_back(object.target_settle_time);
   }
   std::vector<int> torque_joints_v;
   if (config_.constraints.arm_torque_limits)
@@ -258,26 +259,51 @@ Eigen::Vector3d TaskTargets::BaseVelocityReference(double t) const {
 }
 
 namespace {
-/// Fraction of the straight path from start to target covered at time t by a reference moving at `speed`, and
-/// the path length (0 when there is no ramp).
-std::pair<double, double> RampProgress(const Eigen::VectorXd& start, const Eigen::VectorXd& target, double speed,
-                                       double start_time, double t) {
-  if (!(speed > 0.0) || start.size() != target.size()) return {1.0, 0.0};
-  const double length = (target - start).norm();
-  if (!(length > 0.0)) return {1.0, 0.0};
-  return {std::min(1.0, speed * std::max(0.0, t - start_time) / length), length};
+/// Where a reference moving from start towards target stands at time t: the fraction of the straight path
+/// covered, its speed along the path, and the path length (fraction 1, length 0 without a ramp). A linear ramp
+/// at `speed`; with settle > 0 its last speed * settle of distance is an exponential approach with time constant
+/// settle (speed = remaining / settle).
+struct RampState {
+  double fraction = 1.0, speed = 0.0, length = 0.0;
+};
+RampState Ramp(const Eigen::VectorXd& start, const Eigen::VectorXd& target, double speed, double settle,
+               double start_time, double t) {
+  RampState r;
+  if (!(speed > 0.0) || start.size() != target.size()) return r;
+  r.length = (target - start).norm();
+  if (!(r.length > 0.0)) return r;
+  const double tau = std::max(0.0, t - start_time);
+  if (!(settle > 0.0)) {
+    r.fraction = std::min(1.0, speed * tau / r.length);
+    r.speed = r.fraction < 1.0 ? speed : 0.0;
+    return r;
+  }
+  const double tail = std::min(r.length, speed * settle);  // distance covered by the exponential approach
+  const double linear_time = (r.length - tail) / speed;
+  if (tau < linear_time) {
+    r.fraction = speed * tau / r.length;
+    r.speed = speed;
+  } else {
+    const double remaining = tail * std::exp(-(tau - linear_time) / settle);
+    r.fraction = 1.0 - remaining / r.length;
+    r.speed = remaining / settle;
+  }
+  return r;
 }
 }  // namespace
 
 double TaskTargets::ObjectReference(int j, int i, double t) const {
-  const auto [s, length] = RampProgress(object_start[j], object_position[j], object_speed[j], object_start_time[j], t);
-  return s >= 1.0 ? object_position[j][i] : object_start[j][i] + s * (object_position[j][i] - object_start[j][i]);
+  const RampState r = Ramp(object_start[j], object_position[j], object_speed[j], object_settle_time[j],
+                           object_start_time[j], t);
+  return r.fraction >= 1.0 ? object_position[j][i]
+                           : object_start[j][i] + r.fraction * (object_position[j][i] - object_start[j][i]);
 }
 
 double TaskTargets::ObjectVelocityReference(int j, int i, double t) const {
-  const auto [s, length] = RampProgress(object_start[j], object_position[j], object_speed[j], object_start_time[j], t);
-  if (s >= 1.0 || t < object_start_time[j]) return object_velocity[j][i];
-  return object_speed[j] * (object_position[j][i] - object_start[j][i]) / length;
+  const RampState r = Ramp(object_start[j], object_position[j], object_speed[j], object_settle_time[j],
+                           object_start_time[j], t);
+  if (r.fraction >= 1.0 || t < object_start_time[j]) return object_velocity[j][i];
+  return r.speed * (object_position[j][i] - object_start[j][i]) / r.length;
 }
 
 void ContactImplicitProblem::SetTargets(const TaskTargets& targets) {
@@ -285,7 +311,7 @@ void ContactImplicitProblem::SetTargets(const TaskTargets& targets) {
     throw std::invalid_argument("planner: task targets name " + std::to_string(targets.object_position.size()) +
                                 " objects, the problem has " + std::to_string(objects_.size()));
   if (targets.object_start.size() != objects_.size() || targets.object_speed.size() != objects_.size() ||
-      targets.object_start_time.size() != objects_.size())
+      targets.object_start_time.size() != objects_.size() || targets.object_settle_time.size() != objects_.size())
     throw std::invalid_argument("planner: task targets: the object reference ramps name a different number of objects");
   for (size_t j = 0; j < objects_.size(); ++j)
     if (targets.object_position[j].size() != objects_[j]->Dofs() ||

@@ -162,6 +162,26 @@ TEST(PlannerProblem, ObjectReferenceRampsToTheTarget) {
   EXPECT_THROW(p.SetTargets(step), std::invalid_argument);
 }
 
+TEST(PlannerProblem, ObjectRampSettlesExponentially) {
+  PlannerConfig c = test::DoorConfig({"ARM_EE"}, 1);
+  c.objects[0].initial_position = VectorXd::Constant(1, 0.0);
+  c.objects[0].target_position = VectorXd::Constant(1, 1.0);
+  c.objects[0].target_speed = 0.5;
+  c.objects[0].target_settle_time = 1.0;  // the last 0.5 rad approach exponentially, from t = 1 s
+  ContactImplicitProblem p(test::AlmaC(), c);
+  const TaskTargets& t = p.targets();
+  EXPECT_DOUBLE_EQ(t.ObjectReference(0, 0, 0.5), 0.25);
+  EXPECT_DOUBLE_EQ(t.ObjectVelocityReference(0, 0, 0.5), 0.5);
+  EXPECT_NEAR(t.ObjectReference(0, 0, 1.0), 0.5, 1e-12);  // continuous at the switch, and its speed too
+  EXPECT_NEAR(t.ObjectVelocityReference(0, 0, 1.0 + 1e-9), 0.5, 1e-6);
+  for (const double time : {1.5, 2.0, 4.0}) {
+    const double remaining = 1.0 - t.ObjectReference(0, 0, time);
+    EXPECT_NEAR(remaining, 0.5 * std::exp(-(time - 1.0)), 1e-12);
+    // Coast-consistent: a door with I / d = settle time released on the reference rests at the target.
+    EXPECT_NEAR(t.ObjectReference(0, 0, time) + 1.0 * t.ObjectVelocityReference(0, 0, time), 1.0, 1e-12);
+  }
+}
+
 TEST(PlannerProblem, DerivativesMatchFiniteDifferencesWithObjectRamp) {
   PlannerConfig c = test::DoorConfig({"ARM_EE"}, 1);
   c.objects[0].target_position = VectorXd::Constant(1, 1.5);

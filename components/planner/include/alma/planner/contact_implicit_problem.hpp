@@ -48,6 +48,7 @@ struct TaskTargets {
   /// towards object_position[j] at object_speed[j] (0: object_position[j] at all times).
   std::vector<Eigen::VectorXd> object_start;
   std::vector<double> object_speed, object_start_time;
+  std::vector<double> object_settle_time;  ///< > 0: the ramp ends in an exponential approach (ObjectConfig)
   /// DoF i of object j's position reference at time t, and its velocity reference (object_velocity once the ramp
   /// has arrived). Allocation-free.
   double ObjectReference(int j, int i, double t) const;

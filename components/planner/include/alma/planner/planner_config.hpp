@@ -29,6 +29,11 @@ struct ObjectConfig {
   /// target at all times (a step). A step makes the optimal push a kick and a coast (the door's rest angle then
   /// depends on the impulse alone); a ramp makes it a sustained push that the MPC can stop at the target.
   double target_speed = 0.0;
+  /// > 0 with target_speed: the ramp ends in an exponential approach with this time constant [s] (the reference
+  /// speed is the remaining distance / target_settle_time, at most target_speed). A door without spring coasts
+  /// I v / d further once released; with target_settle_time = I / d a door that follows the reference comes to
+  /// rest at the target when let go (a linear ramp at 0.6 rad/s to 0.5 rad overshoots by itself).
+  double target_settle_time = 0.0;
   /// Terminal weight on where the object comes to rest if released after the horizon (door without spring: coast
   /// angle; ball: ballistic landing point on the ground); < 0 means position_weight.
   double rest_weight = -1.0;
