@@ -237,6 +237,11 @@ void RecordStep(E& e, uint64_t scheduled, uint64_t woke, uint64_t started, uint6
 }
 }  // namespace
 
+namespace {
+/// Bound of the wait for a lockstep step's asynchronous samples to be acknowledged (in-process: microseconds).
+constexpr double kLockstepDeliveryTimeoutS = 0.05;
+}  // namespace
+
 void ComponentHost::RunSimClock() {
   SimClockDriver& d = *sim_clock_;
   uint64_t seen = 0;
@@ -268,6 +273,8 @@ void ComponentHost::RunSimClock() {
       e.step.now_ns = now;
       const uint64_t woke = SteadyNowNs();
       const StepStatus status = e.component->StepOnce(e.step);
+      // Lockstep: what this step published asynchronously (the plan) reaches the next component of this tick.
+      if (!options_.lockstep_names.empty()) participant_.WaitForAsyncDeliveries(kLockstepDeliveryTimeoutS);
       RecordStep(e, woke, woke, woke, SteadyNowNs());
       ++e.step.cycle;
       e.next_due_ns += e.period_ns;

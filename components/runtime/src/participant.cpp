@@ -118,6 +118,15 @@ dds::DomainParticipantQos MakeParticipantQos(const std::string& name, const Tran
   return qos;
 }
 
+bool Participant::WaitForAsyncDeliveries(double timeout_s) {
+  std::lock_guard<std::mutex> lock(impl_->writers_mutex);
+  const eprosima::fastrtps::Duration_t timeout(timeout_s);
+  bool all = true;
+  for (dds::DataWriter* w : impl_->async_writers)
+    all = w->wait_for_acknowledgments(timeout) == eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK && all;
+  return all;
+}
+
 std::vector<std::string> Participant::ConfiguredLocators() const {
   std::vector<std::string> out;
   dds::DomainParticipantQos qos;
@@ -291,14 +300,24 @@ WriterHandle::WriterHandle(Participant& participant, const std::string& topic, c
   impl_->topic_name = ExpandTopicName(topic);
   impl_->participant = &participant.Impl();
   impl_->topic = impl_->participant->AcquireTopic(impl_->topic_name, type);
-  impl_->writer = impl_->participant->publisher->create_datawriter(impl_->topic, MakeWriterQos(qos));
+  const dds::DataWriterQos writer_qos = MakeWriterQos(qos);
+  impl_->writer = impl_->participant->publisher->create_datawriter(impl_->topic, writer_qos);
   if (impl_->writer == nullptr) {
     impl_->participant->ReleaseTopic(impl_->topic);
     throw std::runtime_error("DDS: could not create a writer on '" + impl_->topic_name + "'");
   }
+  if (writer_qos.publish_mode().kind == dds::ASYNCHRONOUS_PUBLISH_MODE) {
+    std::lock_guard<std::mutex> lock(impl_->participant->writers_mutex);
+    impl_->participant->async_writers.push_back(impl_->writer);
+  }
 }
 
 WriterHandle::~WriterHandle() {
+  {
+    std::lock_guard<std::mutex> lock(impl_->participant->writers_mutex);
+    auto& w = impl_->participant->async_writers;
+    w.erase(std::remove(w.begin(), w.end(), impl_->writer), w.end());
+  }
   impl_->participant->publisher->delete_datawriter(impl_->writer);
   impl_->participant->ReleaseTopic(impl_->topic);
 }

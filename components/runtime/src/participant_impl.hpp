@@ -15,6 +15,7 @@
 #include <map>
 #include <mutex>
 #include <string>
+#include <vector>
 
 namespace alma::runtime {
 
@@ -62,6 +63,8 @@ struct ParticipantImpl {
 
   std::mutex mutex;
   std::map<std::string, std::pair<dds::Topic*, int>> topics;
+  std::mutex writers_mutex;
+  std::vector<dds::DataWriter*> async_writers;  ///< asynchronous-publish writers (WaitForAsyncDeliveries)
 };
 
 }  // namespace detail

@@ -50,6 +50,12 @@ class Participant {
   /// Locators configured in this participant's QoS (explicit lists only; Fast DDS fills the rest from the
   /// transports). What a participant really announces is seen by another one: DiscoveredParticipantInfo().
   std::vector<std::string> ConfiguredLocators() const;
+  /// Waits until every sample written so far by this participant's asynchronous writers (QosProfile::kPlan) is
+  /// acknowledged by their matched reliable readers, at most timeout_s per writer. An asynchronous write returns
+  /// before Fast DDS's publishing thread delivered it, even to a reader in the same process; a lockstep host calls
+  /// this after each step so that the next component sees the sample (ComponentHost, docs/runtime.md).
+  /// True when all were acknowledged in time.
+  bool WaitForAsyncDeliveries(double timeout_s);
 
   detail::ParticipantImpl& Impl() { return *impl_; }
 
