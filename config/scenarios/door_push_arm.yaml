@@ -49,7 +49,8 @@ run:
       - planner.weights.arm_joint_velocity=30
       - planner.weights.penetration=1e6
       - planner.contact_radii=[0.025]
-      - run.duration=5
+      - objects.door.position_weight=3000     # holding 1.5 rad against 5 N m/rad at the arm's reach
+      - run.duration=6
 criteria:
   - {name: door_angle_error, metric: object_final_error, object: door, threshold: 0.05}
   - {name: max_penetration_m, metric: max_penetration, object: door, threshold: 0.005}
