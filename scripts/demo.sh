@@ -4,8 +4,8 @@
 #     in closed loop against the planner's own model (`alma plan`), writing CSV, metrics.json and PNG plots.
 #  2. The Bullet world with ALMA C next to the door runs for 2 s through the sim + joint-driver components.
 #  3. The full stack in Bullet: `alma scenario run door_push_arm` (sim + joint driver | estimator + planner + WBC
-#     over DDS, lockstep), its result table, metrics.json and plots. Its criteria do not pass yet (issue 6, see
-#     docs/scenarios.md "Status"): the demo shows the measured table either way and fails only on an error.
+#     over DDS, lockstep), its result table, metrics.json and plots. The demo exits with its result: 0 when the
+#     true door angle ends within 0.1 rad of the target and the open-loop estimate within 15 % of the truth.
 set -euo pipefail
 build_dir="${1:-build}"
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -29,4 +29,9 @@ if [ "$rc" -gt 1 ]; then
   exit "$rc"
 fi
 echo "full-stack plots: $(ls "${out}_stack"/*.png 2>/dev/null | tr '\n' ' ')"
-[ "$rc" -eq 0 ] && echo "full-stack door push: SUCCESS" || echo "full-stack door push: criteria not met (issue 6 open)"
+if [ "$rc" -eq 0 ]; then
+  echo "full-stack door push: SUCCESS"
+else
+  echo "full-stack door push: criteria not met" >&2
+  exit 1
+fi
