@@ -38,19 +38,20 @@ run:
   sim:
     # On the full stack the arm is a dynamic body: a kinematic-arm plan that swings at 2-3 m/s and kicks the door
     # delivers several times the planned impulse in Bullet. So the full stack asks for a sustained push: the door
-    # reference moves at 0.6 rad/s and settles exponentially (objects.<id>.target_speed, target_settle_time), arm
-    # joint speeds cost more, the planner knows the
+    # reference starts after 0.5 s, moves at 0.6 rad/s and settles exponentially (objects.<id>.target_speed,
+    # target_settle_time, target_start_time), arm joint speeds cost more, the planner knows the
     # 2.5 cm radius of the ARM_EE sphere, and a measured contact a few mm inside the panel costs 1e6 phi^2 rather
     # than 1e9 (at 1e9 every rollout from such a state "diverged" and the line search failed for seconds).
     # docs/scenarios.md, "Status".
     set:
       - objects.door.target_speed=0.6
       - objects.door.target_settle_time=1.0   # about I / d: released on the reference, the door rests at the target
+      - objects.door.target_start_time=0.5    # the arm reaches the panel before the door has to move
       - planner.weights.arm_joint_velocity=30
       - planner.weights.penetration=1e6
       - planner.contact_radii=[0.025]
       - objects.door.position_weight=3000     # holding 1.5 rad against 5 N m/rad at the arm's reach
-      - run.duration=6
+      - run.duration=7
 criteria:
   - {name: door_angle_error, metric: object_final_error, object: door, threshold: 0.05}
   - {name: max_penetration_m, metric: max_penetration, object: door, threshold: 0.005}

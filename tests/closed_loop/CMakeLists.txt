@@ -2,7 +2,8 @@
 # lockstep), each asserting its outcome through `alma scenario run` and its metrics.json. A composed lockstep run
 # is deterministic (docs/runtime.md), so each case is one run:
 #   closed_loop_locomotion  stand still 10 s, trot in place 10 s, walk forward 1 m   (about 30 s)
-#   closed_loop_door        door push, arm end-effector, stiffness 0 and 5 to 0.5 and 1.5 rad (about 50 s)
+#   closed_loop_door        door push, arm end-effector, stiffness 0 and 5 to 0.5 and 1.5 rad, with the joint
+#                           driver on the sim backend and on CAN through the actuator emulator (about 90 s)
 if(TARGET alma_runtime_testing AND ALMA_BUILD_TESTS)
   alma_add_gtest(closed_loop_test SOURCES closed_loop_test.cpp
     LIBS alma_runtime_testing nlohmann_json::nlohmann_json LABELS closed_loop TIMEOUT 3600)

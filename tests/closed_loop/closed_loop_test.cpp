@@ -2,7 +2,8 @@
 // components composed in one process, an isolated DDS domain) and asserts the acceptance on its metrics.json:
 // stand still and trot in place 10 s (base within 5 cm of its reference, no foot slipping more than 2 cm), walk 1 m
 // (within 10 cm of the goal), door push with the arm end-effector for stiffness 0 and 5 N m/rad to 0.5 and 1.5 rad
-// (true angle within 0.1 rad, open-loop estimate within 15 %, thesis figs. 3.2 and 3.13).
+// (true angle within 0.1 rad, open-loop estimate within 15 %, thesis figs. 3.2 and 3.13); and issue 8: the door
+// pushes again with `backend: can` (joint driver -> user-space CAN -> actuator emulator -> Bullet).
 #include "alma/runtime/testing.hpp"
 
 #include <gtest/gtest.h>
@@ -42,13 +43,13 @@ double Criterion(const nlohmann::json& m, const std::string& metric) {
   return std::numeric_limits<double>::quiet_NaN();
 }
 
-void ExpectDoor(double stiffness, double target) {
+void ExpectDoor(double stiffness, double target, bool can = false) {
   char tag[64];
-  std::snprintf(tag, sizeof tag, "door_k%g_t%g", stiffness, target);
-  const auto m = RunScenario("door_push_arm",
-                             {"objects.door.stiffness=" + std::to_string(stiffness),
-                              "objects.door.target=[" + std::to_string(target) + "]"},
-                             tag);
+  std::snprintf(tag, sizeof tag, "door_k%g_t%g%s", stiffness, target, can ? "_can" : "");
+  std::vector<std::string> sets{"objects.door.stiffness=" + std::to_string(stiffness),
+                                "objects.door.target=[" + std::to_string(target) + "]"};
+  if (can) sets.push_back("run.sim.backend=can");
+  const auto m = RunScenario("door_push_arm", sets, tag);
   ASSERT_TRUE(m.contains("objects"));
   const double final_angle = m["objects"][0]["final"][0].get<double>();
   EXPECT_NEAR(final_angle, target, 0.1) << "true door angle";
@@ -82,3 +83,9 @@ TEST(ClosedLoop, DoorPushStiffness0To0p5) { ExpectDoor(0.0, 0.5); }
 TEST(ClosedLoop, DoorPushStiffness0To1p5) { ExpectDoor(0.0, 1.5); }
 TEST(ClosedLoop, DoorPushStiffness5To0p5) { ExpectDoor(5.0, 0.5); }
 TEST(ClosedLoop, DoorPushStiffness5To1p5) { ExpectDoor(5.0, 1.5); }
+
+// Issue 8: the same door pushes with the joint driver on CAN (user-space buses, emulated actuators in the loop).
+TEST(ClosedLoop, DoorPushCanStiffness0To0p5) { ExpectDoor(0.0, 0.5, true); }
+TEST(ClosedLoop, DoorPushCanStiffness0To1p5) { ExpectDoor(0.0, 1.5, true); }
+TEST(ClosedLoop, DoorPushCanStiffness5To0p5) { ExpectDoor(5.0, 0.5, true); }
+TEST(ClosedLoop, DoorPushCanStiffness5To1p5) { ExpectDoor(5.0, 1.5, true); }

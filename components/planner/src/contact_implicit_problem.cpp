@@ -212,7 +212,7 @@ ContactImplicitProblem::ContactImplicitProblem(std::shared_ptr<const model::Mode
     targets_.object_velocity.push_back(object.target_velocity);
     targets_.object_start.push_back(object.initial_position);
     targets_.object_speed.push_back(object.target_speed);
-    targets_.object_start_time.push_back(0.0);
+    targets_.object_start_time.push_back(object.target_start_time);
     targets_.object_settle_time.push_back(object.target_settle_time);
   }
   std::vector<int> torque_joints_v;

@@ -189,6 +189,7 @@ ObjectConfig ReadObject(MapReader r) {
   o.velocity_weight = r.Number("velocity_weight", o.velocity_weight, 0, 1e8);
   o.target_speed = r.Number("target_speed", o.target_speed, 0, 100);
   o.target_settle_time = r.Number("target_settle_time", o.target_settle_time, 0, 100);
+  o.target_start_time = r.Number("target_start_time", o.target_start_time, 0, 1e4);
   o.rest_weight = r.Number("rest_weight", o.rest_weight, -1, 1e8);
   o.slack_weight = r.Number("slack_weight", o.slack_weight, -1, 1e12);
   o.landing_weight = r.Number("landing_weight", o.landing_weight, 0, 1e8);

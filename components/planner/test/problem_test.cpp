@@ -160,6 +160,12 @@ TEST(PlannerProblem, ObjectReferenceRampsToTheTarget) {
   p.SetTargets(step);
   step.object_start.clear();
   EXPECT_THROW(p.SetTargets(step), std::invalid_argument);
+  // A delayed ramp holds the initial position until its start time.
+  c.objects[0].target_start_time = 0.5;
+  ContactImplicitProblem delayed(test::AlmaC(), c);
+  EXPECT_DOUBLE_EQ(delayed.targets().ObjectReference(0, 0, 0.4), 0.1);
+  EXPECT_DOUBLE_EQ(delayed.targets().ObjectVelocityReference(0, 0, 0.4), 0.0);
+  EXPECT_DOUBLE_EQ(delayed.targets().ObjectReference(0, 0, 1.5), 0.6);
 }
 
 TEST(PlannerProblem, ObjectRampSettlesExponentially) {

@@ -34,6 +34,9 @@ struct ObjectConfig {
   /// I v / d further once released; with target_settle_time = I / d a door that follows the reference comes to
   /// rest at the target when let go (a linear ramp at 0.6 rad/s to 0.5 rad overshoots by itself).
   double target_settle_time = 0.0;
+  /// With target_speed: the task time [s] at which the ramp starts (the reference holds the initial position
+  /// until then), e.g. time for the arm to reach the object before it has to move it.
+  double target_start_time = 0.0;
   /// Terminal weight on where the object comes to rest if released after the horizon (door without spring: coast
   /// angle; ball: ballistic landing point on the ground); < 0 means position_weight.
   double rest_weight = -1.0;
