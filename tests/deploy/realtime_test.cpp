@@ -90,7 +90,9 @@ TEST(RealtimeTest, OneThreadStepsInLaunchOrderAtEachRate) {
   EXPECT_FALSE(host.AnyFailed());
   EXPECT_FALSE(trace.other_thread.load()) << "components stepped from more than one thread";
   EXPECT_NE(trace.stepping, std::this_thread::get_id());
-  if (geteuid() == 0) EXPECT_EQ(trace.policy_seen.load(), SCHED_FIFO);
+  if (geteuid() == 0) {
+    EXPECT_EQ(trace.policy_seen.load(), SCHED_FIFO);
+  }
 
   // Order: every tick steps estimator then wbc, and the 500 Hz joint driver after the wbc every other tick.
   const size_t n = std::min(trace.n.load(), kTrace);
@@ -98,9 +100,15 @@ TEST(RealtimeTest, OneThreadStepsInLaunchOrderAtEachRate) {
   for (size_t k = 0; k < n; ++k) {
     const int w = trace.who[k];
     ++counts[w];
-    if (w == 1) ASSERT_TRUE(k > 0 && trace.who[k - 1] == 0) << "wbc not right after the estimator at " << k;
-    if (w == 2) ASSERT_TRUE(k > 0 && trace.who[k - 1] == 1) << "joint driver not right after the wbc at " << k;
-    if (w == 0 && k > 0) ASSERT_NE(trace.who[k - 1], 0) << "estimator stepped twice in one tick at " << k;
+    if (w == 1) {
+      ASSERT_TRUE(k > 0 && trace.who[k - 1] == 0) << "wbc not right after the estimator at " << k;
+    }
+    if (w == 2) {
+      ASSERT_TRUE(k > 0 && trace.who[k - 1] == 1) << "joint driver not right after the wbc at " << k;
+    }
+    if (w == 0 && k > 0) {
+      ASSERT_NE(trace.who[k - 1], 0) << "estimator stepped twice in one tick at " << k;
+    }
   }
   EXPECT_LE(counts[1], counts[0]);
   EXPECT_GE(counts[1] + 1, counts[0]);
@@ -215,7 +223,9 @@ TEST(RealtimeTest, RealtimeDemoLaunchRuns) {
                                       std::string(ALMA_SOURCE_DIR) + "/config/launch/realtime_demo.yaml",
                                       "--duration", "5"}, &output);
   EXPECT_EQ(rc, 0) << output;
-  if (geteuid() == 0) EXPECT_EQ(output.find("not permitted"), std::string::npos) << output;
+  if (geteuid() == 0) {
+    EXPECT_EQ(output.find("not permitted"), std::string::npos) << output;
+  }
 }
 
 }  // namespace

@@ -810,9 +810,9 @@ void SlqSolver::Impl::RunTrial(Trial& t, int worker, bool feedforward) {
     VectorXd& u = t.u[k];
     if (feedforward) {
       t.dx = t.x[k] - x_nom[k];
+      if (t.feedback_scale != 1.0) t.dx *= t.feedback_scale;  // in place: no temporary in the rollout
       u = u_nom[k] + t.alpha * kff[k];
-      if (t.feedback_scale == 1.0) u.noalias() += K[k] * t.dx;
-      else u.noalias() += t.feedback_scale * (K[k] * t.dx);
+      u.noalias() += K[k] * t.dx;
     } else {
       u = u_nom[k];
     }

@@ -203,7 +203,7 @@ TEST(PlanAdapter, BaseAccelerationFeedForwardRealisesThePlannedMomentumRate) {
   EXPECT_GT(vdot_b.norm(), 0.1);  // the random plan's forces do not balance gravity
 
   // No planned force: free fall of the whole body (linear g, no rotation).
-  for (int k = 0; k < plan.nodes(); ++k)
+  for (int k = 0; k < static_cast<int>(plan.nodes()); ++k)
     for (int i = 0; i < 3 * 4 + 3; ++i) plan.u()[k * l.nu() + i] = 0.0;
   ASSERT_EQ(a.Validate(ViewOf(plan)), PlanStatus::Ok);
   ASSERT_EQ(a.Evaluate(ViewOf(plan), t, nullptr, nullptr, ref), PlanStatus::Ok);
