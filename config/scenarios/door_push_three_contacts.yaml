@@ -27,6 +27,24 @@ planner:
   weights: {alpha: [0, 1, 1], arm_joint: 0.1}
 run:
   duration: 4.0
+  sim:
+    # door_push_arm's sustained push on the full stack (docs/scenarios.md, "Status"); radii of the ARM_EE sphere,
+    # the elbow's link and the foot sphere
+    set:
+      - objects.door.target_speed=0.6
+      - objects.door.target_settle_time=1.0
+      - objects.door.target_start_time=0.5
+      - planner.weights.arm_joint_velocity=30
+      - planner.weights.penetration=1e6
+      - planner.contact_radii=[0.025,0.04,0.03]
+      - objects.door.position_weight=3000
+      - run.duration=7
+    criteria:
+      - {name: door_angle_error, metric: object_final_error, object: door, threshold: 0.1}
+      - {name: door_estimate_error_rel, metric: estimate_error_max_rel, object: door, threshold: 0.15}
+      # contact point choice (fig. 3.12): the end-effector is the closest candidate and makes the push
+      - {name: arm_ee_pushed_share, metric: contact_impulse_share, object: door, contact: ARM_EE, threshold: 0.8, at_least: true}
+      - {name: base_height_min_m, metric: base_height_min, threshold: 0.3, at_least: true}
 criteria:
   - {name: door_angle_error, metric: object_final_error, object: door, threshold: 0.05}
   - {name: max_penetration_m, metric: max_penetration, object: door, threshold: 0.005}

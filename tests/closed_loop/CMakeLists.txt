@@ -19,3 +19,16 @@ if(TARGET alma_runtime_testing AND ALMA_BUILD_TESTS)
            WORKING_DIRECTORY ${PROJECT_BINARY_DIR})
   set_tests_properties(closed_loop_door PROPERTIES TIMEOUT 1800 LABELS "closed_loop")
 endif()
+
+# Issue 9: the chapter-3 suite (config/suites/chapter3.yaml). The fast subset runs in the default test command;
+# the whole suite, which also rewrites the README's results table, is `cmake --build build --target scenario_suite`.
+if(TARGET alma AND ALMA_BUILD_TESTS)
+  add_test(NAME scenario_suite_fast
+           COMMAND alma scenario suite --fast --out ${PROJECT_BINARY_DIR}/suite_fast
+           WORKING_DIRECTORY ${PROJECT_BINARY_DIR})
+  set_tests_properties(scenario_suite_fast PROPERTIES TIMEOUT 1800 LABELS "closed_loop;suite")
+  add_custom_target(scenario_suite
+    COMMAND alma scenario suite --out ${PROJECT_BINARY_DIR}/suite --readme ${PROJECT_SOURCE_DIR}/README.md
+    WORKING_DIRECTORY ${PROJECT_BINARY_DIR} USES_TERMINAL
+    COMMENT "Running the chapter-3 scenario suite on the full stack (about 10 minutes)")
+endif()

@@ -16,11 +16,13 @@ namespace tk = alma::runtime::testkit;
 
 namespace {
 
-nlohmann::json RunScenario(const std::string& name, const std::vector<std::string>& sets, const std::string& tag) {
+nlohmann::json RunScenario(const std::string& name, const std::vector<std::string>& sets, const std::string& tag,
+                           bool bag = false) {
   tk::IsolatedDomainId();
   const std::string out = std::string(ALMA_BINARY_DIR) + "/closed_loop/" + tag;
   std::filesystem::remove_all(out);
   std::vector<std::string> argv{tk::AlmaExecutable(), "scenario", "run", name, "--out", out, "--quiet", "--no-plots"};
+  if (!bag) argv.push_back("--no-bag");
   for (const auto& s : sets) {
     argv.push_back("--set");
     argv.push_back(s);
@@ -49,8 +51,15 @@ void ExpectDoor(double stiffness, double target, bool can = false) {
   std::vector<std::string> sets{"objects.door.stiffness=" + std::to_string(stiffness),
                                 "objects.door.target=[" + std::to_string(target) + "]"};
   if (can) sets.push_back("run.sim.backend=can");
-  const auto m = RunScenario("door_push_arm", sets, tag);
+  const bool bag = stiffness == 0 && target < 1 && !can;  // one run also records its MCAP file (issue 9)
+  const auto m = RunScenario("door_push_arm", sets, tag, bag);
   ASSERT_TRUE(m.contains("objects"));
+  if (bag) {
+    ASSERT_TRUE(m.contains("bag")) << m.dump(2);
+    EXPECT_EQ(m["bag"]["error"].get<std::string>(), "");
+    EXPECT_GT(m["bag"]["messages"].get<uint64_t>(), 7000u) << "every topic of 7 s at 1 kHz";
+    EXPECT_GT(std::filesystem::file_size(std::string(ALMA_BINARY_DIR) + "/closed_loop/" + tag + "/run.mcap"), 0u);
+  }
   const double final_angle = m["objects"][0]["final"][0].get<double>();
   EXPECT_NEAR(final_angle, target, 0.1) << "true door angle";
   EXPECT_LT(m["objects"][0]["estimate_error_max_rel"].get<double>(), 0.15) << "open-loop estimate vs truth";

@@ -313,23 +313,73 @@ std::vector<std::string> BuiltinScenarios() {
   return names;
 }
 
-Scenario LoadScenario(const std::string& name_or_file, const std::vector<std::string>& overrides) {
-  std::string file = name_or_file;
-  if (!fs::exists(file)) {
-    const fs::path builtin = fs::path(ConfigRoot()) / "scenarios" / (name_or_file + ".yaml");
-    if (!fs::exists(builtin)) {
-      std::string known;
-      for (const auto& n : BuiltinScenarios()) known += (known.empty() ? "" : ", ") + n;
-      throw ScenarioError("scenario '" + name_or_file + "': no such file and no built-in scenario of that name (built-ins: " + known + ")");
-    }
-    file = builtin.string();
+std::string ScenarioFile(const std::string& name_or_file) {
+  if (fs::exists(name_or_file) && fs::is_regular_file(name_or_file)) return name_or_file;
+  const fs::path builtin = fs::path(ConfigRoot()) / "scenarios" / (name_or_file + ".yaml");
+  if (!fs::exists(builtin)) {
+    std::string known;
+    for (const auto& n : BuiltinScenarios()) known += (known.empty() ? "" : ", ") + n;
+    throw ScenarioError("scenario '" + name_or_file + "': no such file and no built-in scenario of that name (built-ins: " + known + ")");
   }
+  return builtin.string();
+}
+
+namespace {
+
+/// Deep merge: maps merge key by key, anything else (scalars, lists) replaces.
+void MergeInto(YAML::Node base, const YAML::Node& over) {
+  for (auto it = over.begin(); it != over.end(); ++it) {
+    const std::string key = it->first.as<std::string>();
+    if (base[key] && base[key].IsMap() && it->second.IsMap()) MergeInto(base[key], it->second);
+    else base[key] = YAML::Clone(it->second);
+  }
+}
+
+YAML::Node LoadScenarioYaml(const std::string& file, int depth) {
   YAML::Node root;
   try {
     root = YAML::LoadFile(file);
   } catch (const YAML::Exception& e) {
     throw ScenarioError(file + ": invalid YAML: " + e.what());
   }
+  if (!root.IsMap()) throw ScenarioError(file + ": expected a map of scenario keys");
+  const YAML::Node extends = root["extends"], set = root["set"];
+  if (!extends) {
+    if (set) throw ScenarioError(file + ": key 'set': only with 'extends' (overrides of the scenario it extends)");
+    return root;
+  }
+  // `extends: <scenario>`: that scenario's keys, this file's keys merged over them, then this file's `set`.
+  if (!extends.IsScalar()) throw ScenarioError(file + ": key 'extends': expected a scenario name or file");
+  if (depth >= 4) throw ScenarioError(file + ": key 'extends': more than 4 levels (a cycle?)");
+  std::string parent_name = extends.as<std::string>();
+  const fs::path sibling = fs::path(file).parent_path() / parent_name;
+  const std::string parent = fs::exists(sibling) && fs::is_regular_file(sibling) ? sibling.string() : ScenarioFile(parent_name);
+  YAML::Node merged;
+  try {
+    merged = LoadScenarioYaml(parent, depth + 1);
+  } catch (const ScenarioError& e) {
+    throw ScenarioError(file + ": key 'extends': " + e.what());
+  }
+  YAML::Node own = YAML::Clone(root);
+  own.remove("extends");
+  own.remove("set");
+  MergeInto(merged, own);
+  if (set) {
+    if (!set.IsSequence()) throw ScenarioError(file + ": key 'set': expected a list of key=value overrides");
+    for (size_t i = 0; i < set.size(); ++i) {
+      if (!set[i].IsScalar()) throw ScenarioError(file + ": key 'set[" + std::to_string(i) + "]': expected key=value");
+      ApplyOverride(merged, set[i].as<std::string>(), file);
+    }
+  }
+  if (!own["name"]) merged["name"] = fs::path(file).stem().string();
+  return merged;
+}
+
+}  // namespace
+
+Scenario LoadScenario(const std::string& name_or_file, const std::vector<std::string>& overrides) {
+  const std::string file = ScenarioFile(name_or_file);
+  YAML::Node root = LoadScenarioYaml(file, 0);
   for (const auto& o : overrides) ApplyOverride(root, o, file);
 
   Scenario s;
@@ -462,6 +512,10 @@ Scenario LoadScenario(const std::string& name_or_file, const std::vector<std::st
       cr.contact = c.String("contact", "");
       cr.threshold = c.Number("threshold", 0, -kInf, kInf, true);
       cr.at_least = c.Bool("at_least", false);
+      const Eigen::VectorXd window = c.Vector("window", Eigen::Vector2d(0, kInf), 2);
+      if (!(window[0] >= 0 && window[1] > window[0])) c.Fail("window", "expected [from, to] with 0 <= from < to (s)");
+      cr.window_start = window[0];
+      cr.window_end = window[1];
       if (!cr.object.empty() &&
           std::none_of(p.objects.begin(), p.objects.end(), [&](const ObjectConfig& o) { return o.id == cr.object; }))
         c.Fail("object", "no object with id '" + cr.object + "'");

@@ -4,6 +4,8 @@
 #include "alma/model/algorithms.hpp"
 #include "alma/model/data.hpp"
 #include "alma/model/model.hpp"
+#include "alma/planner/object_models.hpp"
+#include "alma/recorder/dds.hpp"
 #include "alma/runtime/host.hpp"
 #include "alma/runtime/launch.hpp"
 #include "alma/runtime/messages.hpp"
@@ -29,13 +31,17 @@ namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr int kRecordEverySteps = 10;  // 100 Hz series
-// Contact slots of RobotState.contact / contact_force (docs/messages.md).
-const char* const kContactSlots[] = {"LF_FOOT", "RF_FOOT", "LH_FOOT", "RH_FOOT", "ARM_EE", "ARM_ELBOW"};
-constexpr int kNumSlots = 6;
+constexpr int kNumSlots = 6;  // contact slots of RobotState.contact / contact_force (ContactSlots())
+// A slot's Bullet contact force counts as a push on a door while the frame is this close to the panel's surface
+// (contact spheres and the elbow's cylinder have radii of 2.5-4.5 cm) and over the panel, within kPanelMargin of it.
+constexpr double kObjectContactGap = 0.07;
+constexpr double kPanelMargin = 0.05;
+constexpr double kContactForceThreshold = 5.0;  // [N] first_contact_time
 
 int SlotOf(const std::string& frame) {
+  const auto& slots = ContactSlots();
   for (int i = 0; i < kNumSlots; ++i)
-    if (frame == kContactSlots[i]) return i;
+    if (frame == slots[i]) return i;
   return -1;
 }
 
@@ -48,6 +54,9 @@ struct Sample {
   std::vector<double> truth, estimate;            // per object DoF, planner convention
   std::array<double, kNumSlots> force{};          // contact force norm per slot [N]
   std::array<bool, kNumSlots> contact{};
+  std::array<int, kNumSlots> door{};              // the door (object index) the slot is on, -1: none
+  std::array<double, kNumSlots> edge_distance{};  // how far inside that door's panel rectangle the slot is [m]
+  std::vector<std::array<double, kNumSlots>> inside;  // per object: how far inside its panel rectangle [m] (doors)
   std::array<double, 4> foot_tangential{};        // |(f_x, f_y)| of each foot's contact force [N]
   Eigen::Vector3d ee = Eigen::Vector3d::Zero();   // ARM_EE position (FK of the true state)
   std::array<double, 6> arm_q{}, arm_tau{};       // the last six joints (the arm): true position, measured torque
@@ -63,6 +72,10 @@ class Monitor {
       for (int i = 0; i < o.Dofs(); ++i) coordinates_.push_back({o.kind, i});
     for (const auto& f : config.foot_frames) foot_frames_.push_back(model.FrameIndex(f));
     ee_frame_ = model.FrameIndex("ARM_EE");
+    for (int k = 0; k < kNumSlots; ++k)
+      slot_frames_[k] = model.HasFrame(ContactSlots()[k]) ? model.FrameIndex(ContactSlots()[k]) : -1;
+    for (const auto& o : config.objects)
+      doors_.push_back(o.kind == planner::ObjectKind::kDoor ? planner::MakeDoor(o.door) : nullptr);
     estimate_.assign(coordinates_.size(), kNaN);
     truth_.assign(coordinates_.size(), kNaN);
     objects_sub_ = std::make_unique<runtime::Subscription<msg::ObjectState>>(
@@ -170,11 +183,39 @@ class Monitor {
     model::ForwardKinematics<double>(model_, data_, q);
     for (size_t f = 0; f < foot_frames_.size() && f < 4; ++f) s.feet[f] = data_.frame_position[foot_frames_[f]];
     s.ee = data_.frame_position[ee_frame_];
+    LocateOnDoors(s);
     for (int i = 0; i < 6 && model_.nj() >= 6; ++i) {
       s.arm_q[i] = m.q()[model_.nj() - 6 + i];
       s.arm_tau[i] = m.tau()[model_.nj() - 6 + i];
     }
     samples_.push_back(std::move(s));
+  }
+
+  /// For each contact slot: the door whose panel it is on (gap within kObjectContactGap, over the panel), in the
+  /// planner's door model (2.13) at the true door angle.
+  void LocateOnDoors(Sample& s) {
+    s.door.fill(-1);
+    s.edge_distance.fill(-std::numeric_limits<double>::infinity());
+    s.inside.assign(doors_.size(), s.edge_distance);
+    int off = 0;
+    for (size_t j = 0; j < doors_.size(); off += config_.objects[j].Dofs(), ++j) {
+      if (!doors_[j] || !std::isfinite(s.truth[off])) continue;
+      const double q = s.truth[off], v = 0.0;
+      const auto& d = config_.objects[j].door;
+      for (int k = 0; k < kNumSlots; ++k) {
+        if (slot_frames_[k] < 0) continue;
+        planner::ContactKinematics c{data_.frame_position[slot_frames_[k]], Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
+        doors_[j]->EvaluatePair(&q, &v, c, pair_);
+        const Eigen::Vector3d& r = pair_.frame_coordinates;  // x along the panel from the hinge, z up
+        const double inside = std::min({r.x(), d.width - r.x(), r.z(), d.height - r.z()});
+        s.inside[j][k] = inside;
+        if (pair_.gap > kObjectContactGap || pair_.gap < -d.thickness || inside < -kPanelMargin) continue;
+        if (s.door[k] < 0 || inside > s.edge_distance[k]) {
+          s.door[k] = static_cast<int>(j);
+          s.edge_distance[k] = inside;
+        }
+      }
+    }
   }
 
   const planner::PlannerConfig& config_;
@@ -183,6 +224,9 @@ class Monitor {
   std::vector<std::pair<planner::ObjectKind, int>> coordinates_;
   std::vector<int> foot_frames_;
   int ee_frame_ = 0;
+  std::array<int, kNumSlots> slot_frames_{};
+  std::vector<std::unique_ptr<planner::ObjectModel>> doors_;  // per object; null for non-doors
+  planner::PairQuantities pair_;
   std::mutex mutex_;
   std::vector<double> truth_, estimate_;
   Eigen::Vector3d base_estimate_ = Eigen::Vector3d::Constant(kNaN);
@@ -287,6 +331,43 @@ double Metric(const planner::Criterion& c, const planner::PlannerConfig& config,
         if (k >= 0) peak = std::max(peak, s.force[k]);
     return peak;
   }
+  const bool contact_metric = c.metric == "contact_impulse_share" || c.metric == "contact_impulse" ||
+                              c.metric == "first_contact_time" || c.metric == "first_contact_edge_distance";
+  if (contact_metric || c.metric == "initial_edge_distance") {
+    // Pushes on doors: a slot's Bullet force while it is on a door's panel (LocateOnDoors), within the window.
+    const int k = SlotOf(c.contact);
+    if (k < 0) {
+      *measured = false;
+      return kNaN;
+    }
+    auto on = [&](const Sample& s, int slot) { return s.door[slot] >= 0 && (j < 0 || s.door[slot] == j); };
+    if (c.metric == "initial_edge_distance") {  // how far inside the object's panel the frame starts (< 0: off it)
+      for (const auto& first : samples)  // the first sample with the door's truth
+        if (j >= 0 && j < static_cast<int>(first.inside.size()) && std::isfinite(first.inside[j][k]))
+          return first.inside[j][k];
+      *measured = false;
+      return kNaN;
+    }
+    double mine = 0, all = 0, prev_t = samples.front().t;
+    for (const auto& s : samples) {
+      const double dt = s.t - prev_t;
+      prev_t = s.t;
+      if (s.t < c.window_start || s.t > c.window_end) continue;
+      if (on(s, k) && s.force[k] > kContactForceThreshold) {
+        if (c.metric == "first_contact_time") return s.t;
+        if (c.metric == "first_contact_edge_distance") return s.edge_distance[k];
+      }
+      for (int slot = 0; slot < kNumSlots; ++slot) {
+        if (!on(s, slot)) continue;
+        all += s.force[slot] * dt;
+        if (slot == k) mine += s.force[slot] * dt;
+      }
+    }
+    if (c.metric == "contact_impulse") return mine;
+    if (c.metric == "contact_impulse_share") return all > 0 ? mine / all : 0.0;
+    return c.metric == "first_contact_time" ? std::numeric_limits<double>::infinity()  // never touched
+                                            : -std::numeric_limits<double>::infinity();
+  }
   if (c.metric == "base_height_min") {
     double lo = std::numeric_limits<double>::infinity();
     for (const auto& s : samples) lo = std::min(lo, s.base.z());
@@ -309,12 +390,13 @@ void WriteSeries(const std::string& path, const planner::PlannerConfig& config, 
   out << "t,base_x,base_y,base_z,base_yaw,base_x_est,base_y_est,base_z_est";
   for (const auto& o : config.objects)
     for (int i = 0; i < o.Dofs(); ++i) out << "," << o.id << "_q" << i << "_true," << o.id << "_q" << i << "_est";
-  for (int k = 0; k < kNumSlots; ++k) out << "," << kContactSlots[k] << "_force";
-  for (int f = 0; f < 4; ++f) out << "," << kContactSlots[f] << "_x," << kContactSlots[f] << "_y," << kContactSlots[f] << "_contact,"
-                                  << kContactSlots[f] << "_tangential";
+  const auto& slots = ContactSlots();
+  for (int k = 0; k < kNumSlots; ++k) out << "," << slots[k] << "_force";
+  for (int f = 0; f < 4; ++f) out << "," << slots[f] << "_x," << slots[f] << "_y," << slots[f] << "_contact," << slots[f] << "_tangential";
   out << ",ee_x,ee_y,ee_z,ARM_EE_force_est";
   for (int i = 0; i < 6; ++i) out << ",arm_q" << i;
   for (int i = 0; i < 6; ++i) out << ",arm_tau" << i;
+  for (int k = 0; k < kNumSlots; ++k) out << "," << slots[k] << "_on_door";  // object index, -1: none
   out << "\n";
   for (const auto& s : samples) {
     out << s.t << "," << s.base.x() << "," << s.base.y() << "," << s.base.z() << "," << s.yaw << ","
@@ -325,6 +407,7 @@ void WriteSeries(const std::string& path, const planner::PlannerConfig& config, 
     out << "," << s.ee.x() << "," << s.ee.y() << "," << s.ee.z() << "," << s.arm_force_estimate;
     for (double v : s.arm_q) out << "," << v;
     for (double v : s.arm_tau) out << "," << v;
+    for (int k = 0; k < kNumSlots; ++k) out << "," << s.door[k];
     out << "\n";
   }
 }
@@ -374,6 +457,16 @@ RunOutcome RunScenario(const std::string& name_or_file, const RunOptions& option
     for (const auto& p : launch.processes)
       for (const auto& spec : p.components) host.Add(spec);
     Monitor monitor(participant, config, model);
+    std::unique_ptr<recorder::Recorder> bag;
+    if (options.record_bag) {  // every topic of the run (alma bag info / play / echo DIR/run.mcap)
+      recorder::RecorderOptions ro;
+      ro.path = dir + "/run.mcap";
+      ro.all = true;
+      ro.participant_name = "alma_scenario_bag";
+      bag = std::make_unique<recorder::Recorder>(ro);
+      // The recorder's readers must match the stack's writers before the first step, or the start is lost.
+      std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    }
     host.Start();
     const double end = s.run.duration - 0.0015;
     double last_report = -1.0;
@@ -399,6 +492,11 @@ RunOutcome RunScenario(const std::string& name_or_file, const RunOptions& option
     host.Join();
     samples = monitor.Samples();
     plans = monitor.Plans();
+    if (bag) {
+      bag->Stop();
+      outcome.bag_messages = bag->Written();
+      outcome.bag_error = bag->Error();
+    }
   }
   outcome.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
 
@@ -407,6 +505,7 @@ RunOutcome RunScenario(const std::string& name_or_file, const RunOptions& option
   m["file"] = s.file;
   m["overrides"] = options.overrides;
   m["sim_time_s"] = outcome.sim_time_s;
+  if (options.record_bag) m["bag"] = {{"file", "run.mcap"}, {"messages", outcome.bag_messages}, {"error", outcome.bag_error}};
   m["wall_time_s"] = outcome.wall_time_s;
   m["stack"] = {{"mode", settings.lockstep ? "lockstep" : "realtime"},
                 {"estimator", settings.ground_truth_estimator ? "ground_truth" : "open_loop"},

@@ -3,6 +3,7 @@
 
 #include "alma/planner/plan_runner.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <set>
 
@@ -63,6 +64,19 @@ YAML::Node Vec(const Eigen::Vector3d& v) {
 
 }  // namespace
 
+const std::vector<std::string>& FullStackMetrics() {
+  static const std::vector<std::string> names = {
+      "object_final_error", "estimate_error_max_rel", "peak_normal_force", "base_height_min",
+      "base_position_error_max", "goal_distance", "foot_slip_max", "contact_impulse_share", "contact_impulse",
+      "first_contact_time", "first_contact_edge_distance", "initial_edge_distance"};
+  return names;
+}
+
+const std::vector<std::string>& ContactSlots() {
+  static const std::vector<std::string> slots = {"LF_FOOT", "RF_FOOT", "LH_FOOT", "RH_FOOT", "ARM_EE", "ARM_ELBOW"};
+  return slots;
+}
+
 double PlannerCoordinate(planner::ObjectKind kind, int dof, double sim_value) {
   return kind == planner::ObjectKind::kDoor && dof == 0 ? -sim_value : sim_value;
 }
@@ -121,13 +135,29 @@ StackSettings ReadStackSettings(const planner::Scenario& s) {
       for (size_t i = 0; i < c.size(); ++i) {
         const std::string key = "criteria[" + std::to_string(i) + "]";
         if (!c[i].IsMap()) Fail(s, key, "expected a map");
-        CheckKeys(s, c[i], key + ".", {"name", "metric", "object", "contact", "threshold", "at_least"});
+        CheckKeys(s, c[i], key + ".", {"name", "metric", "object", "contact", "threshold", "at_least", "window"});
         planner::Criterion cr;
         if (!c[i]["metric"]) Fail(s, key + ".metric", "missing (a metric name, docs/scenarios.md)");
         cr.metric = c[i]["metric"].as<std::string>();
+        const auto& known = FullStackMetrics();
+        if (std::find(known.begin(), known.end(), cr.metric) == known.end()) {
+          std::string list;
+          for (const auto& k : known) list += (list.empty() ? "" : ", ") + k;
+          Fail(s, key + ".metric", "unknown full-stack metric '" + cr.metric + "' (one of: " + list + ")");
+        }
         cr.name = c[i]["name"] ? c[i]["name"].as<std::string>() : cr.metric;
         cr.object = c[i]["object"] ? c[i]["object"].as<std::string>() : "";
         cr.contact = c[i]["contact"] ? c[i]["contact"].as<std::string>() : "";
+        const auto& slots = ContactSlots();
+        if (!cr.contact.empty() && std::find(slots.begin(), slots.end(), cr.contact) == slots.end())
+          Fail(s, key + ".contact", "unknown contact frame '" + cr.contact +
+                                        "' (LF_FOOT, RF_FOOT, LH_FOOT, RH_FOOT, ARM_EE or ARM_ELBOW)");
+        if (const YAML::Node w = c[i]["window"]) {
+          if (!w.IsSequence() || w.size() != 2) Fail(s, key + ".window", "expected [from, to] in seconds");
+          cr.window_start = Number(s, w[0], key + ".window[0]", 0, 1e6);
+          cr.window_end = Number(s, w[1], key + ".window[1]", 0, 1e6);
+          if (!(cr.window_end > cr.window_start)) Fail(s, key + ".window", "expected from < to");
+        }
         if (!c[i]["threshold"]) Fail(s, key + ".threshold", "missing (a number)");
         cr.threshold = Number(s, c[i]["threshold"], key + ".threshold", -1e12, 1e12);
         cr.at_least = c[i]["at_least"] ? Bool(s, c[i]["at_least"], key + ".at_least") : false;

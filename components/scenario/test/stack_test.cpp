@@ -1,9 +1,12 @@
 // World and launch generation from scenario files (no DDS, no Bullet).
 #include "alma/scenario/stack.hpp"
+#include "alma/scenario/suite.hpp"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <fstream>
+#include <sstream>
 
 using namespace alma;
 
@@ -146,4 +149,93 @@ TEST(Stack, BadFullStackOverridesNameTheKey) {
   };
   expect_error({"run.sim.set=[no_equals_sign]"}, "run.sim.set[0]");
   expect_error({"run.sim.set=[objects.door.target_speed=-1]"}, "target_speed");
+}
+
+// Issue 9: scenario files that extend another, full-stack criteria, the suite file and the README block.
+TEST(Stack, ExtendedScenarioMergesOverItsBase) {
+  const planner::Scenario base = planner::LoadScenario("door_push_arm");
+  const planner::Scenario s = planner::LoadScenario("door_push_ee_outside_frame");
+  EXPECT_EQ(s.name, "door_push_ee_outside_frame");
+  ASSERT_EQ(s.planner.objects.size(), 1u);
+  EXPECT_DOUBLE_EQ(s.planner.objects[0].door.hinge_position.y(), 0.12);       // the file's own `set`
+  EXPECT_DOUBLE_EQ(s.planner.objects[0].door.mass, base.planner.objects[0].door.mass);  // from the base
+  EXPECT_DOUBLE_EQ(s.planner.horizon, base.planner.horizon);
+  // Its run.sim replaces the base's full-stack overrides (lists replace) and criteria.
+  const auto full = scenario::LoadFullStackScenario("door_push_ee_outside_frame", {}, nullptr);
+  EXPECT_DOUBLE_EQ(full.planner.objects[0].position_weight, 1000.0);
+  EXPECT_DOUBLE_EQ(full.planner.objects[0].door.frame_margin, 0.2);
+  const auto settings = scenario::ReadStackSettings(full);
+  bool found = false;
+  for (const auto& c : settings.criteria) found = found || c.metric == "first_contact_edge_distance";
+  EXPECT_TRUE(found);
+}
+
+TEST(Stack, CriteriaWithUnknownMetricsFramesOrWindowsAreErrors) {
+  auto expect_error = [](const std::string& criterion, const std::string& what) {
+    try {
+      scenario::ReadStackSettings(Load({"run.sim.criteria=[" + criterion + "]"}));
+      FAIL() << criterion;
+    } catch (const planner::ScenarioError& e) {
+      EXPECT_NE(std::string(e.what()).find(what), std::string::npos) << e.what();
+    }
+  };
+  expect_error("{metric: door_happiness, threshold: 1}", "unknown full-stack metric 'door_happiness'");
+  expect_error("{metric: contact_impulse_share, contact: NOSE, threshold: 1}", "unknown contact frame 'NOSE'");
+  expect_error("{metric: contact_impulse_share, contact: ARM_EE, threshold: 1, window: [3, 1]}", "window");
+  const auto ok = scenario::ReadStackSettings(
+      Load({"run.sim.criteria=[{metric: contact_impulse_share, contact: ARM_ELBOW, threshold: 0.5, window: [1, 2]}]"}));
+  ASSERT_EQ(ok.criteria.size(), 1u);
+  EXPECT_DOUBLE_EQ(ok.criteria[0].window_start, 1.0);
+  EXPECT_DOUBLE_EQ(ok.criteria[0].window_end, 2.0);
+}
+
+TEST(Suite, BuiltinSuiteLoadsAndBadEntriesNameTheRun) {
+  const auto entries = scenario::LoadSuite(scenario::SuitePath("chapter3"));
+  ASSERT_FALSE(entries.empty());
+  bool fast = false;
+  for (const auto& e : entries) fast = fast || e.fast;
+  EXPECT_TRUE(fast) << "the default test command needs a fast subset";
+  const std::string file = ::testing::TempDir() + "/suite_bad.yaml";
+  auto expect_error = [&](const std::string& text, const std::string& what) {
+    std::ofstream(file) << text;
+    try {
+      scenario::LoadSuite(file);
+      FAIL() << text;
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find(what), std::string::npos) << e.what();
+    }
+  };
+  expect_error("runs: []", "non-empty list");
+  expect_error("runs: [{id: a, scenario: no_such_scenario}]", "runs[0] (a)");
+  expect_error("runs: [{id: a, scenario: door_push_arm, set: [objects.door.stiffness=-3]}]", "stiffness");
+  expect_error("runs: [{id: a, scenario: door_push_arm}, {id: a, scenario: door_push_arm}]", "duplicate id 'a'");
+  expect_error("runs: [{id: a, scenario: door_push_arm, speed: 3}]", "unknown key 'speed'");
+  EXPECT_THROW(scenario::SuitePath("no_such_suite"), std::invalid_argument);
+}
+
+TEST(Suite, ResultsTableGoesBetweenTheMarkers) {
+  scenario::SuiteResult r;
+  r.entry.id = "door";
+  r.entry.experiment = "3.1";
+  r.entry.fast = true;
+  r.exit_code = 0;
+  r.metrics = nlohmann::json::parse(
+      R"({"success": true, "criteria": [{"name": "door_angle_error", "value": 0.02, "threshold": 0.1, "at_least": false, "measured": true, "pass": true}]})");
+  scenario::SuiteResult missing;
+  missing.entry.id = "crashed";
+  missing.exit_code = 139;
+  const std::string table = scenario::ResultsTable({r, missing});
+  EXPECT_NE(table.find("| `door` | 3.1 | door_angle_error | 0.02 | <= 0.1 | yes | fast |"), std::string::npos) << table;
+  EXPECT_NE(table.find("(no result, exit 139)"), std::string::npos) << table;
+  const std::string file = ::testing::TempDir() + "/readme.md";
+  std::ofstream(file) << "# title\n<!-- scenario-suite:begin -->\nSTALE ROWS\n<!-- scenario-suite:end -->\ntail\n";
+  scenario::ReplaceMarkedBlock(file, table);
+  std::ifstream in(file);
+  std::stringstream text;
+  text << in.rdbuf();
+  EXPECT_EQ(text.str().find("STALE ROWS"), std::string::npos);
+  EXPECT_NE(text.str().find("| `door` |"), std::string::npos);
+  EXPECT_NE(text.str().find("tail"), std::string::npos);
+  std::ofstream(file) << "no markers\n";
+  EXPECT_THROW(scenario::ReplaceMarkedBlock(file, table), std::runtime_error);
 }

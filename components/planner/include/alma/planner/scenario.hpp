@@ -5,6 +5,7 @@
 /// with the same validation as the file.
 #include "alma/planner/planner_config.hpp"
 
+#include <limits>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -26,6 +27,10 @@ struct Criterion {
   std::string contact;  ///< contact frame, when the metric is per contact point
   double threshold = 0;
   bool at_least = false;
+  /// Time window [s] of the samples a full-stack metric looks at (`window: [from, to]`; default the whole run),
+  /// e.g. which limb pushes before and after a gait switch.
+  double window_start = 0;
+  double window_end = std::numeric_limits<double>::infinity();
 };
 
 /// MPC run settings.
@@ -56,9 +61,14 @@ struct Scenario {
 };
 
 /// Reads a scenario by file path or by built-in name (config/scenarios/<name>.yaml), applies the overrides
+/// A file may start from another scenario: `extends: <name|file>` takes that scenario's keys, merges the file's
+/// own keys over them (maps key by key, lists and values replace) and applies the file's `set: [key=value, ...]`;
 /// ("a.b.c=value"; list entries by index or by their `id`), validates everything. Relative paths inside the file
 /// (robot.urdf) resolve against the project's config root. Throws ScenarioError.
 Scenario LoadScenario(const std::string& name_or_file, const std::vector<std::string>& overrides = {});
+
+/// The file of a scenario given by path or built-in name. Throws ScenarioError listing the built-ins.
+std::string ScenarioFile(const std::string& name_or_file);
 
 /// The directory with config/ (ALMA_CONFIG_DIR env, else the installed share dir, else the source tree).
 std::string ConfigRoot();

@@ -4,10 +4,11 @@
 /// monitors the simulator's truth and the estimator's output, and evaluates the scenario's full-stack criteria.
 ///
 /// Output directory: world.yaml, launch.yaml (re-run with `alma launch DIR/launch.yaml --composed`),
-/// series.csv (time series), metrics.json ({"scenario", "success", "criteria": [{name, value, threshold, pass}],
+/// run.mcap (every topic, alma bag), series.csv (time series), metrics.json ({"scenario", "success", "criteria": [{name, value, threshold, pass}],
 /// "objects": [{id, final, target, estimate_error_max_rel}]}), and PNG plots when matplotlib is available.
 #include <nlohmann/json.hpp>
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -19,6 +20,7 @@ struct RunOptions {
   double wall_timeout_s = 3600.0;      ///< give up (failure) after this much wall-clock time
   bool plots = true;
   bool quiet = false;
+  bool record_bag = true;              ///< record every topic into DIR/run.mcap
 };
 
 struct RunOutcome {
@@ -26,6 +28,8 @@ struct RunOutcome {
   nlohmann::json metrics;
   double sim_time_s = 0.0;
   double wall_time_s = 0.0;
+  uint64_t bag_messages = 0;  ///< messages written to run.mcap
+  std::string bag_error;      ///< the recorder's first error ("" when none)
 };
 
 /// Throws planner::ScenarioError / runtime::ParamError for bad input (before anything starts).

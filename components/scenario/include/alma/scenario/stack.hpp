@@ -75,4 +75,10 @@ YAML::Node MakeLaunch(const planner::Scenario& scenario, const std::vector<std::
 /// Planner convention of a simulated object's coordinates (doors: theta_planner = -theta_sim).
 double PlannerCoordinate(planner::ObjectKind kind, int dof, double sim_value);
 
+/// The metrics `alma scenario run` measures (docs/scenarios.md, "Metrics"); a full-stack criterion with another
+/// metric is an error of the scenario file.
+const std::vector<std::string>& FullStackMetrics();
+/// Contact frames the simulator reports forces for, in the slot order of RobotState.contact (docs/messages.md).
+const std::vector<std::string>& ContactSlots();
+
 }  // namespace alma::scenario

@@ -1,0 +1,36 @@
+# The thesis' chapter-3 experiments on the full stack (issue 9, docs/scenarios.md "Suite"):
+#   alma scenario suite [chapter3] [--fast] [--out DIR] [--readme README.md]
+# Each run is `alma scenario run <scenario> --set ...`; `fast: true` runs are the subset of the default test
+# command (ctest scenario_suite_fast); the whole suite is `cmake --build build --target scenario_suite`.
+# The door pushes of closed_loop_door (stiffness 0 and 5 to 0.5 and 1.5 rad, sim and CAN) are not repeated in the
+# fast subset.
+runs:
+  - {id: door_push_arm_k0, scenario: door_push_arm, experiment: "3.1, fig. 3.2: arm end-effector, k = 0"}
+  - {id: door_push_arm_k5, scenario: door_push_arm, set: [objects.door.stiffness=5],
+     experiment: "3.1, fig. 3.2: arm end-effector, k = 5 N m/rad"}
+  - {id: door_push_yawed_base, scenario: door_push_yawed_base, fast: true, experiment: "fig. 3.3: base yawed 0.2 rad"}
+  - {id: door_push_yawed_base_k3_t0.7, scenario: door_push_yawed_base,
+     set: [objects.door.stiffness=3, "objects.door.target=[0.7]", "robot.base_euler_zyx=[-0.15,0,0]"],
+     experiment: "fig. 3.3: yawed the other way, k = 3, 0.7 rad (not in the file)"}
+  - {id: door_push_ee_outside_frame, scenario: door_push_ee_outside_frame, fast: true,
+     experiment: "fig. 3.3: end-effector starts off the panel"}
+  - {id: door_push_ee_outside_frame_k3_t0.7, scenario: door_push_ee_outside_frame,
+     set: [objects.door.stiffness=3, "objects.door.target=[0.7]"],
+     experiment: "fig. 3.3: the same, k = 3, 0.7 rad (not in the file)"}
+  - {id: door_frame_constraint, scenario: door_frame_constraint, fast: true,
+     experiment: "(2.10), fig. 3.11: end-effector moves inside the frame first"}
+  - {id: contact_point_choice, scenario: door_push_three_contacts, fast: true,
+     experiment: "fig. 3.12: end-effector, elbow or foot; the closest pushes"}
+  - {id: contact_point_choice_k2_t0.8, scenario: door_push_three_contacts,
+     set: [objects.door.stiffness=2, "objects.door.target=[0.8]"],
+     experiment: "fig. 3.12: the same, k = 2, 0.8 rad (not in the file)"}
+  - {id: door_state_estimation_t0.5, scenario: door_state_estimation, set: ["objects.door.target=[0.5]"],
+     experiment: "3.5, fig. 3.13: open-loop estimate, 0.5 rad"}
+  - {id: door_state_estimation_t1.5, scenario: door_state_estimation, experiment: "3.5, fig. 3.13: open-loop estimate, 1.5 rad"}
+  - {id: door_state_estimation_d4_t1.0, scenario: door_state_estimation,
+     set: [objects.door.damping=4, objects.door.stiffness=2, "objects.door.target=[1.0]"],
+     experiment: "3.5: damping 4, k = 2, 1.0 rad (not in the file)"}
+  - {id: two_doors_arm_foot, scenario: two_doors_arm_foot, experiment: "3.3, fig. 3.8: two doors, arm and foot"}
+  - {id: stand_still, scenario: stand_still, experiment: "locomotion: stand 10 s"}
+  - {id: trot_in_place, scenario: trot_in_place, experiment: "locomotion: trot in place 10 s"}
+  - {id: walk_forward, scenario: walk_forward, experiment: "locomotion: trot 1 m forward"}
