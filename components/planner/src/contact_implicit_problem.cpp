@@ -199,6 +199,8 @@ ContactImplicitProblem::ContactImplicitProblem(std::shared_ptr<const model::Mode
   gait_ = config_.gait_phases.empty() ? Gait::FromName(config_.gait, config_.paw_height)
                                      : Gait(config_.gait, config_.gait_phases, config_.gait_swing_height);
   gait_.SetLeadIn(config_.gait_lead_in);
+  if (std::isfinite(config_.gait_switch_time))
+    gait_.SwitchAt(config_.gait_switch_time, Gait::FromName(config_.gait_switch_to, config_.paw_height));
   targets_.alpha = config_.weights.alpha;
   targets_.base_position = config_.base_target_position;
   targets_.base_speed = config_.base_target_speed;

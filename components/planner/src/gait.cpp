@@ -59,13 +59,25 @@ int Gait::PhaseAt(double t, double* time_in_phase) const {
   return 0;
 }
 
+void Gait::SwitchAt(double time, const Gait& next) {
+  if (!std::isfinite(time)) throw std::invalid_argument("gait switch: time must be finite");
+  auto g = std::make_shared<Gait>(next);
+  g->SetStartTime(time);
+  g->SetLeadIn(0.0);
+  next_ = std::move(g);
+  switch_time_ = time;
+  name_ += " then " + next.Name();
+}
+
 StanceFlags Gait::Stance(double t) const {
+  if (next_ && t >= switch_time_) return next_->Stance(t);
   if (t < start_time_ + lead_in_) return StanceFlags{true, true, true, true};
   double tau = 0.0;
   return phases_[PhaseAt(t - lead_in_, &tau)].stance;
 }
 
 double Gait::SwingNormalVelocity(int foot, double t) const {
+  if (next_ && t >= switch_time_) return next_->SwingNormalVelocity(foot, t);
   if (t < start_time_ + lead_in_) return 0.0;
   double tau = 0.0;
   const GaitPhase& phase = phases_[PhaseAt(t - lead_in_, &tau)];

@@ -447,6 +447,17 @@ Scenario LoadScenario(const std::string& name_or_file, const std::vector<std::st
     }
   }
   p.gait_lead_in = planner.Number("gait_lead_in", p.gait_lead_in, 0, 100);
+  if (planner.Raw("gait_switch")) {  // gait_switch: {time: s, to: <named gait>}
+    MapReader sw = planner.Child("gait_switch");
+    p.gait_switch_time = sw.Number("time", 0, 0, 1e4, true);
+    p.gait_switch_to = sw.String("to", "", true);
+    try {
+      Gait::FromName(p.gait_switch_to);
+    } catch (const std::invalid_argument& e) {
+      sw.Fail("to", e.what());
+    }
+    sw.Finish();
+  }
   p.paw_height = planner.Number("paw_height", p.paw_height, 0, 0.5);
   p.manipulation_frames = planner.Strings("contacts", p.manipulation_frames);
   {

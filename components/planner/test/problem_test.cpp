@@ -3,10 +3,12 @@
 #include "alma/model/model.hpp"
 #include "alma/planner/contact_implicit_problem.hpp"
 #include "alma/planner/euler.hpp"
+#include "alma/planner/scenario.hpp"
 #include "test_support.hpp"
 
 #include <gtest/gtest.h>
 
+#include <limits>
 #include <random>
 
 namespace alma::planner {
@@ -307,3 +309,33 @@ TEST(PlannerProblem, StateFromMeasurementRoundTrip) {
 }
 }  // namespace
 }  // namespace alma::planner
+
+// Thesis 3.2, fig. 3.5: trot, then paw-up from the switch time on (the lifted foot rises from there).
+TEST(PlannerGait, SwitchFromTrotToPawUp) {
+  alma::planner::Gait gait = alma::planner::Gait::Trot(0.35, 0.08);
+  gait.SwitchAt(2.0, alma::planner::Gait::PawUp(0, 0.15, 0.3));
+  EXPECT_EQ(gait.Name(), "trot then paw_up_lf");
+  EXPECT_DOUBLE_EQ(gait.SwitchTime(), 2.0);
+  // Before the switch: the trot (LF+RH swing first).
+  EXPECT_FALSE(gait.Stance(0.1)[0]);
+  EXPECT_TRUE(gait.Stance(0.1)[1]);
+  EXPECT_TRUE(gait.Stance(0.45)[0]);
+  // After: LF up, the others down, the lift starting at the switch.
+  for (double t : {2.0, 2.5, 5.0}) {
+    const auto s = gait.Stance(t);
+    EXPECT_FALSE(s[0]);
+    EXPECT_TRUE(s[1] && s[2] && s[3]) << t;
+  }
+  EXPECT_GT(gait.SwingNormalVelocity(0, 2.1), 0.0);
+  EXPECT_DOUBLE_EQ(gait.SwingNormalVelocity(0, 2.4), 0.0);  // raised within 0.3 s, then held
+  EXPECT_THROW(gait.SwitchAt(std::numeric_limits<double>::infinity(), alma::planner::Gait::Stance()), std::invalid_argument);
+}
+
+TEST(PlannerGait, ScenarioGaitSwitchIsReadAndChecked) {
+  const auto s = alma::planner::LoadScenario("trot_in_place", {"planner.gait_switch={time: 3.0, to: paw_up_lf}"});
+  EXPECT_DOUBLE_EQ(s.planner.gait_switch_time, 3.0);
+  EXPECT_EQ(s.planner.gait_switch_to, "paw_up_lf");
+  EXPECT_THROW(alma::planner::LoadScenario("trot_in_place", {"planner.gait_switch={time: 3.0, to: gallop}"}),
+               alma::planner::ScenarioError);
+  EXPECT_THROW(alma::planner::LoadScenario("trot_in_place", {"planner.gait_switch={to: paw_up_lf}"}), alma::planner::ScenarioError);
+}

@@ -363,8 +363,9 @@ YAML::Node MakeLaunch(const planner::Scenario& s, const std::vector<std::string>
       door["name"] = o.id;
       AddDoorDescription(door, o, "hinge_position", 1.0);
       // ALMA C's push tool ends in the 2.5 cm ARM_EE sphere (the shaft behind it cannot touch first): count a
-      // contact while the sphere's centre is within its radius + 2 cm of the panel.
-      door["contact_gap"] = 0.045;
+      // contact while the frame is within its radius (planner.contact_radii, default the sphere's) + 2 cm of the panel.
+      const double radius = s.planner.manipulation_radii.empty() ? 0.025 : s.planner.manipulation_radii[0];
+      door["contact_gap"] = radius + 0.02;
       e["door"] = door;
       e["manipulation_frame"] = s.planner.manipulation_frames.empty() ? "" : s.planner.manipulation_frames[0];
       break;

@@ -2,6 +2,8 @@
 /// Gait mode schedules for the four feet (thesis 2.1.3): which feet are in stance at a time, and the swing
 /// normal-velocity reference v*(t) of (2.9).
 #include <array>
+#include <limits>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -44,6 +46,10 @@ class Gait {
   /// CoM over the support triangle before a paw-up).
   void SetLeadIn(double seconds) { lead_in_ = seconds; }
   double LeadIn() const { return lead_in_; }
+  /// From task time `time` on, the feet follow `next` (started at `time`: a paw-up lifts its foot from there), e.g.
+  /// trot, then paw-up when the foot is needed for manipulation (thesis 3.2, fig. 3.5). Replaces an earlier switch.
+  void SwitchAt(double time, const Gait& next);
+  double SwitchTime() const { return switch_time_; }
   double Period() const { return period_; }
 
  private:
@@ -57,6 +63,8 @@ class Gait {
   double lift_duration_ = 0.3;  ///< single-phase (paw-up) gaits: time to raise the lifted foot
   double start_time_ = 0.0;
   double lead_in_ = 0.0;
+  std::shared_ptr<const Gait> next_;  ///< the gait after switch_time_ (none: null)
+  double switch_time_ = std::numeric_limits<double>::infinity();
 };
 
 }  // namespace alma::planner

@@ -8,6 +8,7 @@
 #include <Eigen/Core>
 
 #include <array>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -137,6 +138,10 @@ struct PlannerConfig {
   double gait_swing_height = 0.08;     ///< [m] custom schedule: apex of a swinging foot
   double gait_lead_in = 0.0;  ///< [s] all feet stand this long before the gait starts (Gait::SetLeadIn)
   double paw_height = 0.0;    ///< [m] paw-up gaits: height the lifted foot is raised to
+  /// A one-time gait switch (e.g. trot, then paw-up once the foot is needed, thesis 3.2): from task time
+  /// gait_switch_time on the feet follow the named gait gait_switch_to (Gait::SwitchAt); infinite: no switch.
+  double gait_switch_time = std::numeric_limits<double>::infinity();
+  std::string gait_switch_to;
 
   CostWeights weights;
   ConstraintSettings constraints;
