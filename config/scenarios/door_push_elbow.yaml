@@ -1,7 +1,30 @@
-# Door push with the elbow (thesis fig. 3.1): the only manipulation contact point is ARM_ELBOW, the end of the
-# upper arm; the door is closer than in door_push_arm, within the elbow's reach.
+# Door push with the elbow (thesis fig. 3.1 (c)): the door is on the robot's left (a door straight ahead within
+# the elbow's reach would touch the front knees first); the arm is turned left and folded (upper arm pitched out,
+# forearm folded back over it), so the elbow, the end of the upper arm, is the robot's point nearest the panel and
+# the only manipulation contact point.
 extends: door_push_arm
-description: Push the door to 0.5 rad with the elbow, legs in stance
+description: Push the door to 0.3 rad with the elbow of the folded arm, legs in stance
+robot:
+  #        LF             RF             LH             RH            arm: SH_ROT SH_FLE EL_FLE EL_ROT WR_FLE WR_ROT
+  joints: [0, 0.6, -1.2,  0, 0.6, -1.2,  0, -0.6, 1.2,  0, -0.6, 1.2,  1.5708, 0.8, -1.8, 0, 0, 0]
 set:
   - planner.contacts=[ARM_ELBOW]
-  - objects.door.hinge_position=[0.55,-0.3,0.0]
+  - objects.door.hinge_position=[0.55,0.40,0.0]
+  - objects.door.yaw=3.1415927   # panel along -x from the hinge, the robot on its -y side
+  - objects.door.target=[0.3]   # the elbow reaches about 0.13 m beyond its start: 0.3 rad at 0.33 m from the hinge
+run:
+  sim:
+    set:  # door_push_arm's, with the radius of the upper arm's end (4.5 cm)
+      - objects.door.target_speed=0.6
+      - objects.door.target_settle_time=1.0
+      - objects.door.target_start_time=0.5
+      - planner.weights.arm_joint_velocity=30
+      - planner.weights.penetration=1e6
+      - planner.contact_radii=[0.045]
+      - objects.door.position_weight=3000
+      - run.duration=7
+    criteria:
+      - {name: door_angle_error, metric: object_final_error, object: door, threshold: 0.1}
+      - {name: door_estimate_error_rel, metric: estimate_error_max_rel, object: door, threshold: 0.15}
+      - {name: elbow_pushed_share, metric: contact_impulse_share, object: door, contact: ARM_ELBOW, threshold: 0.8, at_least: true}
+      - {name: base_height_min_m, metric: base_height_min, threshold: 0.3, at_least: true}

@@ -453,6 +453,11 @@ int World::AddContactFrame(const std::string& link, double radius) {
   ContactFrame f;
   f.link = link;
   f.bullet_link = robot_->BulletLinkIndex(link);  // throws for an unknown link
+  // A frame at the end of its body (ARM_ELBOW at the end of the upper arm) is touched by the next body's collider
+  // as well (the forearm's near the elbow joint): contacts within the radius on a child body count too.
+  const btMultiBody& mb = robot_->MultiBody();
+  for (int i = 0; i < mb.getNumLinks(); ++i)
+    if (mb.getParent(i) == f.bullet_link) f.child_links.push_back(i);
   f.radius = radius;
   contact_frames_.push_back(f);
   return static_cast<int>(contact_frames_.size()) - 1;
@@ -469,11 +474,18 @@ void World::UpdateContactFrames() {
     const btCollisionObject* me = f.bullet_link < 0 ? static_cast<const btCollisionObject*>(mb.getBaseCollider())
                                                     : mb.getLink(f.bullet_link).m_collider;
     if (!me) continue;
+    auto mine = [&](const btCollisionObject* o) {
+      if (o == me) return true;
+      for (int c : f.child_links)
+        if (o == mb.getLink(c).m_collider) return true;
+      return false;
+    };
     const Eigen::Vector3d p = robot_->FramePose(f.link).translation();
     for (int i = 0; i < d->getNumManifolds(); ++i) {
       const btPersistentManifold* m = d->getManifoldByIndexInternal(i);
-      const bool a = m->getBody0() == me, b = m->getBody1() == me;
+      const bool a = mine(m->getBody0()), b = !a && mine(m->getBody1());
       if (!a && !b) continue;
+      if (mine(m->getBody0()) && mine(m->getBody1())) continue;  // the robot's own bodies
       for (int k = 0; k < m->getNumContacts(); ++k) {
         const btManifoldPoint& cp = m->getContactPoint(k);
         if (cp.getDistance() > 0.005) continue;

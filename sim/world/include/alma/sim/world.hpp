@@ -187,6 +187,7 @@ class World {
   struct ContactFrame {
     std::string link;
     int bullet_link = -1;
+    std::vector<int> child_links;  // Bullet links attached to bullet_link: a contact there near the frame counts
     double radius = 0.0;
     bool in_contact = false;
     Eigen::Vector3d force = Eigen::Vector3d::Zero();
