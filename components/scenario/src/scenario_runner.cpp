@@ -515,7 +515,8 @@ RunOutcome RunScenario(const std::string& name_or_file, const RunOptions& option
   for (const auto& c : settings.criteria) {
     bool measured = false;
     const double v = Metric(c, config, samples, &measured);
-    const bool pass = measured ? (c.at_least ? v >= c.threshold : v <= c.threshold) : false;
+    // A non-finite value (first_contact_time of a frame that never pushed: infinite) never passes.
+    const bool pass = measured && std::isfinite(v) && (c.at_least ? v >= c.threshold : v <= c.threshold);
     if (measured) success = success && pass;
     criteria.push_back({{"name", c.name}, {"metric", c.metric}, {"value", Number(v)}, {"threshold", c.threshold},
                         {"at_least", c.at_least}, {"measured", measured}, {"pass", pass}});

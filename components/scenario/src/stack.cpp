@@ -350,6 +350,10 @@ YAML::Node MakeLaunch(const planner::Scenario& s, const std::vector<std::string>
     // Contact flags from the estimated foot forces: with a fixed all-stance schedule a swinging foot drags the base
     // height estimate by the swing height (8 cm when trotting), and the WBC then pushes the robot off the ground.
     e["contact_source"] = "force";
+    // x/y are not observable: start the estimate where the world places the robot (the scenario's base position;
+    // at 0 a robot placed 0.4 m back believed its arm was at the door and stopped short of it).
+    e["initial_base_x"] = s.planner.base_position.x();
+    e["initial_base_y"] = s.planner.base_position.y();
     // The arm's push from a momentum observer: the quasi-static J^T f = g - tau read the arm's accelerations as
     // forces (docs/estimator.md).
     e["manipulation_observer_gain"] = 50.0;
