@@ -1004,8 +1004,12 @@ void ContactImplicitProblem::AddCost(double t, const VectorXd& x, const VectorXd
     diagonal_input(fi + 1, w.gait_force, u[fi + 1]);
     diagonal_input(fi + 2, w.gait_force, u[fi + 2] - fz_ref);
   }
-  for (int k = 0; k < layout_.NumPairs(); ++k)
-    for (int i = 0; i < 3; ++i) diagonal_input(layout_.ManipulationForce(k) + i, w.manipulation_force, u[layout_.ManipulationForce(k) + i]);
+  for (int k = 0; k < layout_.NumPairs(); ++k) {
+    // Pair k = j n_mp + i (2.18): contact point i = k mod n_mp.
+    const size_t point = static_cast<size_t>(k % std::max(1, layout_.NumManipulationPoints()));
+    const double r = w.manipulation_force * (point < w.manipulation_force_scale.size() ? w.manipulation_force_scale[point] : 1.0);
+    for (int i = 0; i < 3; ++i) diagonal_input(layout_.ManipulationForce(k) + i, r, u[layout_.ManipulationForce(k) + i]);
+  }
   for (int i = 0; i < na; ++i) {
     const bool arm = std::find(arm_joints_.begin(), arm_joints_.end(), i) != arm_joints_.end();
     diagonal_input(layout_.JointVelocity() + i, arm ? w.arm_joint_velocity : w.leg_joint_velocity,

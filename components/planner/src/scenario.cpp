@@ -222,6 +222,12 @@ void ReadWeights(MapReader r, CostWeights& w) {
   w.lifted_leg_joint = r.Number("lifted_leg_joint", w.lifted_leg_joint, 0, 1e8);
   w.gait_force = r.Number("gait_force", w.gait_force, 0, 1e8);
   w.manipulation_force = r.Number("manipulation_force", w.manipulation_force, 0, 1e8);
+  {
+    const Eigen::VectorXd scale = r.Vector("manipulation_force_scale", Eigen::VectorXd(), -1);
+    if ((scale.array() < 0).any() || (scale.array() > 1e6).any())
+      r.Fail("manipulation_force_scale", "factors must be in [0, 1e6]");
+    w.manipulation_force_scale.assign(scale.data(), scale.data() + scale.size());
+  }
   w.leg_joint_velocity = r.Number("leg_joint_velocity", w.leg_joint_velocity, 0, 1e8);
   w.arm_joint_velocity = r.Number("arm_joint_velocity", w.arm_joint_velocity, 0, 1e8);
   w.slack = r.Number("slack", w.slack, 0, 1e12);
@@ -477,6 +483,10 @@ Scenario LoadScenario(const std::string& name_or_file, const std::vector<std::st
   p.ee_target_position = planner.Vec3("ee_target_position", p.ee_target_position);
   p.ee_target_euler_zyx = planner.Vec3("ee_target_euler_zyx", p.ee_target_euler_zyx);
   ReadWeights(planner.Child("weights"), p.weights);
+  if (!p.weights.manipulation_force_scale.empty() &&
+      p.weights.manipulation_force_scale.size() != p.manipulation_frames.size())
+    planner.Fail("weights.manipulation_force_scale", "expected one factor per entry of planner.contacts (" +
+                                                        std::to_string(p.manipulation_frames.size()) + ")");
   {
     MapReader c = planner.Child("constraints");
     auto& cs = p.constraints;

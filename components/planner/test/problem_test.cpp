@@ -339,3 +339,16 @@ TEST(PlannerGait, ScenarioGaitSwitchIsReadAndChecked) {
                alma::planner::ScenarioError);
   EXPECT_THROW(alma::planner::LoadScenario("trot_in_place", {"planner.gait_switch={to: paw_up_lf}"}), alma::planner::ScenarioError);
 }
+
+TEST(PlannerWeights, ManipulationForceScaleIsPerContactPoint) {
+  const auto s = alma::planner::LoadScenario(
+      "door_push_three_contacts", {"planner.weights.manipulation_force_scale=[10, 1, 0.5]"});
+  ASSERT_EQ(s.planner.weights.manipulation_force_scale.size(), 3u);
+  EXPECT_DOUBLE_EQ(s.planner.weights.manipulation_force_scale[0], 10.0);
+  EXPECT_THROW(alma::planner::LoadScenario("door_push_three_contacts",
+                                           {"planner.weights.manipulation_force_scale=[10, 1]"}),
+               alma::planner::ScenarioError);
+  EXPECT_THROW(alma::planner::LoadScenario("door_push_three_contacts",
+                                           {"planner.weights.manipulation_force_scale=[-1, 1, 1]"}),
+               alma::planner::ScenarioError);
+}

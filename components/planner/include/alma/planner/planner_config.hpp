@@ -81,6 +81,9 @@ struct CostWeights {
   double lifted_leg_joint = 0.5;  ///< Q_r on the joints of a leg whose foot is not in stance (paw-up, swing)
   double gait_force = 1e-3;         ///< R on f_g
   double manipulation_force = 1e-3; ///< R on f_m
+  /// Per manipulation contact point (planner.contacts order): factor on manipulation_force, e.g. a foot push
+  /// that is cheaper than an arm push (thesis 3.2); empty: 1 for every contact.
+  std::vector<double> manipulation_force_scale;
   double leg_joint_velocity = 0.1;  ///< R on v_j (legs)
   double arm_joint_velocity = 0.05; ///< R on v_j (arm)
   double slack = 1e3;               ///< R on the complementarity slacks p (2.11)
