@@ -2,6 +2,7 @@
 #include "alma/estimator/object_estimator.hpp"
 
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 namespace alma::estimator {
@@ -47,7 +48,36 @@ void ObjectEstimator::Acceleration(const Vector& q, const Vector& v, const plann
   out.noalias() = free_.inverse_mass * Q_;  // (2.8)
 }
 
-EstimatorStatus ObjectEstimator::Step(const planner::ContactKinematics* contacts, int count, double dt) {
+bool ObjectEstimator::GeometricGap(const planner::ContactKinematics& contact, double& gap) {
+  model_->EvaluatePair(q_.data(), v_.data(), contact, pair_);
+  // Door gap (2.13) = y - t/2 with y = y_O . d; on the mirrored side the gap is -y - t/2 = gap - 2 y. A point
+  // past the panel's mid-plane is on the other side (not a contact of this robot side).
+  const double y = pair_.frame_coordinates.y();
+  gap = mirrored_ ? pair_.gap - 2.0 * y : pair_.gap;
+  if (!model_->HasContactFrame()) return true;
+  if (mirrored_ ? y > 0.0 : y < 0.0) return false;
+  const Eigen::Vector2d size = model_->ContactFrameSize();
+  const Eigen::Vector3d& r = pair_.frame_coordinates;  // x along the panel, z up
+  return r.x() >= 0.0 && r.x() <= size.x() && r.z() >= 0.0 && r.z() <= size.y();
+}
+
+double ObjectEstimator::ContactGap(const planner::ContactKinematics& contact) {
+  double gap = 0.0;
+  if (!contact.position.allFinite() || !GeometricGap(contact, gap)) return std::numeric_limits<double>::infinity();
+  return gap;
+}
+
+Eigen::Vector3d ObjectEstimator::ObjectFrameCoordinates(const Eigen::Vector3d& point) {
+  planner::ContactKinematics c;
+  c.position = point;
+  c.velocity.setZero();
+  c.force.setZero();
+  model_->EvaluatePair(q_.data(), v_.data(), c, pair_);
+  return pair_.frame_coordinates;
+}
+
+EstimatorStatus ObjectEstimator::Step(const planner::ContactKinematics* contacts, int count, double dt,
+                                      const double* max_gaps) {
   if (!std::isfinite(dt) || dt > 1.0) return EstimatorStatus::kBadInput;
   if (count < 0 || count > static_cast<int>(active_.size()) || (count > 0 && contacts == nullptr)) {
     return EstimatorStatus::kBadInput;
@@ -59,18 +89,8 @@ EstimatorStatus ObjectEstimator::Step(const planner::ContactKinematics* contacts
   }
   // Contact gate, evaluated once at the start of the step.
   for (int c = 0; c < count; ++c) {
-    model_->EvaluatePair(q_.data(), v_.data(), contacts[c], pair_);
-    // Door gap (2.13) = y - t/2 with y = y_O . d; on the mirrored side the gap is -y - t/2 = gap - 2 y. A point
-    // past the panel's mid-plane is on the other side (not a contact of this robot side).
-    const double y = pair_.frame_coordinates.y();
-    const double gap = mirrored_ ? pair_.gap - 2.0 * y : pair_.gap;
-    bool on = gap <= max_gap_;
-    if (model_->HasContactFrame()) on = on && (mirrored_ ? y <= 0.0 : y >= 0.0);
-    if (on && model_->HasContactFrame()) {
-      const Eigen::Vector2d size = model_->ContactFrameSize();
-      const Eigen::Vector3d& r = pair_.frame_coordinates;  // x along the panel, z up
-      on = r.x() >= 0.0 && r.x() <= size.x() && r.z() >= 0.0 && r.z() <= size.y();
-    }
+    double gap = 0.0;
+    bool on = GeometricGap(contacts[c], gap) && gap <= (max_gaps != nullptr ? max_gaps[c] : max_gap_);
     if (on && model_->IsGeometric()) {
       // A planar object's contact is frictionless and can only push (2.12): lambda = n . f >= 0 along the normal
       // n = d lambda / d f (on the mirrored side the push is lambda <= 0). The arm's force estimate also sees the

@@ -39,13 +39,23 @@ class ObjectEstimator {
   /// Advances by dt under `count` (<= 8) contacts (count 0: free motion). kBadInput on non-finite input or
   /// count > 8 (state unchanged).
   /// `dt` > 0 overrides the nominal step (e.g. the time between two sensor stamps; at most 1 s).
-  EstimatorStatus Step(const planner::ContactKinematics* contacts, int count, double dt = 0.0);
+  /// `max_gaps` (count entries, optional): a contact gate per contact instead of SetContactGate's.
+  EstimatorStatus Step(const planner::ContactKinematics* contacts, int count, double dt = 0.0,
+                       const double* max_gaps = nullptr);
+  /// Geometric part of the contact gate at the current state: the gap of a contact point on the robot's side of
+  /// the object ((2.13)/(2.14); the mirrored side for a mirrored door), or +infinity when the point is not on the
+  /// robot's side or (doors) not on the panel (2.10). Does not allocate.
+  double ContactGap(const planner::ContactKinematics& contact);
+  /// A point in the object frame O at the current state (doors: x along the panel, y_O its normal, z up).
+  Eigen::Vector3d ObjectFrameCoordinates(const Eigen::Vector3d& point);
 
   const Vector& q() const { return q_; }
   const Vector& v() const { return v_; }
   int Dofs() const { return n_; }
   double dt() const { return dt_; }
   const planner::ObjectModel& model() const { return *model_; }
+  /// Whether contact c (< 8) of the last Step passed the gate and acted.
+  bool ContactActed(int c) const { return active_[c]; }
 
  private:
   /// vdot(q, v) under the held contacts (2.8): M_o^-1 (sum Q_c - b_o).
@@ -56,6 +66,10 @@ class ObjectEstimator {
   int n_;
   double dt_;
   ObjectIntegrator integrator_;
+  /// Evaluates pair_ for `contact` at (q_, v_) and its gap on the robot's side; false when the point is on the other
+  /// side or off the panel (doors).
+  bool GeometricGap(const planner::ContactKinematics& contact, double& gap);
+
   double max_gap_ = std::numeric_limits<double>::infinity();
   bool mirrored_ = false;
   planner::ContactKinematics normal_contact_;  ///< a planar contact with its force reduced to the pushing normal part
