@@ -38,12 +38,48 @@ StateEstimator::StateEstimator(std::shared_ptr<const model::Model> model, const 
     }
     frame_[i] = m.FrameIndex(params_.foot_frames[i]);
   }
-  if (!params_.manipulation_frame.empty()) {
-    if (!m.HasFrame(params_.manipulation_frame)) {
-      throw std::invalid_argument("StateEstimator: parameter manipulation_frame: no frame '" +
-                                  params_.manipulation_frame + "' in model '" + m.name() + "'");
+  // Manipulation frames: manipulation_frames, or the single manipulation_frame (older configurations).
+  const bool single = params_.manipulation_frames.empty();
+  const std::string key = single ? "manipulation_frame" : "manipulation_frames";
+  manipulation_names_ = params_.manipulation_frames;
+  if (single && !params_.manipulation_frame.empty()) manipulation_names_.push_back(params_.manipulation_frame);
+  if (manipulation_names_.size() > static_cast<std::size_t>(kMaxManipulationFrames)) {
+    throw std::invalid_argument("estimator parameter '" + key + "': at most " +
+                                std::to_string(kMaxManipulationFrames) + " frames, got " +
+                                std::to_string(manipulation_names_.size()));
+  }
+  manipulation_count_ = static_cast<int>(manipulation_names_.size());
+  for (int k = 0; k < manipulation_count_; ++k) {
+    const std::string& name = manipulation_names_[k];
+    for (int l = 0; l < k; ++l) {
+      if (manipulation_names_[l] == name) {
+        throw std::invalid_argument("estimator parameter '" + key + "': frame '" + name + "' is listed twice");
+      }
     }
-    manipulation_frame_ = m.FrameIndex(params_.manipulation_frame);
+    if (!m.HasFrame(name)) {
+      throw std::invalid_argument("estimator parameter '" + key + "': no frame '" + name + "' in model '" + m.name() +
+                                  "'");
+    }
+    manipulation_frame_[k] = m.FrameIndex(name);
+    manipulation_foot_[k] = -1;
+    for (int i = 0; i < kNumFeet; ++i) {
+      if (params_.foot_frames[i] == name) manipulation_foot_[k] = i;
+    }
+    if (manipulation_foot_[k] >= 0) continue;
+    has_arm_frame_ = true;
+    // An arm frame is moved by the arm joints 12..17 only (docs/notation.md).
+    const auto& chain = m.Support(m.frames()[manipulation_frame_[k]].body);
+    bool on_arm = !chain.empty();
+    for (int b : chain) {
+      const int joint = m.bodies()[b].idx_v - m.nv_base();
+      on_arm = on_arm && joint >= 12 && joint < kNumJoints;
+    }
+    if (!on_arm) {
+      throw std::invalid_argument("estimator parameter '" + key + "': frame '" + name +
+                                  "' is neither an arm frame (moved only by the arm joints 12..17) nor a foot (" +
+                                  params_.foot_frames[0] + ", " + params_.foot_frames[1] + ", " +
+                                  params_.foot_frames[2] + ", " + params_.foot_frames[3] + ")");
+    }
   }
   if (!(params_.manipulation_force_threshold >= 0.0) || !std::isfinite(params_.manipulation_force_threshold)) {
     throw std::invalid_argument("estimator parameter 'manipulation_force_threshold': expected a finite number >= 0");
@@ -127,45 +163,57 @@ EstimatorStatus StateEstimator::Update(const ImuSample& imu, const JointSample& 
   }
   input_.contact = flags;
 
-  // Manipulation contact: relative kinematics now, world position/velocity after the filter update.
-  Eigen::Vector3d manip_rel = Eigen::Vector3d::Zero(), manip_rel_vel = Eigen::Vector3d::Zero();
-  Eigen::Vector3d manip_force = Eigen::Vector3d::Zero();
-  if (manipulation_frame_ >= 0) {
-    manip_rel = data_.frame_position[manipulation_frame_];
-    manip_rel_vel = model::FrameVelocity(*model_, data_, manipulation_frame_).head<3>();
-    model::FrameJacobian(*model_, data_, manipulation_frame_, J_);
-    const Eigen::Matrix<double, 3, 6> Ja = J_.block<3, 6>(0, 6 + 12);  // arm joints 12..17
-    Eigen::Matrix<double, 6, 1> rhs = g.segment<6>(6 + 12) - joints.tau.segment<6>(12);
-    if (params_.manipulation_observer_gain > 0.0 && dt > 0.0) {
-      // Generalized-momentum observer (De Luca et al.): p = M(q) v, pdot = tau + tau_ext + Mdot v - n(q, v) with
-      // n = C v + g, so r = K (p - p_0 - sum (tau + Mdot v - n + r) dt) follows tau_ext with bandwidth K and
-      // needs no accelerations: the arm's own accelerations are not read as a contact force. The base velocity is
-      // the filter's (previous update); the base rows of r carry the foot forces and are not used.
-      v_.segment<3>(0) = filter_.initialized() ? filter_.base_velocity() : Eigen::Vector3d::Zero();
-      M_ = model::Crba(*model_, data_, q_);
-      const Eigen::VectorXd& n = model::NonlinearEffects(*model_, data_, q_, v_);
-      observer_tau_.setZero();
-      observer_tau_.tail<kNumJoints>() = joints.tau;
-      if (!observer_started_) {
-        observer_integral_.noalias() = M_ * v_;
-        observer_residual_.setZero();
-        M_prev_ = M_;
-        observer_started_ = true;
-      }
-      observer_work_.noalias() = (M_ - M_prev_) * v_;  // Mdot v dt
-      observer_integral_ += observer_work_;
-      observer_integral_ += (observer_tau_ - n + observer_residual_) * dt;
-      observer_residual_.noalias() = M_ * v_;
-      observer_residual_ -= observer_integral_;
-      observer_residual_ *= params_.manipulation_observer_gain;
+  // External torque of the arm, tau_ext = J_arm^T f of its contact: quasi-static g - tau, or the momentum
+  // observer's residual. Shared by every arm frame.
+  Eigen::Matrix<double, 6, 1> arm_tau_ext = g.segment<6>(6 + 12) - joints.tau.segment<6>(12);
+  if (has_arm_frame_ && params_.manipulation_observer_gain > 0.0 && dt > 0.0) {
+    // Generalized-momentum observer (De Luca et al.): p = M(q) v, pdot = tau + tau_ext + Mdot v - n(q, v) with
+    // n = C v + g, so r = K (p - p_0 - sum (tau + Mdot v - n + r) dt) follows tau_ext with bandwidth K and
+    // needs no accelerations: the arm's own accelerations are not read as a contact force. The base velocity is
+    // the filter's (previous update); the base rows of r carry the foot forces and are not used.
+    v_.segment<3>(0) = filter_.initialized() ? filter_.base_velocity() : Eigen::Vector3d::Zero();
+    M_ = model::Crba(*model_, data_, q_);
+    const Eigen::VectorXd& n = model::NonlinearEffects(*model_, data_, q_, v_);
+    observer_tau_.setZero();
+    observer_tau_.tail<kNumJoints>() = joints.tau;
+    if (!observer_started_) {
+      observer_integral_.noalias() = M_ * v_;
+      observer_residual_.setZero();
       M_prev_ = M_;
-      rhs = observer_residual_.segment<6>(6 + 12);  // tau_ext of the arm = J_arm^T f
-      v_.segment<3>(0).setZero();
-      model::ForwardKinematics(*model_, data_, q_, v_);  // restore the relative kinematics (Crba/nle overwrote them)
+      observer_started_ = true;
     }
-    // f = (J J^T + eps I)^-1 J (g - tau): least squares of J^T f = g - tau (2.3), lightly damped.
+    observer_work_.noalias() = (M_ - M_prev_) * v_;  // Mdot v dt
+    observer_integral_ += observer_work_;
+    observer_integral_ += (observer_tau_ - n + observer_residual_) * dt;
+    observer_residual_.noalias() = M_ * v_;
+    observer_residual_ -= observer_integral_;
+    observer_residual_ *= params_.manipulation_observer_gain;
+    M_prev_ = M_;
+    arm_tau_ext = observer_residual_.segment<6>(6 + 12);  // tau_ext of the arm = J_arm^T f
+    v_.segment<3>(0).setZero();
+    model::ForwardKinematics(*model_, data_, q_, v_);  // restore the relative kinematics (Crba/nle overwrote them)
+  }
+
+  // Manipulation frames: relative kinematics now, world position/velocity after the filter update. Every force is
+  // the force on the robot in I (planner::ContactKinematics); its generalized force is J^T f (2.18).
+  std::array<Eigen::Vector3d, kMaxManipulationFrames> manip_rel, manip_rel_vel, manip_force;
+  for (int k = 0; k < manipulation_count_; ++k) {
+    const int foot = manipulation_foot_[k];
+    if (foot >= 0) {  // the leg's own force estimate f_i = J_leg^-T (g_leg - tau_leg) (static, above)
+      manip_rel[k] = input_.foot_relative_position[foot];
+      manip_rel_vel[k] = input_.foot_relative_velocity[foot];
+      manip_force[k] = force[foot];
+      continue;
+    }
+    const int frame = manipulation_frame_[k];
+    manip_rel[k] = data_.frame_position[frame];
+    manip_rel_vel[k] = model::FrameVelocity(*model_, data_, frame).head<3>();
+    model::FrameJacobian(*model_, data_, frame, J_);
+    // The force that alone explains the arm's external torque: least squares of J_arm^T f = tau_ext (2.3),
+    // f = (J J^T + eps I)^-1 J tau_ext, lightly damped (a frame before the wrist has zero columns, e.g. ARM_ELBOW).
+    const Eigen::Matrix<double, 3, 6> Ja = J_.block<3, 6>(0, 6 + 12);  // arm joints 12..17
     const Eigen::Matrix3d JJt = Ja * Ja.transpose() + 1e-9 * Eigen::Matrix3d::Identity();
-    manip_force = JJt.ldlt().solve(Ja * rhs);
+    manip_force[k] = JJt.ldlt().solve(Ja * arm_tau_ext);
   }
 
   EstimatorStatus status;
@@ -185,11 +233,26 @@ EstimatorStatus StateEstimator::Update(const ImuSample& imu, const JointSample& 
     state_.contact_force[i] = force[i];
   }
   state_.contact = flags;
-  state_.manipulation_position = state_.base_position + manip_rel;
-  state_.manipulation_velocity = state_.base_linear_velocity + manip_rel_vel;
-  state_.manipulation_force = manip_force;
-  state_.manipulation_contact =
-      manipulation_frame_ >= 0 && manip_force.norm() > params_.manipulation_force_threshold;
+  state_.manipulation_count = manipulation_count_;
+  for (int k = 0; k < manipulation_count_; ++k) {
+    ManipulationContact& c = state_.manipulation[k];
+    c.position = state_.base_position + manip_rel[k];
+    c.velocity = state_.base_linear_velocity + manip_rel_vel[k];
+    c.force = manip_force[k];
+    c.contact = manip_force[k].norm() > params_.manipulation_force_threshold;
+  }
+  if (manipulation_count_ > 0) {
+    const ManipulationContact& first = state_.manipulation[0];
+    state_.manipulation_position = first.position;
+    state_.manipulation_velocity = first.velocity;
+    state_.manipulation_force = first.force;
+    state_.manipulation_contact = first.contact;
+  } else {
+    state_.manipulation_position = state_.base_position;
+    state_.manipulation_velocity = state_.base_linear_velocity;
+    state_.manipulation_force.setZero();
+    state_.manipulation_contact = false;
+  }
   const double vel_std = std::sqrt(filter_.covariance().diagonal().segment<3>(3).maxCoeff());
   state_.converged = filter_.updates() >= static_cast<std::uint64_t>(params_.convergence_updates) &&
                      vel_std < params_.convergence_velocity_std;

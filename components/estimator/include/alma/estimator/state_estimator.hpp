@@ -10,11 +10,13 @@
 #include <array>
 #include <memory>
 #include <string>
+#include <vector>
 
 namespace alma::estimator {
 
 constexpr int kNumJoints = 18;  ///< n_a, docs/notation.md joint order
 constexpr int kNumFeet = 4;     ///< LF RF LH RH
+constexpr int kMaxManipulationFrames = 8;  ///< capacity of EstimatedState::manipulation
 using JointVector = Eigen::Matrix<double, kNumJoints, 1>;
 
 enum class ContactSource {
@@ -34,9 +36,13 @@ struct EstimatorParameters {
   int convergence_updates = 100;
   double convergence_velocity_std = 0.05;  ///< [m/s]
   double initial_base_x = 0.0, initial_base_y = 0.0;  ///< [m], base x/y at initialization (not observable)
-  /// Manipulation contact frame whose force is estimated from the arm torques (empty: none).
+  /// Manipulation contact frame whose force is estimated from the arm torques (empty: none); used only when
+  /// manipulation_frames is empty.
   std::string manipulation_frame = "ARM_EE";
-  double manipulation_force_threshold = 5.0;  ///< [N], contact flag of the manipulation frame
+  /// Candidate manipulation contacts (at most kMaxManipulationFrames): arm frames (their chain is on the arm joints
+  /// 12..17, e.g. ARM_EE, ARM_ELBOW) and feet (foot_frames). Empty: {manipulation_frame}.
+  std::vector<std::string> manipulation_frames;
+  double manipulation_force_threshold = 5.0;  ///< [N], contact flag of a manipulation frame (force norm)
   /// [1/s] bandwidth K of the generalized-momentum observer that estimates the external joint torques of the arm
   /// (the manipulation force, docs/estimator.md); 0: quasi-static J^T f = g - tau (no arm dynamics).
   double manipulation_observer_gain = 0.0;
@@ -55,6 +61,20 @@ struct JointSample {
   JointVector q = JointVector::Zero(), qd = JointVector::Zero(), tau = JointVector::Zero();
 };
 
+enum class ManipulationFrameKind {
+  kArm,  ///< on the arm chain: the force that alone explains the arm's external torque
+  kFoot  ///< a foot: its leg's force, EstimatedState::contact_force
+};
+
+/// One manipulation frame's contact, all in I. `force` is the force ON THE ROBOT (the environment's push on the
+/// frame), the convention of planner::ContactKinematics (the object receives -force, Q = -J_o^T f, (2.18)).
+struct ManipulationContact {
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();
+  Eigen::Vector3d velocity = Eigen::Vector3d::Zero();
+  Eigen::Vector3d force = Eigen::Vector3d::Zero();
+  bool contact = false;  ///< |force| > manipulation_force_threshold
+};
+
 struct EstimatedState {
   Eigen::Vector3d base_position = Eigen::Vector3d::Zero();          ///< r_IB
   Eigen::Quaterniond base_orientation = Eigen::Quaterniond::Identity();  ///< R_IB (from the IMU)
@@ -63,12 +83,16 @@ struct EstimatedState {
   std::array<Eigen::Vector3d, kNumFeet> foot_position;              ///< filter feet r_IF_i
   std::array<Eigen::Vector3d, kNumFeet> contact_force;              ///< f_i on the robot in I, J^-T (g - tau)
   std::array<bool, kNumFeet> contact{{false, false, false, false}};
-  /// Manipulation contact (EstimatorParameters::manipulation_frame) in I: position r_IE, velocity, and the force on
-  /// the robot from the arm torques, least squares of J_arm^T f = g_arm - tau_arm (static, 3 of 6 arm DoFs).
+  /// First manipulation frame (manipulation_frames[0], or manipulation_frame) in I, as manipulation[0]: position
+  /// r_IE, velocity, and the force on the robot; for an arm frame the least squares of J_arm^T f = tau_ext,arm
+  /// (g_arm - tau_arm, or the momentum observer's residual; 3 of 6 arm DoFs).
   Eigen::Vector3d manipulation_position = Eigen::Vector3d::Zero();
   Eigen::Vector3d manipulation_velocity = Eigen::Vector3d::Zero();
   Eigen::Vector3d manipulation_force = Eigen::Vector3d::Zero();
-  bool manipulation_contact = false;
+  bool manipulation_contact = false;  ///< the four manipulation_* fields: the first manipulation frame's entry
+  /// Every manipulation frame (EstimatorParameters::manipulation_frames order), entries [0, manipulation_count).
+  std::array<ManipulationContact, kMaxManipulationFrames> manipulation{};
+  int manipulation_count = 0;
   bool converged = false;
 };
 
@@ -89,6 +113,12 @@ class StateEstimator {
   const EstimatedState& state() const { return state_; }
   const LinearKalmanFilter& filter() const { return filter_; }
   const EstimatorParameters& parameters() const { return params_; }
+  /// The manipulation frames in use (manipulation_frames, or {manipulation_frame}) and their kinds.
+  int manipulation_count() const { return manipulation_count_; }
+  const std::string& manipulation_frame_name(int k) const { return manipulation_names_[k]; }
+  ManipulationFrameKind manipulation_kind(int k) const {
+    return manipulation_foot_[k] >= 0 ? ManipulationFrameKind::kFoot : ManipulationFrameKind::kArm;
+  }
 
  private:
   std::shared_ptr<const model::Model> model_;
@@ -103,7 +133,11 @@ class StateEstimator {
   Eigen::VectorXd observer_integral_, observer_residual_, observer_tau_, observer_work_;
   bool observer_started_ = false;
   std::array<int, kNumFeet> frame_;
-  int manipulation_frame_ = -1;
+  int manipulation_count_ = 0;
+  std::vector<std::string> manipulation_names_;
+  std::array<int, kMaxManipulationFrames> manipulation_frame_{};  ///< model frame index
+  std::array<int, kMaxManipulationFrames> manipulation_foot_{};   ///< foot index 0..3, -1: arm frame
+  bool has_arm_frame_ = false;  ///< the arm's external torque (and the observer) is needed
   KalmanInput input_;
   EstimatedState state_;
 };
