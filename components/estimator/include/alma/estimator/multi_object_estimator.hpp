@@ -1,0 +1,60 @@
+#pragma once
+/// Open-loop estimates of several objects under several candidate manipulation contacts (thesis 3.5), DDS-free.
+///
+/// Every object sees every manipulation frame of the StateEstimator; a frame acts on an object when it passes that
+/// object's contact gate (ObjectEstimator: gap at most the frame's max gap, on the robot's side of the panel,
+/// pushing). Attribution: the arm frames share one external arm torque (each frame's force alone explains all of
+/// it), so of the arm frames within some object's gate only the one nearest its object acts, and only on that
+/// object; counting two would double the push. A foot's force is its own leg's, so every foot acts on every
+/// object whose gate it passes. A frame acts only while its contact flag is set (|f| above the threshold).
+/// Capacity is fixed at construction; Step() allocates nothing and throws nothing.
+#include "alma/estimator/object_estimator.hpp"
+#include "alma/estimator/state_estimator.hpp"
+
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+namespace alma::estimator {
+
+class MultiObjectEstimator {
+ public:
+  static constexpr int kMaxObjects = 8;
+
+  /// One candidate contact: its kind and its contact gate [m] (max gap, (2.13)/(2.14)).
+  struct FrameGate {
+    ManipulationFrameKind kind = ManipulationFrameKind::kArm;
+    double max_gap = 0.03;
+  };
+
+  /// At most kMaxManipulationFrames frames, gates finite and >= 0; throws std::invalid_argument otherwise.
+  explicit MultiObjectEstimator(const std::vector<FrameGate>& frames);
+
+  /// Adds an object (at most kMaxObjects; throws std::invalid_argument on a null or a full set). Its own
+  /// SetContactGate is not used (the frames' gates are); SetMirroredContactSide is.
+  void AddObject(std::unique_ptr<ObjectEstimator> object);
+
+  /// Steps every object by dt (<= 0: each object's nominal dt) under `frames` (count = the number of FrameGates,
+  /// StateEstimator order). Returns kOk, or the first object's error status (that object's state is unchanged,
+  /// the others still step); kBadInput if count does not match.
+  EstimatorStatus Step(const ManipulationContact* frames, int count, double dt = 0.0);
+
+  int Count() const { return static_cast<int>(objects_.size()); }
+  const ObjectEstimator& object(int i) const { return *objects_[i]; }
+  ObjectEstimator& object(int i) { return *objects_[i]; }
+  int FrameCount() const { return frame_count_; }
+  /// Frames that acted on object i in the last Step (bit k: frame k), after its gate.
+  std::uint32_t ActingFrames(int i) const { return acting_[i]; }
+
+ private:
+  int frame_count_ = 0;
+  std::array<FrameGate, kMaxManipulationFrames> frames_{};
+  std::vector<std::unique_ptr<ObjectEstimator>> objects_;  ///< reserved for kMaxObjects
+  std::array<std::uint32_t, kMaxObjects> acting_{};
+  std::array<planner::ContactKinematics, kMaxManipulationFrames> contacts_;  ///< per object: the frames passed on
+  std::array<double, kMaxManipulationFrames> gaps_{};
+  std::array<int, kMaxManipulationFrames> frame_of_{};  ///< contacts_[c] is frame frame_of_[c]
+};
+
+}  // namespace alma::estimator
