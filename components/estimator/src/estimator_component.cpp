@@ -8,6 +8,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <fstream>
@@ -17,7 +18,8 @@ namespace alma::estimator {
 
 namespace {
 
-constexpr int kManipulationContact = 4;  // ARM_EE in RobotState.contact (docs/notation.md)
+constexpr int kEndEffectorContact = 4;  // ARM_EE in RobotState.contact (docs/notation.md)
+constexpr int kElbowContact = 5;        // ARM_ELBOW
 
 /// Reads a number of a world-file object; `what` names the file and the element in errors.
 double WorldNumber(const YAML::Node& object, const char* key, double fallback, const std::string& what) {
@@ -30,48 +32,64 @@ double WorldNumber(const YAML::Node& object, const char* key, double fallback, c
   }
 }
 
-/// The door named `name` (or the first door when no object has that name) of a sim world file (docs/sim.md);
-/// false if the file has no door. Throws std::invalid_argument naming the file/key for malformed entries.
-bool LoadWorldDoor(const std::string& path, const std::string& name, planner::DoorParameters& d, double& initial,
-                   std::string& found_name) {
+/// One door of a sim world file (docs/sim.md), angles as in the file (the simulator's convention).
+struct WorldDoor {
+  uint32_t index = 0;  ///< position in the file's `objects` list (every kind counted): the ObjectEntry id
+  std::string name;
+  planner::DoorParameters parameters;
+  double initial_angle = 0.0;
+};
+
+/// Every door of a sim world file, in file order. Throws std::invalid_argument naming the file/key for malformed
+/// entries.
+std::vector<WorldDoor> LoadWorldDoors(const std::string& path) {
   YAML::Node root;
   try {
     root = YAML::LoadFile(path);
   } catch (const YAML::Exception& e) {
     throw std::invalid_argument("estimator parameter 'world': cannot read '" + path + "': " + e.what());
   }
+  std::vector<WorldDoor> doors;
   const YAML::Node objects = root["objects"];
-  if (!objects) return false;
+  if (!objects) return doors;
   if (!objects.IsSequence()) throw std::invalid_argument(path + ": key 'objects': expected a list");
-  int chosen = -1;
   for (std::size_t i = 0; i < objects.size(); ++i) {
-    if (!objects[i]["kind"] || objects[i]["kind"].as<std::string>() != "door") continue;
-    const std::string n = objects[i]["name"] ? objects[i]["name"].as<std::string>() : "";
-    if (chosen < 0 || n == name) chosen = static_cast<int>(i);
-    if (n == name) break;
+    const YAML::Node o = objects[i];
+    if (!o["kind"] || o["kind"].as<std::string>() != "door") continue;
+    const std::string what = path + ": objects[" + std::to_string(i) + "]";
+    WorldDoor w;
+    w.index = static_cast<uint32_t>(i);
+    w.name = o["name"] ? o["name"].as<std::string>() : "door";
+    planner::DoorParameters& d = w.parameters;
+    const YAML::Node pos = o["position"];
+    if (!pos || !pos.IsSequence() || pos.size() != 3) {
+      throw std::invalid_argument(what + ".position: expected a list of 3 numbers (hinge position)");
+    }
+    for (int k = 0; k < 3; ++k) d.hinge_position[k] = pos[k].as<double>();
+    d.yaw = WorldNumber(o, "yaw", d.yaw, what);
+    d.width = WorldNumber(o, "width", d.width, what);
+    d.height = WorldNumber(o, "height", d.height, what);
+    d.thickness = WorldNumber(o, "thickness", d.thickness, what);
+    d.mass = WorldNumber(o, "mass", d.mass, what);
+    d.stiffness = WorldNumber(o, "stiffness", d.stiffness, what);
+    d.damping = WorldNumber(o, "damping", d.damping, what);
+    d.rest_angle = WorldNumber(o, "rest_angle", d.rest_angle, what);
+    w.initial_angle = WorldNumber(o, "initial_angle", 0.0, what);
+    if (!(d.width > 0.0) || !(d.mass > 0.0) || !(d.thickness > 0.0)) {
+      throw std::invalid_argument(what + ": width, mass and thickness must be > 0");
+    }
+    if (w.name.size() >= msg::FRAME_ID_LEN) {
+      throw std::invalid_argument(what + ".name: at most 23 characters, got '" + w.name + "'");
+    }
+    doors.push_back(std::move(w));
   }
-  if (chosen < 0) return false;
-  const YAML::Node o = objects[chosen];
-  const std::string what = path + ": objects[" + std::to_string(chosen) + "]";
-  const YAML::Node pos = o["position"];
-  if (!pos || !pos.IsSequence() || pos.size() != 3) {
-    throw std::invalid_argument(what + ".position: expected a list of 3 numbers (hinge position)");
-  }
-  for (int k = 0; k < 3; ++k) d.hinge_position[k] = pos[k].as<double>();
-  d.yaw = WorldNumber(o, "yaw", d.yaw, what);
-  d.width = WorldNumber(o, "width", d.width, what);
-  d.height = WorldNumber(o, "height", d.height, what);
-  d.thickness = WorldNumber(o, "thickness", d.thickness, what);
-  d.mass = WorldNumber(o, "mass", d.mass, what);
-  d.stiffness = WorldNumber(o, "stiffness", d.stiffness, what);
-  d.damping = WorldNumber(o, "damping", d.damping, what);
-  d.rest_angle = WorldNumber(o, "rest_angle", d.rest_angle, what);
-  initial = WorldNumber(o, "initial_angle", 0.0, what);
-  if (!(d.width > 0.0) || !(d.mass > 0.0) || !(d.thickness > 0.0)) {
-    throw std::invalid_argument(what + ": width, mass and thickness must be > 0");
-  }
-  found_name = o["name"] ? o["name"].as<std::string>() : "door";
-  return true;
+  return doors;
+}
+
+std::string JoinNames(const std::vector<std::string>& names) {
+  std::string out;
+  for (const auto& n : names) out += (out.empty() ? "" : ", ") + n;
+  return out;
 }
 
 }  // namespace
@@ -111,13 +129,23 @@ void EstimatorComponent::DeclareParams(runtime::ParamSchema& s) {
   s.Double("convergence_velocity_std").Default(e.convergence_velocity_std).Range(1e-9, 100).Doc("m/s");
   s.Double("initial_base_x").Default(0.0).Range(-1e3, 1e3);
   s.Double("initial_base_y").Default(0.0).Range(-1e3, 1e3);
-  s.String("manipulation_frame").Default("ARM_EE").Doc("frame whose force drives the object estimate (empty: none)");
+  s.String("manipulation_frame").Default("ARM_EE")
+      .Doc("frame whose force drives the object estimate (empty: none); used when manipulation_frames is empty");
+  s.StringList("manipulation_frames").Default(runtime::ParamValue(std::vector<std::string>{}))
+      .Doc("candidate contact frames of the object estimate: arm frames (ARM_EE, ARM_ELBOW) and feet; empty: "
+           "manipulation_frame");
+  s.DoubleList("contact_gaps").Default(runtime::ParamValue(std::vector<double>{})).Range(0, 10)
+      .Doc("contact gate per manipulation frame, m (empty: door.contact_gap for each)");
   s.Double("manipulation_force_threshold").Default(e.manipulation_force_threshold).Range(0, 1e4).Doc("N");
   s.Double("manipulation_observer_gain").Default(e.manipulation_observer_gain).Range(0, 1e4)
       .Doc("1/s, momentum observer of the arm's external torques (0: quasi-static)");
   s.Int("max_rejected_samples").Default(100).Range(1, 1000000).Doc("consecutive bad samples before a step error");
   // Open-loop door estimate (planner door model, thesis 3.1).
-  s.String("world").Default("").Doc("sim world file: its door (named door.name, else the first) replaces door.*");
+  s.String("world").Default("").Doc("sim world file: its doors (all, or those named in doors) replace door.*");
+  s.StringList("doors").Default(runtime::ParamValue(std::vector<std::string>{}))
+      .Doc("with world: names of the doors to estimate (empty: every door of the world file)");
+  s.String("world_door_side").Default("auto").OneOf({"auto", "negative_y", "positive_y"})
+      .Doc("with world: the side of each door's panel the robot pushes from (auto: where initial_base_x/y is)");
   s.Bool("door.enabled").Default(false);
   s.String("door.name").Default("door");
   s.DoubleList("door.hinge_position").Default(runtime::ParamValue(std::vector<double>{0, 0, 0})).Size(3)
@@ -132,7 +160,8 @@ void EstimatorComponent::DeclareParams(runtime::ParamSchema& s) {
   s.Double("door.damping").Default(d.damping).Range(0, 1e5);
   s.Double("door.rest_angle").Default(d.rest_angle).Range(-3.2, 3.2);
   s.Double("door.initial_angle").Default(0.0).Range(-3.2, 3.2);
-  s.Double("door.contact_gap").Default(0.03).Range(0, 10).Doc("contacts farther from the panel are ignored, m");
+  s.Double("door.contact_gap").Default(0.03).Range(0, 10)
+      .Doc("contacts farther from the panel are ignored, m (every frame, unless contact_gaps)");
   s.String("door.integrator").Default("rk4").OneOf({"rk4", "semi_implicit_euler"});
 }
 
@@ -172,55 +201,130 @@ void EstimatorComponent::OnConfigure(const runtime::Params& p) {
   ep.initial_base_x = p.Get<double>("initial_base_x");
   ep.initial_base_y = p.Get<double>("initial_base_y");
   ep.manipulation_frame = p.Get<std::string>("manipulation_frame");
+  ep.manipulation_frames = p.Get<std::vector<std::string>>("manipulation_frames");
   ep.manipulation_force_threshold = p.Get<double>("manipulation_force_threshold");
   ep.manipulation_observer_gain = p.Get<double>("manipulation_observer_gain");
   estimator_ = std::make_unique<StateEstimator>(model, ep);
-
-  door_.reset();
-  planner::DoorParameters d;
-  double initial_angle = p.Get<double>("door.initial_angle");
-  door_name_ = p.Get<std::string>("door.name");
-  bool door_enabled = p.Get<bool>("door.enabled");
-  const std::string world = runtime::ResolveParamPath(p.Get<std::string>("world"), p);
-  bool from_world = false;
-  if (!world.empty()) {
-    from_world = LoadWorldDoor(world, door_name_, d, initial_angle, door_name_);
-    if (!from_world) throw std::invalid_argument("estimator parameter 'world': no door in '" + world + "'");
-    door_enabled = true;
-    // The simulator's door turns about +z (docs/sim.md), the planner's about -z (R_IO = Rz(yaw - theta)): with the
-    // same hinge and yaw, theta_planner = -theta_sim gives the same panel and the same dynamics (Q = (d x f)_z),
-    // with the robot on the -y_O side. Published angles are in the planner's convention (/alma/object_state is what
-    // the planner consumes; compare with the truth as -theta_sim).
-    d.rest_angle = -d.rest_angle;
-    initial_angle = -initial_angle;
+  const int frames = estimator_->manipulation_count();
+  // RobotState slots: ARM_EE (else the first other arm frame, e.g. a custom manipulation_frame) and ARM_ELBOW.
+  ee_entry_ = elbow_entry_ = -1;
+  for (int k = frames - 1; k >= 0; --k) {
+    const std::string& name = estimator_->manipulation_frame_name(k);
+    if (name == "ARM_EE") ee_entry_ = k;
+    if (name == "ARM_ELBOW") elbow_entry_ = k;
   }
-  door_sign_ = p.Get<std::string>("truth_door_convention") == "sim" ? -1.0 : 1.0;
-  if (door_enabled) {
-    if (!from_world) {
-      const auto h = p.Get<std::vector<double>>("door.hinge_position");
-      d.hinge_position = Eigen::Vector3d(h[0], h[1], h[2]);
-      d.yaw = p.Get<double>("door.yaw");
-      d.width = p.Get<double>("door.width");
-      d.height = p.Get<double>("door.height");
-      d.thickness = p.Get<double>("door.thickness");
-      d.mass = p.Get<double>("door.mass");
-      d.stiffness = p.Get<double>("door.stiffness");
-      d.damping = p.Get<double>("door.damping");
-      d.rest_angle = p.Get<double>("door.rest_angle");
+  for (int k = 0; k < frames && ee_entry_ < 0; ++k) {
+    if (estimator_->manipulation_kind(k) == ManipulationFrameKind::kArm &&
+        estimator_->manipulation_frame_name(k) != "ARM_ELBOW") {
+      ee_entry_ = k;
     }
-    const auto integrator = p.Get<std::string>("door.integrator") == "rk4" ? ObjectIntegrator::kRk4
-                                                                          : ObjectIntegrator::kSemiImplicitEuler;
-    door_ = std::make_unique<ObjectEstimator>(planner::MakeDoor(d), 1.0 / rate, integrator);
-    door_->SetContactGate(p.Get<double>("door.contact_gap"));
-    door_->SetMirroredContactSide(from_world);
+  }
+
+  // Contact gate per manipulation frame.
+  std::vector<double> gaps = p.Get<std::vector<double>>("contact_gaps");
+  if (gaps.empty()) gaps.assign(static_cast<std::size_t>(frames), p.Get<double>("door.contact_gap"));
+  if (gaps.size() != static_cast<std::size_t>(frames)) {
+    std::vector<std::string> names;
+    for (int k = 0; k < frames; ++k) names.push_back(estimator_->manipulation_frame_name(k));
+    throw std::invalid_argument("estimator parameter 'contact_gaps': expected one gap per manipulation frame (" +
+                                std::to_string(frames) + ": " + JoinNames(names) + "), got " +
+                                std::to_string(gaps.size()));
+  }
+  std::vector<MultiObjectEstimator::FrameGate> gates(static_cast<std::size_t>(frames));
+  for (int k = 0; k < frames; ++k) gates[k] = {estimator_->manipulation_kind(k), gaps[k]};
+
+  // Doors: every (or every named) door of the world file, or the single door.* door.
+  doors_.reset();
+  door_ids_.clear();
+  door_names_.clear();
+  const auto integrator = p.Get<std::string>("door.integrator") == "rk4" ? ObjectIntegrator::kRk4
+                                                                        : ObjectIntegrator::kSemiImplicitEuler;
+  const std::string world = runtime::ResolveParamPath(p.Get<std::string>("world"), p);
+  const auto wanted = p.Get<std::vector<std::string>>("doors");
+  auto make_door = [&](const planner::DoorParameters& d, double initial_angle) {
+    auto door = std::make_unique<ObjectEstimator>(planner::MakeDoor(d), 1.0 / rate, integrator);
     ObjectEstimator::Vector q(1), v(1);
     q[0] = initial_angle;
     v[0] = 0.0;
-    door_->Reset(q, v);
-    if (door_name_.size() >= msg::FRAME_ID_LEN) {
-      throw std::invalid_argument("estimator parameter 'door.name': at most 23 characters, got '" + door_name_ + "'");
+    door->Reset(q, v);
+    return door;
+  };
+  if (!world.empty()) {
+    std::vector<WorldDoor> all = LoadWorldDoors(world);
+    if (all.empty()) throw std::invalid_argument("estimator parameter 'world': no door in '" + world + "'");
+    std::vector<WorldDoor> chosen;
+    if (wanted.empty()) {
+      chosen = all;
+    } else {
+      std::vector<std::string> names;
+      for (const auto& w : all) names.push_back(w.name);
+      for (std::size_t i = 0; i < wanted.size(); ++i) {
+        for (std::size_t j = 0; j < i; ++j) {
+          if (wanted[j] == wanted[i]) {
+            throw std::invalid_argument("estimator parameter 'doors': door '" + wanted[i] + "' is listed twice");
+          }
+        }
+        bool found = false;
+        for (const auto& w : all) {
+          if (w.name != wanted[i]) continue;
+          chosen.push_back(w);
+          found = true;
+          break;
+        }
+        if (!found) {
+          throw std::invalid_argument("estimator parameter 'doors': no door '" + wanted[i] + "' in '" + world +
+                                      "' (its doors: " + JoinNames(names) + ")");
+        }
+      }
     }
+    if (chosen.size() > static_cast<std::size_t>(MultiObjectEstimator::kMaxObjects)) {
+      throw std::invalid_argument("estimator parameter 'world': at most " +
+                                  std::to_string(MultiObjectEstimator::kMaxObjects) + " doors are estimated, '" +
+                                  world + "' has " + std::to_string(chosen.size()) + " (select some with 'doors')");
+    }
+    const std::string side = p.Get<std::string>("world_door_side");
+    const Eigen::Vector3d robot(ep.initial_base_x, ep.initial_base_y, 0.0);
+    doors_ = std::make_unique<MultiObjectEstimator>(gates);
+    for (WorldDoor& w : chosen) {
+      // The simulator's door turns about +z (docs/sim.md), the planner's about -z (R_IO = Rz(yaw - theta)): with
+      // the same hinge and yaw, theta_planner = -theta_sim gives the same panel and the same dynamics
+      // (Q = (d x f)_z). Published angles are in the planner's convention (/alma/object_state is what the planner
+      // consumes; compare with the truth as -theta_sim).
+      w.parameters.rest_angle = -w.parameters.rest_angle;
+      auto door = make_door(w.parameters, -w.initial_angle);
+      // The robot's side of the panel: hand-written sim worlds put it on -y_O (config/worlds/alma_c_door.yaml),
+      // worlds written from a scenario on +y_O (the planner's convention); auto takes the side of the initial base.
+      const bool mirrored = side == "auto" ? !(door->ObjectFrameCoordinates(robot).y() > 0.0) : side == "negative_y";
+      door->SetMirroredContactSide(mirrored);
+      doors_->AddObject(std::move(door));
+      door_ids_.push_back(w.index);
+      door_names_.push_back(w.name);
+    }
+  } else if (!wanted.empty()) {
+    throw std::invalid_argument("estimator parameter 'doors': needs 'world' (without it the door.* door is the only "
+                                "one)");
+  } else if (p.Get<bool>("door.enabled")) {
+    const std::string name = p.Get<std::string>("door.name");
+    if (name.size() >= msg::FRAME_ID_LEN) {
+      throw std::invalid_argument("estimator parameter 'door.name': at most 23 characters, got '" + name + "'");
+    }
+    planner::DoorParameters d;
+    const auto h = p.Get<std::vector<double>>("door.hinge_position");
+    d.hinge_position = Eigen::Vector3d(h[0], h[1], h[2]);
+    d.yaw = p.Get<double>("door.yaw");
+    d.width = p.Get<double>("door.width");
+    d.height = p.Get<double>("door.height");
+    d.thickness = p.Get<double>("door.thickness");
+    d.mass = p.Get<double>("door.mass");
+    d.stiffness = p.Get<double>("door.stiffness");
+    d.damping = p.Get<double>("door.damping");
+    d.rest_angle = p.Get<double>("door.rest_angle");
+    doors_ = std::make_unique<MultiObjectEstimator>(gates);
+    doors_->AddObject(make_door(d, p.Get<double>("door.initial_angle")));  // planner convention, robot on +y_O
+    door_ids_.push_back(0);
+    door_names_.push_back(name);
   }
+  door_sign_ = p.Get<std::string>("truth_door_convention") == "sim" ? -1.0 : 1.0;
 
   auto& part = participant();
   if (use_ground_truth_) {
@@ -251,7 +355,7 @@ void EstimatorComponent::OnCleanup() {
   robot_pub_.reset();
   object_pub_.reset();
   estimator_.reset();
-  door_.reset();
+  doors_.reset();
 }
 
 runtime::StepStatus EstimatorComponent::StepTruth(const runtime::StepContext&) {
@@ -312,14 +416,9 @@ runtime::StepStatus EstimatorComponent::Step(const runtime::StepContext& step) {
   FillRobotState(joints_, imu_.header().stamp_ns());
   if (!robot_pub_->Publish(robot_)) return runtime::StepStatus::Error(2, "RobotState publish refused");
 
-  if (door_) {
+  if (doors_) {
     const EstimatedState& s = estimator_->state();
-    planner::ContactKinematics c;
-    c.position = s.manipulation_position;
-    c.velocity = s.manipulation_velocity;
-    c.force = s.manipulation_force;
-    const int count = s.manipulation_contact ? 1 : 0;
-    if (door_->Step(&c, count, dt) == EstimatorStatus::kOk) {
+    if (doors_->Step(s.manipulation.data(), s.manipulation_count, dt) == EstimatorStatus::kOk) {
       FillObjectState(imu_.header().stamp_ns());
       if (!object_pub_->Publish(objects_)) return runtime::StepStatus::Error(3, "ObjectState publish refused");
     }
@@ -348,26 +447,35 @@ void EstimatorComponent::FillRobotState(const msg::JointState& joints, uint64_t 
     robot_.contact()[i] = s.contact[i];
     for (int j = 0; j < 3; ++j) robot_.contact_force()[3 * i + j] = s.contact_force[i][j];
   }
-  robot_.contact()[kManipulationContact] = s.manipulation_contact;
-  for (int j = 0; j < 3; ++j) robot_.contact_force()[3 * kManipulationContact + j] = s.manipulation_force[j];
+  const int slots[2] = {kEndEffectorContact, kElbowContact};
+  const int entries[2] = {ee_entry_, elbow_entry_};
+  for (int k = 0; k < 2; ++k) {
+    if (entries[k] < 0) continue;
+    const ManipulationContact& c = s.manipulation[entries[k]];
+    robot_.contact()[slots[k]] = c.contact;
+    for (int j = 0; j < 3; ++j) robot_.contact_force()[3 * slots[k] + j] = c.force[j];
+  }
   robot_.valid(s.converged);
 }
 
 void EstimatorComponent::FillObjectState(uint64_t stamp_ns) {
   runtime::FillHeader(objects_.header(), stamp_ns, object_seq_++, "world");
-  objects_.count(1);
-  msg::ObjectEntry& e = objects_.objects()[0];
-  e.id(0);
-  e.kind(msg::OBJECT_KIND_DOOR);
-  e.name().fill('\0');
-  std::memcpy(e.name().data(), door_name_.data(), door_name_.size());
-  e.nq(1);
-  e.nv(1);
-  e.q().fill(0.0);
-  e.v().fill(0.0);
-  e.q()[0] = door_->q()[0];  // the planner's convention (what the planner consumes), for world doors too
-  e.v()[0] = door_->v()[0];
-  e.estimated(true);
+  const int count = std::min<int>(doors_->Count(), static_cast<int>(msg::MAX_OBJECTS));
+  objects_.count(static_cast<uint32_t>(count));
+  for (int i = 0; i < count; ++i) {
+    msg::ObjectEntry& e = objects_.objects()[i];
+    e.id(door_ids_[i]);  // the object's index in the scenario/world file (what the planner and the runner match)
+    e.kind(msg::OBJECT_KIND_DOOR);
+    e.name().fill('\0');
+    std::memcpy(e.name().data(), door_names_[i].data(), door_names_[i].size());
+    e.nq(1);
+    e.nv(1);
+    e.q().fill(0.0);
+    e.v().fill(0.0);
+    e.q()[0] = doors_->object(i).q()[0];  // the planner's convention (what the planner consumes), for world doors too
+    e.v()[0] = doors_->object(i).v()[0];
+    e.estimated(true);
+  }
 }
 
 }  // namespace alma::estimator

@@ -13,6 +13,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <functional>
 #include <thread>
 
 ALMA_REGISTER_COMPONENT(alma::estimator::EstimatorComponent, "estimator", "state estimator (test registration)");
@@ -31,6 +32,7 @@ struct Standing {
   Eigen::Matrix<double, 6, Eigen::Dynamic> J_ee;
   std::array<Eigen::Matrix<double, 6, Eigen::Dynamic>, 4> J_feet;
   Vector3d ee;              ///< ARM_EE relative to the base
+  Vector3d lf;              ///< LF_FOOT relative to the base
   double lowest_foot = 0;   ///< foot frame z relative to the base
 };
 
@@ -51,6 +53,7 @@ Standing MakeStanding() {
   model::ForwardKinematics(m, d, s.q);
   s.lowest_foot = d.frame_position[m.FrameIndex("LF_FOOT")].z();
   s.ee = d.frame_position[m.FrameIndex("ARM_EE")];
+  s.lf = d.frame_position[m.FrameIndex("LF_FOOT")];
   s.J_ee = Eigen::Matrix<double, 6, Eigen::Dynamic>::Zero(6, m.nv());
   model::FrameJacobian(m, d, m.FrameIndex("ARM_EE"), s.J_ee);
   const char* feet[4] = {"LF_FOOT", "RF_FOOT", "LH_FOOT", "RH_FOOT"};
@@ -61,7 +64,9 @@ Standing MakeStanding() {
   return s;
 }
 
-void FillSensors(const Standing& s, const Vector3d& ee_force, uint64_t k, msg::Imu& imu, msg::JointState& js) {
+/// `lf_push`: an extra force on the robot at the left-front foot (a foot pushing something while it stands).
+void FillSensors(const Standing& s, const Vector3d& ee_force, uint64_t k, msg::Imu& imu, msg::JointState& js,
+                 const Vector3d& lf_push = Vector3d::Zero()) {
   FillHeader(imu.header(), 1000000ull * k, k, "base");
   imu.orientation() = {0.0, 0.0, 0.0, 1.0};
   imu.angular_velocity() = {0.0, 0.0, 0.0};
@@ -76,7 +81,8 @@ void FillSensors(const Standing& s, const Vector3d& ee_force, uint64_t k, msg::I
   // Each leg carries a quarter of the weight: tau_leg = g_leg - J_leg^T f.
   const Vector3d foot_force(0.0, 0.0, 0.25 * s.model->total_mass() * 9.81);
   for (int leg = 0; leg < 4; ++leg) {
-    const Eigen::Vector3d t = -s.J_feet[leg].block<3, 3>(0, 6 + 3 * leg).transpose() * foot_force;
+    const Vector3d f = leg == 0 ? Vector3d(foot_force + lf_push) : foot_force;
+    const Eigen::Vector3d t = -s.J_feet[leg].block<3, 3>(0, 6 + 3 * leg).transpose() * f;
     for (int j = 0; j < 3; ++j) js.tau()[3 * leg + j] += t[j];
   }
   // Arm pushing: tau_arm = g_arm - J_arm^T f (f on the robot at ARM_EE).
@@ -211,6 +217,97 @@ TEST(EstimatorComponent, DoorFromTheSimWorldFile) {
   EXPECT_FALSE(host.AnyFailed());
 }
 
+/// Writes a sim world (docs/sim.md) with a ball (objects[0]) and two doors: `tall` (objects[1]) in front of the
+/// standing robot's end effector and `low` (objects[2]) in front of its left-front foot. The tall door is written
+/// as hand-written sim worlds are (yaw -pi/2, robot on its -y_O side), the low one as the scenario stack writes
+/// them (yaw pi/2, robot on its +y_O side, the planner's convention): world_door_side auto finds both sides.
+std::string WriteTwoDoorWorld(const Standing& s, const std::string& tag) {
+  const double base_z = 0.03 - s.lowest_foot, t = 0.04;
+  const Vector3d ee = s.ee + Vector3d(0, 0, base_z), lf = s.lf + Vector3d(0, 0, base_z);
+  const std::string world = ::testing::TempDir() + "estimator_" + tag + "_" + std::to_string(getpid()) + ".yaml";
+  std::ofstream f(world);
+  f.precision(17);
+  f << "objects:\n"
+       "  - {kind: ball, name: ball, radius: 0.1, mass: 0.45, position: [-1.0, 0.5, 0.1]}\n"
+    << "  - {kind: door, name: tall, position: [" << ee.x() + 0.5 * t << ", " << ee.y() + 0.45 << ", "
+    << ee.z() - 0.3 << "], yaw: -1.5707963267948966, width: 0.9, height: 1.0, thickness: " << t
+    << ", mass: 10.0, stiffness: 0.0, damping: 2.0}\n"
+    << "  - {kind: door, name: low, position: [" << lf.x() + 0.5 * t << ", " << lf.y() - 0.1
+    << ", 0.0], yaw: 1.5707963267948966, width: 0.2, height: 0.3, thickness: " << t
+    << ", mass: 2.0, stiffness: 0.0, damping: 2.0}\n";
+  return world;
+}
+
+/// Runs the estimator on `world` with the end effector and the left-front foot as manipulation frames, the
+/// standing robot pushing with `ee_force` / `lf_push`, until `done` holds for the published ObjectState.
+msg::ObjectState RunTwoDoors(const std::string& world, const Vector3d& ee_force, const Vector3d& lf_push,
+                             const std::function<bool(const msg::ObjectState&)>& done) {
+  testkit::ShmGuard shm;
+  const Standing s = MakeStanding();
+  Participant test_side("test", testkit::IsolatedTransport());
+  Publisher<msg::Imu> imu_pub(test_side, "/alma/imu", QosProfile::kSensor);
+  Publisher<msg::JointState> js_pub(test_side, "/alma/joint_state", QosProfile::kSensor);
+  Subscription<msg::ObjectState> obj_sub(test_side, "/alma/object_state", QosProfile::kState);
+  Participant host_side("host", testkit::IsolatedTransport());
+  ComponentHost host(host_side);
+  YAML::Node params = YAML::Load(
+      "rate_hz: 400\nground_height: 0.03\nconvergence_updates: 10\n"
+      "manipulation_frames: [ARM_EE, LF_FOOT]\ncontact_gaps: [0.045, 0.05]");
+  params["world"] = world;
+  host.Add({"estimator", "estimator", params, "<test>", ""});
+  host.Start();
+  msg::ObjectState os{};
+  EXPECT_TRUE(testkit::WaitUntil([&] { return imu_pub.MatchedSubscriptions() > 0 && js_pub.MatchedSubscriptions() > 0; }));
+  msg::Imu imu{};
+  msg::JointState js{};
+  uint64_t k = 0;
+  EXPECT_TRUE(testkit::WaitUntil([&] {
+    FillSensors(s, ee_force, k++, imu, js, lf_push);
+    js_pub.Publish(js);
+    imu_pub.Publish(imu);
+    return obj_sub.Latest(os) && done(os);
+  }, std::chrono::seconds(60), std::chrono::milliseconds(2)));
+  host.RequestStop();
+  host.Join();
+  EXPECT_FALSE(host.AnyFailed());
+  return os;
+}
+
+// Two doors of a world file, each with its own pusher: the end effector moves only the tall door, the left-front
+// foot only the low one. Entries carry the doors' indices in the world file (= the scenario's object ids).
+TEST(EstimatorComponent, EveryWorldDoorFollowsItsOwnPusher) {
+  const Standing s = MakeStanding();
+  const std::string world = WriteTwoDoorWorld(s, "two_doors");
+  auto check_entries = [](const msg::ObjectState& os) {
+    ASSERT_EQ(os.count(), 2u);
+    EXPECT_EQ(os.objects()[0].id(), 1u);
+    EXPECT_STREQ(os.objects()[0].name().data(), "tall");
+    EXPECT_EQ(os.objects()[1].id(), 2u);
+    EXPECT_STREQ(os.objects()[1].name().data(), "low");
+    for (int i = 0; i < 2; ++i) {
+      EXPECT_EQ(os.objects()[i].kind(), msg::OBJECT_KIND_DOOR);
+      EXPECT_TRUE(os.objects()[i].estimated());
+    }
+  };
+  // The arm pushes the tall door (+x, robot on its -y_O side: the planner-convention angle decreases).
+  const msg::ObjectState arm = RunTwoDoors(world, Vector3d(-20.0, 0.0, 0.0), Vector3d::Zero(),
+                                           [](const msg::ObjectState& os) {
+                                             return os.count() == 2 && os.objects()[0].q()[0] < -0.01;
+                                           });
+  check_entries(arm);
+  EXPECT_LT(arm.objects()[0].v()[0], 0.0);
+  EXPECT_NEAR(arm.objects()[1].q()[0], 0.0, 1e-9);  // the standing foot's vertical force does not push the panel
+  // The left-front foot pushes the low door (+x, robot on its +y_O side: the angle increases).
+  const msg::ObjectState foot = RunTwoDoors(world, Vector3d::Zero(), Vector3d(-20.0, 0.0, 0.0),
+                                            [](const msg::ObjectState& os) {
+                                              return os.count() == 2 && os.objects()[1].q()[0] > 0.01;
+                                            });
+  check_entries(foot);
+  EXPECT_GT(foot.objects()[1].v()[0], 0.0);
+  EXPECT_EQ(foot.objects()[0].q()[0], 0.0);
+  std::remove(world.c_str());
+}
+
 TEST(EstimatorComponent, GroundTruthIsRepublished) {
   testkit::ShmGuard shm;
   Participant test_side("test", testkit::IsolatedTransport());
@@ -255,6 +352,32 @@ TEST(EstimatorComponent, BadParametersFailConfigure) {
   EXPECT_NE(c.LastError().find("no door"), std::string::npos) << c.LastError();
   EXPECT_TRUE(c.Configure(YAML::Load("rate_hz: 1000"), "<test>"));
   c.Shutdown();
+}
+
+TEST(EstimatorComponent, BadManipulationFrameAndDoorParametersFailConfigure) {
+  Participant p("host", testkit::IsolatedTransport());
+  ComponentHost host(p);
+  Component& c = host.Add({"estimator", "estimator", YAML::Node(), "<test>", ""});
+  EXPECT_FALSE(c.Configure(YAML::Load("manipulation_frames: [ARM_EE, NO_SUCH_FRAME]"), "<test>"));
+  EXPECT_NE(c.LastError().find("manipulation_frames"), std::string::npos) << c.LastError();
+  EXPECT_NE(c.LastError().find("NO_SUCH_FRAME"), std::string::npos) << c.LastError();
+  EXPECT_FALSE(c.Configure(YAML::Load("manipulation_frames: [ARM_EE, LF_FOOT]\ncontact_gaps: [0.045]"), "<test>"));
+  EXPECT_NE(c.LastError().find("contact_gaps"), std::string::npos) << c.LastError();
+  EXPECT_NE(c.LastError().find("ARM_EE, LF_FOOT"), std::string::npos) << c.LastError();
+  const std::string world = WriteTwoDoorWorld(MakeStanding(), "bad_params");
+  YAML::Node unknown_door = YAML::Load("doors: [tall, garage]");
+  unknown_door["world"] = world;
+  EXPECT_FALSE(c.Configure(unknown_door, "<test>"));
+  EXPECT_NE(c.LastError().find("'doors'"), std::string::npos) << c.LastError();
+  EXPECT_NE(c.LastError().find("garage"), std::string::npos) << c.LastError();
+  EXPECT_NE(c.LastError().find("tall, low"), std::string::npos) << c.LastError();  // the doors there are
+  EXPECT_FALSE(c.Configure(YAML::Load("doors: [tall]"), "<test>"));  // no world
+  EXPECT_NE(c.LastError().find("needs 'world'"), std::string::npos) << c.LastError();
+  YAML::Node one_door = YAML::Load("doors: [low]\nmanipulation_frames: [ARM_EE, ARM_ELBOW, LF_FOOT]");
+  one_door["world"] = world;
+  EXPECT_TRUE(c.Configure(one_door, "<test>")) << c.LastError();
+  c.Shutdown();
+  std::remove(world.c_str());
 }
 
 }  // namespace

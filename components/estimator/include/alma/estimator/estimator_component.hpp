@@ -3,10 +3,11 @@
 ///
 /// Topics (defaults): in  /alma/imu (Imu, sensor), /alma/joint_state (JointState, sensor);
 ///                    out /alma/robot_state (RobotState, state; valid = true after convergence),
-///                        /alma/object_state (ObjectState, state; estimated = true; only with door.enabled).
+///                        /alma/object_state (ObjectState, state; estimated = true; with door.enabled or world:
+///                        one entry per estimated door, id = the door's index in the world file's objects).
 /// With use_ground_truth: /alma/sim/truth/robot and /alma/sim/truth/objects are republished unchanged on the
 /// output topics instead (A/B comparison against the estimate). See docs/estimator.md.
-#include "alma/estimator/object_estimator.hpp"
+#include "alma/estimator/multi_object_estimator.hpp"
 #include "alma/estimator/state_estimator.hpp"
 #include "alma/runtime/component.hpp"
 #include "alma/runtime/messages.hpp"
@@ -14,8 +15,10 @@
 #include "alma/runtime/subscription.hpp"
 
 #include <array>
+#include <cstdint>
 #include <memory>
 #include <string>
+#include <vector>
 
 namespace alma::estimator {
 
@@ -41,8 +44,10 @@ class EstimatorComponent : public runtime::Component {
   int max_rejected_ = 100;
   std::array<bool, kNumFeet> schedule_{{true, true, true, true}};
   std::unique_ptr<StateEstimator> estimator_;
-  std::unique_ptr<ObjectEstimator> door_;
-  std::string door_name_;
+  std::unique_ptr<MultiObjectEstimator> doors_;  ///< null: no door estimate
+  std::vector<uint32_t> door_ids_;              ///< ObjectEntry.id per door (world: index in the file's objects)
+  std::vector<std::string> door_names_;
+  int ee_entry_ = -1, elbow_entry_ = -1;  ///< manipulation entries in RobotState's ARM_EE / ARM_ELBOW slots
   double door_sign_ = -1.0;  ///< -1: truth doors in the simulator's convention (theta_sim = -theta_planner)
   std::unique_ptr<runtime::Subscription<msg::Imu>> imu_sub_;
   std::unique_ptr<runtime::Subscription<msg::JointState>> joint_sub_;
