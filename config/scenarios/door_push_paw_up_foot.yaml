@@ -1,5 +1,5 @@
 # Door push with the left-front foot in paw-up (thesis fig. 3.1 (b), fig. 3.7 (d)-(f)): the robot stands on three
-# legs and pushes a low door (0.6 m, under the arm) with its lifted left-front foot; then holds it there.
+# legs and pushes a low door with a spring (0.6 m, under the arm) with its lifted left-front foot, then holds it.
 extends: door_push_arm
 description: Push a low door to 0.3 rad with the left-front foot in paw-up
 set:
@@ -14,6 +14,7 @@ set:
   - objects.door.height=0.6
   - objects.door.mass=3.0
   - objects.door.damping=1.0
+  - objects.door.stiffness=2.0        # a door with a spring (fig. 3.7 (d)-(f)): the foot holds it at the target
   - objects.door.target=[0.3]
 run:
   sim:
@@ -23,6 +24,8 @@ run:
       - objects.door.target_start_time=2.0   # after the lift
       - planner.weights.penetration=1e6
       - planner.contact_radii=[0.03]          # the foot sphere
+      - planner.weights.leg_joint_velocity=3  # (0.1) a sustained push, not a kick: the leg's force estimate
+                                              # lags a kick (the open-loop estimate was 17-26 % off)
       - run.duration=7
     criteria:
       - {name: door_angle_error, metric: object_final_error, object: door, threshold: 0.1}

@@ -65,7 +65,10 @@ StateEstimator::StateEstimator(std::shared_ptr<const model::Model> model, const 
     for (int i = 0; i < kNumFeet; ++i) {
       if (params_.foot_frames[i] == name) manipulation_foot_[k] = i;
     }
-    if (manipulation_foot_[k] >= 0) continue;
+    if (manipulation_foot_[k] >= 0) {
+      has_foot_frame_ = true;
+      continue;
+    }
     has_arm_frame_ = true;
     // An arm frame is moved by the arm joints 12..17 only (docs/notation.md).
     const auto& chain = m.Support(m.frames()[manipulation_frame_[k]].body);
@@ -166,7 +169,8 @@ EstimatorStatus StateEstimator::Update(const ImuSample& imu, const JointSample& 
   // External torque of the arm, tau_ext = J_arm^T f of its contact: quasi-static g - tau, or the momentum
   // observer's residual. Shared by every arm frame.
   Eigen::Matrix<double, 6, 1> arm_tau_ext = g.segment<6>(6 + 12) - joints.tau.segment<6>(12);
-  if (has_arm_frame_ && params_.manipulation_observer_gain > 0.0 && dt > 0.0) {
+  const bool observer = (has_arm_frame_ || has_foot_frame_) && params_.manipulation_observer_gain > 0.0 && dt > 0.0;
+  if (observer) {
     // Generalized-momentum observer (De Luca et al.): p = M(q) v, pdot = tau + tau_ext + Mdot v - n(q, v) with
     // n = C v + g, so r = K (p - p_0 - sum (tau + Mdot v - n + r) dt) follows tau_ext with bandwidth K and
     // needs no accelerations: the arm's own accelerations are not read as a contact force. The base velocity is
@@ -199,10 +203,17 @@ EstimatorStatus StateEstimator::Update(const ImuSample& imu, const JointSample& 
   std::array<Eigen::Vector3d, kMaxManipulationFrames> manip_rel, manip_rel_vel, manip_force;
   for (int k = 0; k < manipulation_count_; ++k) {
     const int foot = manipulation_foot_[k];
-    if (foot >= 0) {  // the leg's own force estimate f_i = J_leg^-T (g_leg - tau_leg) (static, above)
+    if (foot >= 0) {
       manip_rel[k] = input_.foot_relative_position[foot];
       manip_rel_vel[k] = input_.foot_relative_velocity[foot];
-      manip_force[k] = force[foot];
+      manip_force[k] = force[foot];  // static: f_i = J_leg^-T (g_leg - tau_leg) (above)
+      if (observer) {
+        // A lifted foot that pushes swings its leg: the static estimate reads the leg's accelerations as force.
+        // The observer's leg rows are tau_ext of that leg alone, J_leg^T f_i (only its own contact moves them).
+        model::FrameJacobian(*model_, data_, frame_[foot], J_);
+        const Eigen::FullPivLU<Eigen::Matrix3d> lu(J_.block<3, 3>(0, 6 + 3 * foot).transpose());
+        if (lu.isInvertible()) manip_force[k] = lu.solve(Eigen::Vector3d(observer_residual_.segment<3>(6 + 3 * foot)));
+      }
       continue;
     }
     const int frame = manipulation_frame_[k];

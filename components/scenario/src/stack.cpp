@@ -358,21 +358,39 @@ YAML::Node MakeLaunch(const planner::Scenario& s, const std::vector<std::string>
     // forces (docs/estimator.md).
     e["manipulation_observer_gain"] = 50.0;
     e["manipulation_force_threshold"] = 2.0;  // the observer's error on a swinging arm stays below 2 N (its test)
-    for (const auto& o : s.planner.objects) {
-      if (o.kind != planner::ObjectKind::kDoor) continue;
-      // The open-loop estimate integrates the first door (thesis 3.5) with the planner's model of it, in the
-      // planner's convention (robot on the +y_O side of the panel; /alma/object_state carries this convention).
-      YAML::Node door;
-      door["enabled"] = true;
-      door["name"] = o.id;
-      AddDoorDescription(door, o, "hinge_position", 1.0);
-      // ALMA C's push tool ends in the 2.5 cm ARM_EE sphere (the shaft behind it cannot touch first): count a
-      // contact while the frame is within its radius (planner.contact_radii, default the sphere's) + 2 cm of the panel.
-      const double radius = s.planner.manipulation_radii.empty() ? 0.025 : s.planner.manipulation_radii[0];
-      door["contact_gap"] = radius + 0.02;
-      e["door"] = door;
-      e["manipulation_frame"] = s.planner.manipulation_frames.empty() ? "" : s.planner.manipulation_frames[0];
-      break;
+    // Open-loop door estimates (thesis 3.5) driven by every manipulation contact point of the planner: the arm
+    // frames' forces from the arm torques, a foot's from its leg torques (docs/estimator.md). A frame counts as a
+    // contact while it is within its radius (planner.contact_radii; defaults: the 2.5 cm ARM_EE sphere, the 3 cm
+    // feet, the 4.5 cm upper arm at ARM_ELBOW) + 2 cm of a panel.
+    YAML::Node contact_frames(YAML::NodeType::Sequence), gaps(YAML::NodeType::Sequence), door_ids(YAML::NodeType::Sequence);
+    for (size_t i = 0; i < s.planner.manipulation_frames.size(); ++i) {
+      const std::string& f = s.planner.manipulation_frames[i];
+      const double fallback = f == "ARM_ELBOW" ? 0.045 : f.size() > 5 && f.compare(f.size() - 5, 5, "_FOOT") == 0 ? 0.03 : 0.025;
+      contact_frames.push_back(f);
+      gaps.push_back((i < s.planner.manipulation_radii.size() ? s.planner.manipulation_radii[i] : fallback) + 0.02);
+    }
+    e["manipulation_frames"] = contact_frames;
+    e["contact_gaps"] = gaps;
+    int n_doors = 0;
+    for (const auto& o : s.planner.objects)
+      if (o.kind == planner::ObjectKind::kDoor) ++n_doors, door_ids.push_back(o.id);
+    if (n_doors > 1) {
+      // Several doors: every door of the world file (the simulator's convention, mirrored by the estimator; ids
+      // are the world's object indices = the scenario's, MakeWorld keeps the order).
+      e["world"] = world_file;
+      e["doors"] = door_ids;
+    } else {
+      for (const auto& o : s.planner.objects) {
+        if (o.kind != planner::ObjectKind::kDoor) continue;
+        // One door: the planner's model of it, in the planner's convention (robot on the +y_O side of the panel;
+        // /alma/object_state carries this convention).
+        YAML::Node door;
+        door["enabled"] = true;
+        door["name"] = o.id;
+        AddDoorDescription(door, o, "hinge_position", 1.0);
+        door["contact_gap"] = gaps.size() > 0 ? gaps[0].as<double>() : 0.045;
+        e["door"] = door;
+      }
     }
     control["components"].push_back(component("estimator", "estimator", e, true));
     YAML::Node p;

@@ -138,6 +138,7 @@ class StateEstimator {
   std::array<int, kMaxManipulationFrames> manipulation_frame_{};  ///< model frame index
   std::array<int, kMaxManipulationFrames> manipulation_foot_{};   ///< foot index 0..3, -1: arm frame
   bool has_arm_frame_ = false;  ///< the arm's external torque (and the observer) is needed
+  bool has_foot_frame_ = false; ///< a foot is a manipulation frame (its leg's observer rows are used)
   KalmanInput input_;
   EstimatedState state_;
 };
