@@ -53,6 +53,8 @@ struct Sample {
   double yaw = 0;
   std::vector<double> truth, estimate;            // per object DoF, planner convention
   std::array<double, kNumSlots> force{};          // contact force norm per slot [N]
+  std::array<Eigen::Vector3d, kNumSlots> force_vector;  // the contact force on the robot per slot, in I [N]
+  std::array<double, kNumSlots> door_push{};      // its component along the normal of the door it is on [N]
   std::array<bool, kNumSlots> contact{};
   std::array<int, kNumSlots> door{};              // the door (object index) the slot is on, -1: none
   std::array<double, kNumSlots> edge_distance{};  // how far inside that door's panel rectangle the slot is [m]
@@ -173,7 +175,8 @@ class Monitor {
     s.arm_force_estimate = arm_force_estimate_;
     for (int k = 0; k < kNumSlots; ++k) {
       s.contact[k] = m.contact()[k];
-      s.force[k] = Eigen::Vector3d(m.contact_force()[3 * k], m.contact_force()[3 * k + 1], m.contact_force()[3 * k + 2]).norm();
+      s.force_vector[k] = Eigen::Vector3d(m.contact_force()[3 * k], m.contact_force()[3 * k + 1], m.contact_force()[3 * k + 2]);
+      s.force[k] = s.force_vector[k].norm();
       if (k < 4) s.foot_tangential[k] = std::hypot(m.contact_force()[3 * k], m.contact_force()[3 * k + 1]);
     }
     Eigen::VectorXd q = model_.Neutral();
@@ -195,6 +198,7 @@ class Monitor {
   /// planner's door model (2.13) at the true door angle.
   void LocateOnDoors(Sample& s) {
     s.door.fill(-1);
+    s.door_push.fill(0.0);
     s.edge_distance.fill(-std::numeric_limits<double>::infinity());
     s.inside.assign(doors_.size(), s.edge_distance);
     int off = 0;
@@ -213,6 +217,9 @@ class Monitor {
         if (s.door[k] < 0 || inside > s.edge_distance[k]) {
           s.door[k] = static_cast<int>(j);
           s.edge_distance[k] = inside;
+          // The panel pushes the robot away from it, along grad phi (2.13): a foot near the panel that stands on
+          // the ground has an upward force, not a push.
+          s.door_push[k] = std::max(0.0, s.force_vector[k].dot(pair_.dgap_dr.transpose().normalized()));
         }
       }
     }
@@ -353,14 +360,14 @@ double Metric(const planner::Criterion& c, const planner::PlannerConfig& config,
       const double dt = s.t - prev_t;
       prev_t = s.t;
       if (s.t < c.window_start || s.t > c.window_end) continue;
-      if (on(s, k) && s.force[k] > kContactForceThreshold) {
+      if (on(s, k) && s.door_push[k] > kContactForceThreshold) {
         if (c.metric == "first_contact_time") return s.t;
         if (c.metric == "first_contact_edge_distance") return s.edge_distance[k];
       }
       for (int slot = 0; slot < kNumSlots; ++slot) {
         if (!on(s, slot)) continue;
-        all += s.force[slot] * dt;
-        if (slot == k) mine += s.force[slot] * dt;
+        all += s.door_push[slot] * dt;
+        if (slot == k) mine += s.door_push[slot] * dt;
       }
     }
     if (c.metric == "contact_impulse") return mine;
