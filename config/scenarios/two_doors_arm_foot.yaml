@@ -45,6 +45,32 @@ planner:
   weights: {alpha: [0, 1, 1], arm_joint: 0.1, slack: 3000, manipulation_force: 0.1}
 run:
   duration: 4.0
+  sim:
+    # The full stack (docs/scenarios.md, "Status"): four feet for 1.5 s while the robot settles (the first plan from
+    # a robot still settling onto its feet with a paw-up ahead diverged); sustained pushes on ramped references
+    # (the arm's as in door_push_arm, the lifted leg's as in door_push_paw_up_foot) from 2 s on.
+    set:
+      - planner.gait_lead_in=1.5
+      - objects.door1.target_speed=0.4
+      - objects.door1.target_settle_time=1.0
+      - objects.door1.target_start_time=2.0
+      - objects.door2.target_speed=0.4
+      - objects.door2.target_settle_time=1.0
+      - objects.door2.target_start_time=2.0
+      - objects.door1.position_weight=3000
+      - planner.weights.arm_joint_velocity=30
+      - planner.weights.leg_joint_velocity=3
+      - planner.weights.penetration=1e6
+      - planner.contact_radii=[0.025,0.03]
+      - run.duration=7
+    criteria:
+      - {name: door1_angle_error, metric: object_final_error, object: door1, threshold: 0.1}
+      - {name: door2_angle_error, metric: object_final_error, object: door2, threshold: 0.1}
+      - {name: door1_estimate_error_rel, metric: estimate_error_max_rel, object: door1, threshold: 0.15}
+      - {name: door2_estimate_error_rel, metric: estimate_error_max_rel, object: door2, threshold: 0.15}
+      - {name: arm_pushes_door1_share, metric: contact_impulse_share, object: door1, contact: ARM_EE, threshold: 0.8, at_least: true}
+      - {name: foot_pushes_door2_share, metric: contact_impulse_share, object: door2, contact: LF_FOOT, threshold: 0.8, at_least: true}
+      - {name: base_height_min_m, metric: base_height_min, threshold: 0.3, at_least: true}
 criteria:
   - {name: door1_angle_error, metric: object_final_error, object: door1, threshold: 0.05}
   - {name: door2_angle_error, metric: object_final_error, object: door2, threshold: 0.05}

@@ -17,6 +17,10 @@ runs:
   - {id: door_push_ee_outside_frame_k3_t0.7, scenario: door_push_ee_outside_frame,
      set: [objects.door.stiffness=3, "objects.door.target=[0.7]"],
      experiment: "fig. 3.3: the same, k = 3, 0.7 rad (not in the file)"}
+  - {id: door_push_far_base, scenario: door_push_far_base, fast: true,
+     experiment: "fig. 3.3: base 0.4 m back, trots closer, then pushes"}
+  - {id: door_push_far_base_from_-0.3_0.1, scenario: door_push_far_base, set: ["robot.base_position=[-0.3,0.1,0]"],
+     experiment: "fig. 3.3: base 0.3 m back and 0.1 m left (not in the file)"}
   - {id: door_frame_constraint, scenario: door_frame_constraint, fast: true,
      experiment: "(2.10), fig. 3.11: end-effector moves inside the frame first"}
   - {id: contact_point_choice, scenario: door_push_three_contacts, fast: true,
@@ -24,13 +28,29 @@ runs:
   - {id: contact_point_choice_k2_t0.8, scenario: door_push_three_contacts,
      set: [objects.door.stiffness=2, "objects.door.target=[0.8]"],
      experiment: "fig. 3.12: the same, k = 2, 0.8 rad (not in the file)"}
+  - {id: door_push_paw_up_foot, scenario: door_push_paw_up_foot, fast: true,
+     experiment: "fig. 3.1 (b), 3.7 (d)-(f): left-front foot in paw-up"}
+  - {id: door_push_paw_up_foot_k3_d2_t0.4, scenario: door_push_paw_up_foot,
+     set: [objects.door.stiffness=3, objects.door.damping=2, "objects.door.target=[0.4]"],
+     experiment: "the same, k = 3, d = 2, 0.4 rad (not in the file)"}
+  - {id: door_push_elbow, scenario: door_push_elbow, experiment: "fig. 3.1 (c): elbow of the folded arm"}
+  - {id: door_push_arm_then_foot, scenario: door_push_arm_then_foot, fast: true,
+     experiment: "3.2, figs. 3.4 (a), 3.5: arm while trotting, foot after the switch to paw-up"}
+  - {id: door_push_arm_then_foot_k3_t0.35, scenario: door_push_arm_then_foot,
+     set: [objects.door.stiffness=3, "objects.door.target=[0.35]"],
+     experiment: "the same, k = 3, 0.35 rad (not in the file)"}
+  - {id: door_push_foot_trotting, scenario: door_push_foot_trotting,
+     experiment: "figs. 3.6, 3.7 (a)-(c): left-front foot while trotting"}
   - {id: door_state_estimation_t0.5, scenario: door_state_estimation, set: ["objects.door.target=[0.5]"],
      experiment: "3.5, fig. 3.13: open-loop estimate, 0.5 rad"}
   - {id: door_state_estimation_t1.5, scenario: door_state_estimation, experiment: "3.5, fig. 3.13: open-loop estimate, 1.5 rad"}
   - {id: door_state_estimation_d4_t1.0, scenario: door_state_estimation,
      set: [objects.door.damping=4, objects.door.stiffness=2, "objects.door.target=[1.0]"],
      experiment: "3.5: damping 4, k = 2, 1.0 rad (not in the file)"}
-  - {id: two_doors_arm_foot, scenario: two_doors_arm_foot, experiment: "3.3, fig. 3.8: two doors, arm and foot"}
+  - {id: two_doors_arm_foot, scenario: two_doors_arm_foot, fast: true, experiment: "3.3, fig. 3.8: two doors, arm and foot"}
+  - {id: two_doors_arm_foot_t0.3_k3, scenario: two_doors_arm_foot,
+     set: ["objects.door1.target=[0.3]", objects.door2.stiffness=3],
+     experiment: "3.3: door 1 to 0.3 rad, door 2 k = 3 (not in the file)"}
   - {id: stand_still, scenario: stand_still, experiment: "locomotion: stand 10 s"}
   - {id: trot_in_place, scenario: trot_in_place, experiment: "locomotion: trot in place 10 s"}
   - {id: walk_forward, scenario: walk_forward, experiment: "locomotion: trot 1 m forward"}
