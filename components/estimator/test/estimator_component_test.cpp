@@ -102,7 +102,10 @@ TEST(EstimatorComponent, StandingRobotStateBecomesValid) {
   host.Add({"estimator", "estimator", YAML::Load("rate_hz: 400\nground_height: 0.03\nconvergence_updates: 50"),
             "<test>", ""});
   host.Start();
-  ASSERT_TRUE(testkit::WaitUntil([&] { return imu_pub.MatchedSubscriptions() > 0 && js_pub.MatchedSubscriptions() > 0; }));
+  // Every endpoint matched before the first sample (a reader that matches late can miss the start).
+  ASSERT_TRUE(testkit::WaitUntil([&] {
+    return imu_pub.MatchedSubscriptions() > 0 && js_pub.MatchedSubscriptions() > 0 && state_sub.MatchedPublishers() > 0;
+  }));
   msg::Imu imu{};
   msg::JointState js{};
   uint64_t k = 0;
@@ -151,7 +154,10 @@ TEST(EstimatorComponent, ArmPushOpensTheEstimatedDoor) {
   ComponentHost host(host_side);
   host.Add({"estimator", "estimator", params, "<test>", ""});
   host.Start();
-  ASSERT_TRUE(testkit::WaitUntil([&] { return imu_pub.MatchedSubscriptions() > 0 && js_pub.MatchedSubscriptions() > 0; }));
+  // Every endpoint matched before the first sample (a reader that matches late can miss the start).
+  ASSERT_TRUE(testkit::WaitUntil([&] {
+    return imu_pub.MatchedSubscriptions() > 0 && js_pub.MatchedSubscriptions() > 0 && obj_sub.MatchedPublishers() > 0;
+  }));
   msg::Imu imu{};
   msg::JointState js{};
   uint64_t k = 0;
@@ -194,7 +200,10 @@ TEST(EstimatorComponent, DoorFromTheSimWorldFile) {
   params["world"] = world;
   host.Add({"estimator", "estimator", params, "<test>", ""});
   host.Start();
-  ASSERT_TRUE(testkit::WaitUntil([&] { return imu_pub.MatchedSubscriptions() > 0 && js_pub.MatchedSubscriptions() > 0; }));
+  // Every endpoint matched before the first sample (a reader that matches late can miss the start).
+  ASSERT_TRUE(testkit::WaitUntil([&] {
+    return imu_pub.MatchedSubscriptions() > 0 && js_pub.MatchedSubscriptions() > 0 && obj_sub.MatchedPublishers() > 0;
+  }));
   const Standing s = MakeStanding();
   msg::Imu imu{};
   msg::JointState js{};
