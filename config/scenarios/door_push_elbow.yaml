@@ -1,16 +1,14 @@
-# Door push with the elbow (thesis fig. 3.1 (c)): the door is on the robot's left (a door straight ahead within
-# the elbow's reach would touch the front knees first); the arm is turned left and folded (upper arm pitched out,
-# forearm folded back over it), so the elbow, the end of the upper arm, is the robot's point nearest the panel and
-# the only manipulation contact point.
+# Door push with the elbow (thesis fig. 3.1 (c)): the arm is folded (upper arm pitched forward, forearm folded back
+# over it), so the elbow, the end of the upper arm, is the robot's point nearest the door and the only manipulation
+# contact point; the door is closer than in door_push_arm, within the elbow's reach.
 extends: door_push_arm
 description: Push the door to 0.3 rad with the elbow of the folded arm, legs in stance
 robot:
   #        LF             RF             LH             RH            arm: SH_ROT SH_FLE EL_FLE EL_ROT WR_FLE WR_ROT
-  joints: [0, 0.6, -1.2,  0, 0.6, -1.2,  0, -0.6, 1.2,  0, -0.6, 1.2,  1.5708, 0.8, -1.8, 0, 0, 0]
+  joints: [0, 0.6, -1.2,  0, 0.6, -1.2,  0, -0.6, 1.2,  0, -0.6, 1.2,  0, 0.8, -1.8, 0, 0, 0]
 set:
   - planner.contacts=[ARM_ELBOW]
-  - objects.door.hinge_position=[0.55,0.40,0.0]
-  - objects.door.yaw=3.1415927   # panel along -x from the hinge, the robot on its -y side
+  - objects.door.hinge_position=[0.62,-0.3,0.0]
   - objects.door.target=[0.3]   # the elbow reaches about 0.13 m beyond its start: 0.3 rad at 0.33 m from the hinge
 run:
   sim:

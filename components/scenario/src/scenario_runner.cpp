@@ -35,6 +35,7 @@ constexpr int kNumSlots = 6;  // contact slots of RobotState.contact / contact_f
 // A slot's Bullet contact force counts as a push on a door while the frame is this close to the panel's surface
 // (contact spheres and the elbow's cylinder have radii of 2.5-4.5 cm) and over the panel, within kPanelMargin of it.
 constexpr double kObjectContactGap = 0.07;
+constexpr double kElbowContactGap = 0.12;  // ARM_ELBOW: the upper arm's side touches up to ~10 cm from the frame
 constexpr double kPanelMargin = 0.05;
 constexpr double kContactForceThreshold = 5.0;  // [N] first_contact_time
 
@@ -213,7 +214,8 @@ class Monitor {
         const Eigen::Vector3d& r = pair_.frame_coordinates;  // x along the panel from the hinge, z up
         const double inside = std::min({r.x(), d.width - r.x(), r.z(), d.height - r.z()});
         s.inside[j][k] = inside;
-        if (pair_.gap > kObjectContactGap || pair_.gap < -d.thickness || inside < -kPanelMargin) continue;
+        const double gate = ContactSlots()[k] == "ARM_ELBOW" ? kElbowContactGap : kObjectContactGap;
+        if (pair_.gap > gate || pair_.gap < -d.thickness || inside < -kPanelMargin) continue;
         if (s.door[k] < 0 || inside > s.edge_distance[k]) {
           s.door[k] = static_cast<int>(j);
           s.edge_distance[k] = inside;

@@ -102,7 +102,10 @@ void SimComponent::OnConfigure(const runtime::Params& p) {
   contact_slots_.clear();
   const char* frames[] = {"LF_FOOT", "RF_FOOT", "LH_FOOT", "RH_FOOT", "ARM_EE", "ARM_ELBOW"};
   for (int i = 0; i < static_cast<int>(msg::NUM_CONTACTS); ++i) {
-    if (world_->Robot().HasLink(frames[i])) contact_slots_.push_back({i, world_->AddContactFrame(frames[i], 0.06)});
+    // A contact within this distance of the frame counts as the frame's: 6 cm around a foot sphere or the ARM_EE
+    // sphere; 12 cm around ARM_ELBOW, whose upper arm (a 4.5 cm cylinder) touches on its side near the end.
+    const double radius = std::string(frames[i]) == "ARM_ELBOW" ? 0.12 : 0.06;
+    if (world_->Robot().HasLink(frames[i])) contact_slots_.push_back({i, world_->AddContactFrame(frames[i], radius)});
   }
   tau_in_ = Eigen::VectorXd::Zero(n);
   tau_step_ = Eigen::VectorXd::Zero(n);
