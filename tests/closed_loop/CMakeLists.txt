@@ -22,7 +22,7 @@ endif()
 
 # Issue 9: the chapter-3 suite (config/suites/chapter3.yaml). The fast subset runs in the default test command;
 # the whole suite, which also rewrites the README's results table, is `cmake --build build --target scenario_suite`.
-if(TARGET alma AND ALMA_BUILD_TESTS)
+if(TARGET alma_runtime_testing AND ALMA_BUILD_TESTS)  # (the alma CLI target is defined after tests/)
   add_test(NAME scenario_suite_fast
            COMMAND alma scenario suite --fast --out ${PROJECT_BINARY_DIR}/suite_fast
            WORKING_DIRECTORY ${PROJECT_BINARY_DIR})
