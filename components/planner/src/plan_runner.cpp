@@ -194,6 +194,16 @@ PlannerConfig ResolveRobotDefaults(const model::Model& model, PlannerConfig conf
   return config;
 }
 
+MpcSettings MpcSettingsFrom(const RunSettings& run, int threads) {
+  MpcSettings ms;
+  ms.iterations_per_update = run.iterations_per_update;
+  ms.initial_iterations = run.initial_iterations;
+  ms.restart_after_failed_line_searches = run.restart_after_failed_line_searches;
+  ms.restart_iterations = run.restart_iterations;
+  ms.threads = threads;
+  return ms;
+}
+
 std::string DescribeUpdate(const Mpc& mpc, const ContactImplicitProblem& problem, double t, const VectorXd& x) {
   std::ostringstream s;
   const auto& r = mpc.LastResult();
@@ -220,13 +230,7 @@ PlanRunResult RunPlan(const Scenario& scenario, bool verbose) {
   const PlannerConfig config = ResolveRobotDefaults(*model, scenario.planner);
   const RunSettings& run = scenario.run;
   auto problem = std::make_shared<ContactImplicitProblem>(model, config, run.threads);
-  MpcSettings ms;
-  ms.iterations_per_update = run.iterations_per_update;
-  ms.initial_iterations = run.initial_iterations;
-  ms.restart_after_failed_line_searches = run.restart_after_failed_line_searches;
-  ms.restart_iterations = run.restart_iterations;
-  ms.threads = run.threads;
-  Mpc mpc(problem, ms);
+  Mpc mpc(problem, MpcSettingsFrom(run, run.threads));
 
   PlanRunResult result;
   result.scenario = scenario.name;

@@ -36,13 +36,7 @@ void PlannerComponent::OnConfigure(const runtime::Params& p) {
       problem_->layout().nu() > static_cast<int>(msg::MAX_PLAN_NU) ||
       problem_->Dimensions().nodes + 1 > static_cast<int>(msg::MAX_PLAN_NODES))
     throw std::invalid_argument("planner: the problem is larger than MpcPlan can carry (nx <= 64, nu <= 96, nodes < 200)");
-  MpcSettings ms;
-  ms.iterations_per_update = scenario_.run.iterations_per_update;
-  ms.initial_iterations = scenario_.run.initial_iterations;
-  ms.restart_after_failed_line_searches = scenario_.run.restart_after_failed_line_searches;
-  ms.restart_iterations = scenario_.run.restart_iterations;
-  ms.threads = threads;
-  mpc_ = std::make_unique<Mpc>(problem_, ms);
+  mpc_ = std::make_unique<Mpc>(problem_, MpcSettingsFrom(scenario_.run, threads));
   for (const auto& o : config.objects) {
     object_q_.push_back(o.initial_position);
     object_v_.push_back(o.initial_velocity);

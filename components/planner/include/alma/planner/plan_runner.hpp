@@ -58,6 +58,9 @@ class Mpc;
 /// One line about the last MPC update at time t from state x (alma plan --verbose, the planner component's
 /// `verbose`): solve time, status, cost, merit, constraint violations, base height, the first pair's gap/force at
 /// plan nodes 0-2 and the accepted step.
+/// The MPC settings of a scenario's run settings (`alma plan` and the planner component share them).
+MpcSettings MpcSettingsFrom(const RunSettings& run, int threads);
+
 std::string DescribeUpdate(const Mpc& mpc, const ContactImplicitProblem& problem, double t, const Eigen::VectorXd& x);
 
 /// Writes trajectories.csv, contacts.csv, metrics.json and PNG plots (python3-matplotlib) to `dir`.
