@@ -397,8 +397,6 @@
       <inertia ixx="0.000746667" ixy="0" ixz="0" iyy="0.000746667" iyz="0" izz="0.000746667"/>
     </inertial>
     <collision>
-      <!-- a push tool: a slim shaft behind the ARM_EE sphere, so that only the sphere touches a surface
-           approached at up to 90 degrees off the tool axis (the planner's contact point is ARM_EE) -->
       <origin xyz="0 0 0.035" rpy="0 0 0"/>
       <geometry><cylinder radius="0.022" length="0.07"/></geometry>
     </collision>
@@ -409,6 +407,10 @@
     <origin xyz="0 0 0.45" rpy="0 0 0"/>
   </joint>
   <link name="ARM_ELBOW">
+    <collision>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <geometry><sphere radius="0.045"/></geometry>
+    </collision>
   </link>
   <joint name="ARM_EE_JOINT" type="fixed">
     <parent link="ARM_GRIPPER"/>

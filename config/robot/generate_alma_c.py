@@ -115,7 +115,9 @@ arm = [
     ("ARM_WR_FLE", (0, 1, 0), (0, 0, 0.20), "ARM_WRIST", 0.5, (0, 0, 0.03), cyl_z(0.5, 0.03, 0.06),
      ((0, 0, 0.03), '<cylinder radius="0.03" length="0.06"/>'), -2.0, 2.0, 10.0, 6.0),
     ("ARM_WR_ROT", (0, 0, 1), (0, 0, 0.06), "ARM_GRIPPER", 0.7, (0, 0, 0.04), box(0.7, 0.08, 0.08, 0.08),
-     ((0, 0, 0.04), '<box size="0.08 0.08 0.08"/>'), -2.9, 2.9, 10.0, 6.0),
+     # a push tool: a slim shaft behind the ARM_EE sphere, so that only the sphere touches a surface approached at
+     # up to 90 degrees off the tool axis (the planner's contact point is ARM_EE)
+     ((0, 0, 0.035), '<cylinder radius="0.022" length="0.07"/>'), -2.9, 2.9, 10.0, 6.0),
 ]
 parent = "base"
 for name, axis, xyz, child, m, com, inertia, coll, lo, hi, eff, vel in arm:
@@ -123,7 +125,10 @@ for name, axis, xyz, child, m, com, inertia, coll, lo, hi, eff, vel in arm:
     link(child, m, com, inertia, [coll])
     parent = child
 joint("ARM_ELBOW_JOINT", "fixed", "ARM_UPPER_ARM", "ARM_ELBOW", (0, 0, 0.45))
-link("ARM_ELBOW")
+# The elbow housing: a sphere of the upper arm's radius at the elbow axis, the shape the planner's ARM_ELBOW contact
+# assumes (a sphere at the frame, gap (2.13) minus its radius). Without it the upper arm's flat end cap touched a
+# panel with its rim, 1.4 cm short of where the planner put the contact, so its planned pushes did not land.
+link("ARM_ELBOW", collisions=[((0, 0, 0), '<sphere radius="0.045"/>')])
 joint("ARM_EE_JOINT", "fixed", "ARM_GRIPPER", "ARM_EE", (0, 0, 0.08))
 link("ARM_EE", collisions=[((0, 0, 0), '<sphere radius="0.025"/>')])
 

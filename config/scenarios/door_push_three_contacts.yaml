@@ -36,7 +36,7 @@ run:
       - objects.door.target_start_time=0.5
       - planner.weights.arm_joint_velocity=30
       - planner.weights.penetration=1e6
-      - planner.contact_radii=[0.025,0.04,0.03]
+      - planner.contact_radii=[0.025,0.045,0.03]
       - objects.door.position_weight=3000
       - run.duration=7
     criteria:

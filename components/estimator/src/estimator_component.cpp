@@ -36,6 +36,7 @@ double WorldNumber(const YAML::Node& object, const char* key, double fallback, c
 struct WorldDoor {
   uint32_t index = 0;  ///< position in the file's `objects` list (every kind counted): the ObjectEntry id
   std::string name;
+  double friction = 0.0;  ///< robot-panel Coulomb coefficient: the panel's times the robot's (Bullet's rule)
   planner::DoorParameters parameters;
   double initial_angle = 0.0;
 };
@@ -50,6 +51,8 @@ std::vector<WorldDoor> LoadWorldDoors(const std::string& path) {
     throw std::invalid_argument("estimator parameter 'world': cannot read '" + path + "': " + e.what());
   }
   std::vector<WorldDoor> doors;
+  const double robot_friction =
+      root["robot"] && root["robot"].IsMap() ? WorldNumber(root["robot"], "friction", 1.0, path + ": robot") : 1.0;
   const YAML::Node objects = root["objects"];
   if (!objects) return doors;
   if (!objects.IsSequence()) throw std::invalid_argument(path + ": key 'objects': expected a list");
@@ -75,8 +78,12 @@ std::vector<WorldDoor> LoadWorldDoors(const std::string& path) {
     d.damping = WorldNumber(o, "damping", d.damping, what);
     d.rest_angle = WorldNumber(o, "rest_angle", d.rest_angle, what);
     w.initial_angle = WorldNumber(o, "initial_angle", 0.0, what);
+    w.friction = WorldNumber(o, "friction", 0.8, what) * robot_friction;  // docs/sim.md defaults: 0.8 and 1.0
     if (!(d.width > 0.0) || !(d.mass > 0.0) || !(d.thickness > 0.0)) {
       throw std::invalid_argument(what + ": width, mass and thickness must be > 0");
+    }
+    if (!(w.friction >= 0.0) || !std::isfinite(w.friction)) {
+      throw std::invalid_argument(what + ".friction: expected a finite number >= 0 (times robot.friction)");
     }
     if (w.name.size() >= msg::FRAME_ID_LEN) {
       throw std::invalid_argument(what + ".name: at most 23 characters, got '" + w.name + "'");
@@ -162,6 +169,8 @@ void EstimatorComponent::DeclareParams(runtime::ParamSchema& s) {
   s.Double("door.initial_angle").Default(0.0).Range(-3.2, 3.2);
   s.Double("door.contact_gap").Default(0.03).Range(0, 10)
       .Doc("contacts farther from the panel are ignored, m (every frame, unless contact_gaps)");
+  s.Double("door.friction").Default(0.0).Range(0, 10)
+      .Doc("robot-panel Coulomb coefficient; resolves a push the arm's torques see only in part (ARM_ELBOW)");
   s.String("door.integrator").Default("rk4").OneOf({"rk4", "semi_implicit_euler"});
 }
 
@@ -296,6 +305,7 @@ void EstimatorComponent::OnConfigure(const runtime::Params& p) {
       // worlds written from a scenario on +y_O (the planner's convention); auto takes the side of the initial base.
       const bool mirrored = side == "auto" ? !(door->ObjectFrameCoordinates(robot).y() > 0.0) : side == "negative_y";
       door->SetMirroredContactSide(mirrored);
+      door->SetContactFriction(w.friction);
       doors_->AddObject(std::move(door));
       door_ids_.push_back(w.index);
       door_names_.push_back(w.name);
@@ -320,7 +330,9 @@ void EstimatorComponent::OnConfigure(const runtime::Params& p) {
     d.damping = p.Get<double>("door.damping");
     d.rest_angle = p.Get<double>("door.rest_angle");
     doors_ = std::make_unique<MultiObjectEstimator>(gates);
-    doors_->AddObject(make_door(d, p.Get<double>("door.initial_angle")));  // planner convention, robot on +y_O
+    auto door = make_door(d, p.Get<double>("door.initial_angle"));  // planner convention, robot on +y_O
+    door->SetContactFriction(p.Get<double>("door.friction"));
+    doors_->AddObject(std::move(door));
     door_ids_.push_back(0);
     door_names_.push_back(name);
   }

@@ -67,11 +67,12 @@ EstimatorStatus MultiObjectEstimator::Step(const ManipulationContact* frames, in
       contacts_[n].position = frames[k].position;
       contacts_[n].velocity = frames[k].velocity;
       contacts_[n].force = frames[k].force;  // on the robot, as the object models expect (Q = -J_o^T f, (2.18))
+      equations_[n] = frames[k].force_equation;
       gaps_[n] = frames_[k].max_gap;
       frame_of_[n] = k;
       ++n;
     }
-    const EstimatorStatus status = objects_[i]->Step(contacts_.data(), n, dt, gaps_.data());
+    const EstimatorStatus status = objects_[i]->Step(contacts_.data(), n, dt, gaps_.data(), equations_.data());
     if (status != EstimatorStatus::kOk) {
       if (result == EstimatorStatus::kOk) result = status;
       continue;

@@ -1,11 +1,25 @@
 // Open-loop object estimator: integrates the planner's object model (2.8) under the applied contact forces (2.18).
 #include "alma/estimator/object_estimator.hpp"
 
+#include <Eigen/LU>
+
 #include <cmath>
 #include <limits>
 #include <stdexcept>
 
 namespace alma::estimator {
+
+Eigen::Vector3d ResolveAlong(const ForceEquation& equation, const Eigen::Vector3d& d) {
+  const double eps = 1e-6 * equation.A.trace();
+  if (!equation.A.allFinite() || !equation.b.allFinite() || !(eps > 0.0) || !std::isfinite(eps)) {
+    return Eigen::Vector3d::Zero();
+  }
+  const Eigen::Matrix3d M = equation.A + eps * (Eigen::Matrix3d::Identity() - d * d.transpose());
+  const Eigen::FullPivLU<Eigen::Matrix3d> lu(M);
+  if (!lu.isInvertible()) return Eigen::Vector3d::Zero();
+  const Eigen::Vector3d f = lu.solve(equation.b);
+  return f.allFinite() ? f : Eigen::Vector3d::Zero();
+}
 
 ObjectEstimator::ObjectEstimator(std::unique_ptr<planner::ObjectModel> model, double dt, ObjectIntegrator integrator)
     : model_(model ? std::move(model) : throw std::invalid_argument("ObjectEstimator: null object model")),
@@ -21,6 +35,14 @@ ObjectEstimator::ObjectEstimator(std::unique_ptr<planner::ObjectModel> model, do
   }
   planner::ResizeFor(n_, free_);
   planner::ResizeFor(n_, pair_);
+}
+
+void ObjectEstimator::SetContactFriction(double mu) {
+  if (!std::isfinite(mu) || mu < 0.0) {
+    throw std::invalid_argument("ObjectEstimator: contact friction must be a finite number >= 0, got " +
+                                std::to_string(mu));
+  }
+  friction_ = mu;
 }
 
 void ObjectEstimator::Reset(const Vector& q, const Vector& v) {
@@ -77,7 +99,7 @@ Eigen::Vector3d ObjectEstimator::ObjectFrameCoordinates(const Eigen::Vector3d& p
 }
 
 EstimatorStatus ObjectEstimator::Step(const planner::ContactKinematics* contacts, int count, double dt,
-                                      const double* max_gaps) {
+                                      const double* max_gaps, const ForceEquation* equations) {
   if (!std::isfinite(dt) || dt > 1.0) return EstimatorStatus::kBadInput;
   if (count < 0 || count > static_cast<int>(active_.size()) || (count > 0 && contacts == nullptr)) {
     return EstimatorStatus::kBadInput;
@@ -96,9 +118,19 @@ EstimatorStatus ObjectEstimator::Step(const planner::ContactKinematics* contacts
       // n = d lambda / d f (on the mirrored side the push is lambda <= 0). The arm's force estimate also sees the
       // arm's own accelerations; without this a quick retraction near the panel read as a pull and the estimate
       // ran backwards. Only the normal part acts.
-      const double lambda = pair_.normal_force;
-      on = mirrored_ ? lambda < 0.0 : lambda > 0.0;
       const Eigen::Vector3d n = pair_.dlambda_df.transpose();
+      double lambda = pair_.normal_force;
+      if (equations != nullptr && equations[c].valid && n.squaredNorm() > 0.0) {
+        // The sensed torques resolved along the force's expected direction: the push along the panel normal
+        // (towards the robot: +y_O, mirrored -y_O) plus, while the point slides on the panel, Coulomb friction
+        // against the sliding, mu |lambda| (a turning panel moves along its normal only, so the point's tangential
+        // velocity is its sliding). The part a frame's Jacobian does not see (ARM_ELBOW) goes to that direction.
+        Eigen::Vector3d d = (mirrored_ ? -1.0 : 1.0) * n.normalized();
+        const Eigen::Vector3d slide = contacts[c].velocity - contacts[c].velocity.dot(d) * d;
+        if (friction_ > 0.0 && slide.norm() > kSlidingSpeed) d = (d - friction_ * slide.normalized()).normalized();
+        lambda = n.dot(ResolveAlong(equations[c], d));
+      }
+      on = mirrored_ ? lambda < 0.0 : lambda > 0.0;
       normal_force_[c] = on ? Eigen::Vector3d((lambda / n.squaredNorm()) * n) : Eigen::Vector3d::Zero();
     }
     active_[c] = on;

@@ -201,6 +201,7 @@ EstimatorStatus StateEstimator::Update(const ImuSample& imu, const JointSample& 
   // Manipulation frames: relative kinematics now, world position/velocity after the filter update. Every force is
   // the force on the robot in I (planner::ContactKinematics); its generalized force is J^T f (2.18).
   std::array<Eigen::Vector3d, kMaxManipulationFrames> manip_rel, manip_rel_vel, manip_force;
+  std::array<ForceEquation, kMaxManipulationFrames> manip_equation{};
   for (int k = 0; k < manipulation_count_; ++k) {
     const int foot = manipulation_foot_[k];
     if (foot >= 0) {
@@ -225,6 +226,7 @@ EstimatorStatus StateEstimator::Update(const ImuSample& imu, const JointSample& 
     const Eigen::Matrix<double, 3, 6> Ja = J_.block<3, 6>(0, 6 + 12);  // arm joints 12..17
     const Eigen::Matrix3d JJt = Ja * Ja.transpose() + 1e-9 * Eigen::Matrix3d::Identity();
     manip_force[k] = JJt.ldlt().solve(Ja * arm_tau_ext);
+    manip_equation[k] = {Ja * Ja.transpose(), Ja * arm_tau_ext, true};
   }
 
   EstimatorStatus status;
@@ -250,6 +252,7 @@ EstimatorStatus StateEstimator::Update(const ImuSample& imu, const JointSample& 
     c.position = state_.base_position + manip_rel[k];
     c.velocity = state_.base_linear_velocity + manip_rel_vel[k];
     c.force = manip_force[k];
+    c.force_equation = manip_equation[k];
     c.contact = manip_force[k].norm() > params_.manipulation_force_threshold;
   }
   if (manipulation_count_ > 0) {

@@ -216,8 +216,10 @@ TEST(MultiObjectEstimator, ElbowPushIsAttributedToTheElbow) {
   const planner::DoorParameters d = DoorFacingTheRobotAt(elbow);
   MultiObjectEstimator doors({{ManipulationFrameKind::kArm, 0.6}, {ManipulationFrameKind::kArm, 0.045}});
   doors.AddObject(Door(d));
-  auto reference = Door(d);
+  auto reference = Door(d);  // pushed by the true force
   reference->SetContactGate(0.045);
+  auto min_norm = Door(d);   // pushed by the frame's minimum-norm force, as before the ForceEquation
+  min_norm->SetContactGate(0.045);
   for (int k = 0; k < 100; ++k) {
     ASSERT_EQ(est.Update(pose.imu, pose.joints, kAllStance), EstimatorStatus::kOk);
     const EstimatedState& s = est.state();
@@ -225,14 +227,21 @@ TEST(MultiObjectEstimator, ElbowPushIsAttributedToTheElbow) {
     const planner::ContactKinematics at_ee{s.manipulation[0].position, s.manipulation[0].velocity,
                                            s.manipulation[0].force};
     ASSERT_LT(doors.object(0).ContactGap(at_ee), 0.6);  // in the end effector's gate too
+    ASSERT_TRUE(s.manipulation[1].force_equation.valid);
     ASSERT_EQ(doors.Step(s.manipulation.data(), s.manipulation_count), EstimatorStatus::kOk);
     EXPECT_EQ(doors.ActingFrames(0), 1u << 1) << "step " << k;
     planner::ContactKinematics c{s.manipulation[1].position, s.manipulation[1].velocity, s.manipulation[1].force};
+    ASSERT_EQ(min_norm->Step(&c, 1), EstimatorStatus::kOk);
+    c.force = Vector3d(-20.0, 0.0, 0.0);
     ASSERT_EQ(reference->Step(&c, 1), EstimatorStatus::kOk);
   }
   EXPECT_GT(doors.object(0).q()[0], 0.02);
-  EXPECT_NEAR(doors.object(0).q()[0], reference->q()[0], 1e-12);
-  EXPECT_NEAR(doors.object(0).v()[0], reference->v()[0], 1e-12);
+  // Within 0.1 %: the estimate pushes along the turning panel's normal, the reference along -x.
+  EXPECT_NEAR(doors.object(0).q()[0], reference->q()[0], 1e-3 * reference->q()[0]);
+  EXPECT_NEAR(doors.object(0).v()[0], reference->v()[0], 1e-3 * reference->v()[0]);
+  // In this pose the shoulder sees -x (the minimum-norm force is the push; ObjectEstimator's elbow test has one
+  // where it is not).
+  EXPECT_NEAR(min_norm->v()[0], reference->v()[0], 1e-6);
 }
 
 /// Synthetic contact of one frame.

@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/Cholesky>
+
 #include <cmath>
 #include <limits>
 
@@ -158,6 +160,67 @@ TEST(ObjectEstimator, DoorContactOnlyPushesAlongItsNormal) {
   }
   EXPECT_GT(reference.q()[0], p.rest_angle + 0.01);
   EXPECT_NEAR(est.q()[0], reference.q()[0], 1e-12);
+}
+
+TEST(ForceEquation, ResolveAlongKeepsWhatTheJacobianSeesAndPutsTheRestAlongTheDirection) {
+  // Full rank (ARM_EE, six joints): the direction does not matter, A^-1 b.
+  Eigen::Matrix<double, 3, 6> J;
+  J << 0.3, -0.1, 0.2, 0.0, 0.1, 0.05,  //
+      0.1, 0.4, -0.2, 0.1, 0.0, 0.02,   //
+      -0.2, 0.1, 0.3, 0.05, 0.1, 0.0;
+  const Vector3d f(-12.0, 3.0, 8.0);
+  ForceEquation full{J * J.transpose(), J * (J.transpose() * f), true};
+  EXPECT_LT((ResolveAlong(full, Vector3d(0, 1, 0)) - f).norm(), 1e-4);
+  // Rank two (ARM_ELBOW: the two shoulder columns): the minimum-norm force misses the push; along its true
+  // direction the resolution recovers it.
+  Eigen::Matrix<double, 3, 6> Je = Eigen::Matrix<double, 3, 6>::Zero();
+  Je.col(0) << 0.0, 0.32, 0.0;    // SH_ROT: z x r
+  Je.col(1) << 0.31, 0.0, -0.32;  // SH_FLE: y x r
+  const Vector3d push(-12.3, 0.0, 9.8);  // normal -x plus friction up, as Bullet measured on the elbow
+  ForceEquation elbow{Je * Je.transpose(), Je * (Je.transpose() * push), true};
+  const Vector3d min_norm = (elbow.A + 1e-9 * Eigen::Matrix3d::Identity()).ldlt().solve(elbow.b);
+  EXPECT_GT(std::abs(min_norm.x() - push.x()), 1.0);
+  EXPECT_LT((ResolveAlong(elbow, push.normalized()) - push).norm(), 1e-3);
+  // A direction in the unobserved plane cannot be resolved; bad input gives zero.
+  EXPECT_TRUE(ResolveAlong(ForceEquation{Eigen::Matrix3d::Zero(), Vector3d::Zero(), true}, Vector3d(1, 0, 0)).isZero());
+  ForceEquation bad = elbow;
+  bad.b.x() = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_TRUE(ResolveAlong(bad, Vector3d(1, 0, 0)).isZero());
+}
+
+TEST(ObjectEstimator, ElbowPushIsResolvedAlongTheNormalAndTheFriction) {
+  // A frame that sees the push only through two joints (ARM_ELBOW): its minimum-norm force under-reads the door's
+  // push; with the ForceEquation and the panel's friction the estimate follows a reference pushed by the true
+  // normal force. The contact slides down the panel, so friction on the robot points up.
+  const planner::DoorParameters p = TestDoor();
+  const double mu = 0.8;
+  ObjectEstimator resolved(planner::MakeDoor(p), 0.0025), min_norm(planner::MakeDoor(p), 0.0025),
+      reference(planner::MakeDoor(p), 0.0025);
+  resolved.SetContactFriction(mu);
+  for (auto* e : {&resolved, &min_norm, &reference}) e->Reset(Scalar(p.rest_angle), Scalar(0.0));
+  for (int k = 0; k < 200; ++k) {
+    for (auto* e : {&resolved, &min_norm, &reference}) {
+      const double angle = p.yaw - e->q()[0];
+      const Vector3d xo(std::cos(angle), std::sin(angle), 0.0), yo(-std::sin(angle), std::cos(angle), 0.0);
+      planner::ContactKinematics c;
+      c.position = p.hinge_position + 0.6 * xo + 0.5 * p.thickness * yo + Vector3d(0, 0, 1.0);
+      c.velocity = Vector3d(0, 0, -0.05);                       // sliding down the panel
+      const Vector3d truth = 20.0 * yo + mu * 20.0 * Vector3d::UnitZ();  // normal + friction against the slide
+      Eigen::Matrix<double, 3, 6> J = Eigen::Matrix<double, 3, 6>::Zero();
+      J.col(0) = 0.4 * xo;                                  // one joint moves the point along the panel
+      J.col(1) = 0.3 * (-yo + Vector3d::UnitZ()).normalized();  // one into the panel and up
+      const ForceEquation eq{J * J.transpose(), J * (J.transpose() * truth), true};
+      c.force = (eq.A + 1e-9 * Eigen::Matrix3d::Identity()).ldlt().solve(eq.b);  // what StateEstimator publishes
+      if (e == &reference) c.force = 20.0 * yo;
+      ASSERT_EQ(e->Step(&c, 1, 0.0, nullptr, e == &resolved ? &eq : nullptr), EstimatorStatus::kOk);
+    }
+  }
+  const double opened = reference.q()[0] - p.rest_angle;
+  EXPECT_GT(opened, 0.01);
+  EXPECT_NEAR(resolved.q()[0] - p.rest_angle, opened, 1e-3 * opened);
+  EXPECT_GT(std::abs(min_norm.q()[0] - p.rest_angle - opened), 0.2 * opened);
+  EXPECT_THROW(resolved.SetContactFriction(-0.1), std::invalid_argument);
+  EXPECT_THROW(resolved.SetContactFriction(std::numeric_limits<double>::infinity()), std::invalid_argument);
 }
 
 TEST(ObjectEstimator, MirroredDoorGatesOnTheOtherSide) {

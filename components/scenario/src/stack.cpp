@@ -389,6 +389,9 @@ YAML::Node MakeLaunch(const planner::Scenario& s, const std::vector<std::string>
         door["name"] = o.id;
         AddDoorDescription(door, o, "hinge_position", 1.0);
         door["contact_gap"] = gaps.size() > 0 ? gaps[0].as<double>() : 0.045;
+        // The simulated panel's friction (the world's robot friction is 1.0): it resolves the elbow's push, which
+        // the two shoulder torques see only in part (docs/estimator.md).
+        door["friction"] = settings.door_friction;
         e["door"] = door;
       }
     }

@@ -54,6 +54,7 @@ class MultiObjectEstimator {
   std::array<std::uint32_t, kMaxObjects> acting_{};
   std::array<planner::ContactKinematics, kMaxManipulationFrames> contacts_;  ///< per object: the frames passed on
   std::array<double, kMaxManipulationFrames> gaps_{};
+  std::array<ForceEquation, kMaxManipulationFrames> equations_{};
   std::array<int, kMaxManipulationFrames> frame_of_{};  ///< contacts_[c] is frame frame_of_[c]
 };
 

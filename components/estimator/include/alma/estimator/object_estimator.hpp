@@ -3,6 +3,7 @@
 /// dynamics (2.8) and the generalized force Q = -J_o^T f of each contact (2.18)) integrated with the contact
 /// forces the robot applies. The contacts (positions, velocities, forces on the robot, in I) are held constant
 /// over one step. DDS-free, no allocation in Step().
+#include "alma/estimator/force_equation.hpp"
 #include "alma/estimator/kalman_filter.hpp"
 #include "alma/planner/object_models.hpp"
 
@@ -34,14 +35,23 @@ class ObjectEstimator {
   /// Doors: the robot is on the -y_O side of the panel (a mirrored door, e.g. the simulator's convention with
   /// theta about +z mapped to theta_planner = -theta_sim); the gate measures the gap on that side.
   void SetMirroredContactSide(bool mirrored) { mirrored_ = mirrored; }
+  /// Coulomb friction coefficient between the robot and a door panel (0: frictionless, the planner's (2.12)); used
+  /// only to resolve a ForceEquation (Step). Throws std::invalid_argument unless finite and >= 0.
+  void SetContactFriction(double mu);
+  /// Below this tangential speed [m/s] a contact point counts as sticking: no friction direction is assumed.
+  static constexpr double kSlidingSpeed = 0.01;
   /// Sets (q, v) (Dofs() entries each).
   void Reset(const Vector& q, const Vector& v);
   /// Advances by dt under `count` (<= 8) contacts (count 0: free motion). kBadInput on non-finite input or
   /// count > 8 (state unchanged).
   /// `dt` > 0 overrides the nominal step (e.g. the time between two sensor stamps; at most 1 s).
   /// `max_gaps` (count entries, optional): a contact gate per contact instead of SetContactGate's.
+  /// `equations` (count entries, optional): for a planar object (a door), a contact with a valid ForceEquation
+  /// pushes with the force of that equation resolved along the force's expected direction (ResolveAlong: the panel
+  /// normal, tilted by SetContactFriction's friction against the contact velocity's sliding part) instead of its
+  /// `force`.
   EstimatorStatus Step(const planner::ContactKinematics* contacts, int count, double dt = 0.0,
-                       const double* max_gaps = nullptr);
+                       const double* max_gaps = nullptr, const ForceEquation* equations = nullptr);
   /// Geometric part of the contact gate at the current state: the gap of a contact point on the robot's side of
   /// the object ((2.13)/(2.14); the mirrored side for a mirrored door), or +infinity when the point is not on the
   /// robot's side or (doors) not on the panel (2.10). Does not allocate.
@@ -72,6 +82,7 @@ class ObjectEstimator {
 
   double max_gap_ = std::numeric_limits<double>::infinity();
   bool mirrored_ = false;
+  double friction_ = 0.0;
   planner::ContactKinematics normal_contact_;  ///< a planar contact with its force reduced to the pushing normal part
   std::array<Eigen::Vector3d, 8> normal_force_{};  ///< per contact: that normal force, at the start of the step
   std::array<bool, 8> active_{};  ///< gate result per contact at the start of the step (first 8 contacts)

@@ -1,6 +1,7 @@
 #pragma once
 /// Base state estimator of ALMA C: IMU orientation + leg kinematics (model FK) + LinearKalmanFilter, with contact
 /// flags from a schedule or from the estimated foot forces. DDS-free; EstimatorComponent adapts the messages.
+#include "alma/estimator/force_equation.hpp"
 #include "alma/estimator/kalman_filter.hpp"
 #include "alma/model/data.hpp"
 #include "alma/model/model.hpp"
@@ -73,6 +74,9 @@ struct ManipulationContact {
   Eigen::Vector3d velocity = Eigen::Vector3d::Zero();
   Eigen::Vector3d force = Eigen::Vector3d::Zero();
   bool contact = false;  ///< |force| > manipulation_force_threshold
+  /// Arm frames: A = J J^T, b = J tau_ext of which `force` is the minimum-norm solution (ForceEquation); invalid
+  /// for feet, whose leg sees all three force components.
+  ForceEquation force_equation;
 };
 
 struct EstimatedState {

@@ -1,0 +1,24 @@
+#pragma once
+/// What the robot's sensing says about one contact force f (on the robot, in I): A f = b in the least-squares
+/// sense. For a frame on the arm A = J J^T and b = J tau_ext (J: the frame's 3 x 6 arm Jacobian, tau_ext = J^T f,
+/// (2.3)), so directions that J^T does not see stay unobserved: ARM_ELBOW is moved by the two shoulder joints
+/// only, and the minimum-norm force A^+ b there misses the part of a push along the elbow's unobserved direction.
+/// An object that knows the force's direction (a door panel pushes along its normal, (2.12)) resolves that part
+/// (ObjectEstimator::Step).
+#include <Eigen/Core>
+
+namespace alma::estimator {
+
+struct ForceEquation {
+  Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d b = Eigen::Vector3d::Zero();
+  bool valid = false;  ///< false: use the contact's force as given
+};
+
+/// The force of `equation` that explains b best and has the smallest part off the unit direction `d`:
+/// (A + eps (I - d d^T)) f = b with eps = 1e-6 trace(A). Where A sees every direction this is A^-1 b (eps is
+/// negligible); a direction A does not see goes to d as far as it can. Zero if A is not finite or the system
+/// stays singular (d in the unobserved plane). Fixed size: no allocation.
+Eigen::Vector3d ResolveAlong(const ForceEquation& equation, const Eigen::Vector3d& d);
+
+}  // namespace alma::estimator
