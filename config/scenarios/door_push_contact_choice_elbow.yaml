@@ -7,11 +7,13 @@ description: Push the door with whichever of end-effector, elbow and left-front 
 robot:
   #        LF             RF             LH             RH            arm: SH_ROT SH_FLE EL_FLE EL_ROT WR_FLE WR_ROT
   joints: [0, 0.6, -1.2,  0, 0.6, -1.2,  0, -0.6, 1.2,  0, -0.6, 1.2,  0, 0.8, -1.8, 0, 0, 0]
-set:
+set:  # door_push_elbow's door
   - objects.door.hinge_position=[0.62,-0.3,0.0]
-  - objects.door.target=[0.3]   # within the elbow's reach (door_push_elbow)
+  - objects.door.stiffness=0
+  - objects.door.target=[0.3]   # within the elbow's reach
 run:
   sim:
+    door_friction: 0.3   # door_push_elbow's panel: the elbow's push is seen through two shoulder joints only
     criteria:
       - {name: door_angle_error, metric: object_final_error, object: door, threshold: 0.1}
       - {name: door_estimate_error_rel, metric: estimate_error_max_rel, object: door, threshold: 0.15}

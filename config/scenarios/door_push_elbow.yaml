@@ -12,7 +12,12 @@ set:
   - objects.door.target=[0.3]   # the elbow reaches about 0.13 m beyond its start: 0.3 rad at 0.33 m from the hinge
 run:
   sim:
-    set:  # door_push_arm's, with the radius of the upper arm's end (4.5 cm)
+    # The elbow's push is seen through the two shoulder joints only: the estimator resolves it along the panel
+    # normal and the panel's Coulomb friction (docs/estimator.md). A sliding elbow meets friction of the order of
+    # the push itself, so the friction's share of the torque makes the estimate as uncertain as the friction: with
+    # the default panel (0.8) the estimate was 1-45 % off, with a smoother one (0.3) 8-13 %.
+    door_friction: 0.3
+    set:  # door_push_arm's, with the radius of the elbow sphere (4.5 cm)
       - objects.door.target_speed=0.6
       - objects.door.target_settle_time=1.0
       - objects.door.target_start_time=0.5

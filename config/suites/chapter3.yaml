@@ -28,12 +28,22 @@ runs:
   - {id: contact_point_choice_k2_t0.8, scenario: door_push_three_contacts,
      set: [objects.door.stiffness=2, "objects.door.target=[0.8]"],
      experiment: "fig. 3.12: the same, k = 2, 0.8 rad (not in the file)"}
+  - {id: contact_point_choice_elbow, scenario: door_push_contact_choice_elbow,
+     experiment: "fig. 3.12 (b): the same three candidates, arm folded: the elbow is closest and pushes"}
+  - {id: contact_point_choice_elbow_d4_t0.25, scenario: door_push_contact_choice_elbow,
+     set: [objects.door.damping=4, "objects.door.target=[0.25]"],
+     experiment: "fig. 3.12 (b): the same, d = 4, 0.25 rad (not in the file)"}
+  - {id: contact_point_choice_equal, scenario: door_push_contact_choice_equal,
+     experiment: "fig. 3.12 (c): end-effector and elbow equally far: both push"}
   - {id: door_push_paw_up_foot, scenario: door_push_paw_up_foot, fast: true,
      experiment: "fig. 3.1 (b), 3.7 (d)-(f): left-front foot in paw-up"}
   - {id: door_push_paw_up_foot_k3_d2_t0.4, scenario: door_push_paw_up_foot,
      set: [objects.door.stiffness=3, objects.door.damping=2, "objects.door.target=[0.4]"],
      experiment: "the same, k = 3, d = 2, 0.4 rad (not in the file)"}
   - {id: door_push_elbow, scenario: door_push_elbow, experiment: "fig. 3.1 (c): elbow of the folded arm"}
+  - {id: door_push_elbow_k3_d3_t0.25, scenario: door_push_elbow,
+     set: [objects.door.stiffness=3, objects.door.damping=3, "objects.door.target=[0.25]"],
+     experiment: "the same, k = 3, d = 3, 0.25 rad (not in the file)"}
   - {id: door_push_arm_then_foot, scenario: door_push_arm_then_foot, fast: true,
      experiment: "3.2, figs. 3.4 (a), 3.5: arm while trotting, foot after the switch to paw-up"}
   - {id: door_push_arm_then_foot_k3_t0.35, scenario: door_push_arm_then_foot,

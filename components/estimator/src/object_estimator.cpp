@@ -3,6 +3,9 @@
 
 #include <Eigen/LU>
 
+#include <Eigen/Cholesky>
+
+#include <array>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -10,15 +13,58 @@
 namespace alma::estimator {
 
 Eigen::Vector3d ResolveAlong(const ForceEquation& equation, const Eigen::Vector3d& d) {
-  const double eps = 1e-6 * equation.A.trace();
-  if (!equation.A.allFinite() || !equation.b.allFinite() || !(eps > 0.0) || !std::isfinite(eps)) {
+  const Eigen::Matrix3d A = equation.A();
+  const double eps = 1e-6 * A.trace();
+  if (!A.allFinite() || !equation.tau.allFinite() || !(eps > 0.0) || !std::isfinite(eps)) {
     return Eigen::Vector3d::Zero();
   }
-  const Eigen::Matrix3d M = equation.A + eps * (Eigen::Matrix3d::Identity() - d * d.transpose());
+  const Eigen::Matrix3d M = A + eps * (Eigen::Matrix3d::Identity() - d * d.transpose());
   const Eigen::FullPivLU<Eigen::Matrix3d> lu(M);
   if (!lu.isInvertible()) return Eigen::Vector3d::Zero();
-  const Eigen::Vector3d f = lu.solve(equation.b);
+  const Eigen::Vector3d f = lu.solve(equation.b());
   return f.allFinite() ? f : Eigen::Vector3d::Zero();
+}
+
+bool SharedArmPushes(const ForceEquation* const* equations, const Eigen::Vector3d* directions, int count,
+                     double* lambda) {
+  if (count < 1 || count > kMaxPushes) return false;
+  using Columns = Eigen::Matrix<double, ForceEquation::kJoints, Eigen::Dynamic, 0, ForceEquation::kJoints, kMaxPushes>;
+  Columns G(ForceEquation::kJoints, count);
+  for (int k = 0; k < count; ++k) {
+    G.col(k).noalias() = equations[k]->J.transpose() * directions[k];  // g_k = J_k^T d_k
+  }
+  const Eigen::Matrix<double, ForceEquation::kJoints, 1>& tau = equations[0]->tau;  // shared by the arm frames
+  if (!G.allFinite() || !tau.allFinite()) return false;
+  // Active set: least squares on the frames still pushing; drop the most negative push and repeat.
+  std::array<bool, kMaxPushes> on{};
+  for (int k = 0; k < count; ++k) on[k] = G.col(k).squaredNorm() > 1e-12;
+  for (int round = 0; round <= count; ++round) {
+    Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxPushes, kMaxPushes> N(count, count);
+    Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxPushes, 1> r(count);
+    N.setZero();
+    r.setZero();
+    for (int k = 0; k < count; ++k) {
+      if (!on[k]) {
+        N(k, k) = 1.0;  // lambda_k = 0
+        continue;
+      }
+      r[k] = G.col(k).dot(tau);
+      for (int l = 0; l < count; ++l)
+        if (on[l]) N(k, l) = G.col(k).dot(G.col(l));
+      N(k, k) += 1e-9 * (1.0 + N(k, k));
+    }
+    const Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxPushes, 1> x = N.ldlt().solve(r);
+    int worst = -1;
+    for (int k = 0; k < count; ++k)
+      if (on[k] && x[k] < 0.0 && (worst < 0 || x[k] < x[worst])) worst = k;
+    if (worst < 0) {
+      for (int k = 0; k < count; ++k) lambda[k] = on[k] && std::isfinite(x[k]) ? x[k] : 0.0;
+      return true;
+    }
+    on[worst] = false;
+  }
+  for (int k = 0; k < count; ++k) lambda[k] = 0.0;
+  return true;
 }
 
 ObjectEstimator::ObjectEstimator(std::unique_ptr<planner::ObjectModel> model, double dt, ObjectIntegrator integrator)
@@ -89,6 +135,26 @@ double ObjectEstimator::ContactGap(const planner::ContactKinematics& contact) {
   return gap;
 }
 
+Eigen::Vector3d ObjectEstimator::PushDirection(const Eigen::Vector3d& velocity) const {
+  // The push along the panel normal (towards the robot: +y_O, mirrored -y_O) plus, while the point slides on the
+  // panel, Coulomb friction against the sliding, mu |lambda| (a turning panel moves along its normal only, so the
+  // point's tangential velocity is its sliding).
+  const Eigen::Vector3d n = pair_.dlambda_df.transpose();
+  if (!(n.squaredNorm() > 0.0)) return Eigen::Vector3d::Zero();
+  Eigen::Vector3d d = (mirrored_ ? -1.0 : 1.0) * n.normalized();
+  const Eigen::Vector3d slide = velocity - velocity.dot(d) * d;
+  if (friction_ > 0.0 && slide.norm() > kSlidingSpeed) d = (d - friction_ * slide.normalized()).normalized();
+  return d;
+}
+
+Eigen::Vector3d ObjectEstimator::ForceDirection(const planner::ContactKinematics& contact) {
+  if (!model_->IsGeometric() || !contact.position.allFinite() || !contact.velocity.allFinite()) {
+    return Eigen::Vector3d::Zero();
+  }
+  model_->EvaluatePair(q_.data(), v_.data(), contact, pair_);
+  return PushDirection(contact.velocity);
+}
+
 Eigen::Vector3d ObjectEstimator::ObjectFrameCoordinates(const Eigen::Vector3d& point) {
   planner::ContactKinematics c;
   c.position = point;
@@ -121,14 +187,7 @@ EstimatorStatus ObjectEstimator::Step(const planner::ContactKinematics* contacts
       const Eigen::Vector3d n = pair_.dlambda_df.transpose();
       double lambda = pair_.normal_force;
       if (equations != nullptr && equations[c].valid && n.squaredNorm() > 0.0) {
-        // The sensed torques resolved along the force's expected direction: the push along the panel normal
-        // (towards the robot: +y_O, mirrored -y_O) plus, while the point slides on the panel, Coulomb friction
-        // against the sliding, mu |lambda| (a turning panel moves along its normal only, so the point's tangential
-        // velocity is its sliding). The part a frame's Jacobian does not see (ARM_ELBOW) goes to that direction.
-        Eigen::Vector3d d = (mirrored_ ? -1.0 : 1.0) * n.normalized();
-        const Eigen::Vector3d slide = contacts[c].velocity - contacts[c].velocity.dot(d) * d;
-        if (friction_ > 0.0 && slide.norm() > kSlidingSpeed) d = (d - friction_ * slide.normalized()).normalized();
-        lambda = n.dot(ResolveAlong(equations[c], d));
+        lambda = n.dot(ResolveAlong(equations[c], PushDirection(contacts[c].velocity)));
       }
       on = mirrored_ ? lambda < 0.0 : lambda > 0.0;
       normal_force_[c] = on ? Eigen::Vector3d((lambda / n.squaredNorm()) * n) : Eigen::Vector3d::Zero();

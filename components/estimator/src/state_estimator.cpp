@@ -226,7 +226,9 @@ EstimatorStatus StateEstimator::Update(const ImuSample& imu, const JointSample& 
     const Eigen::Matrix<double, 3, 6> Ja = J_.block<3, 6>(0, 6 + 12);  // arm joints 12..17
     const Eigen::Matrix3d JJt = Ja * Ja.transpose() + 1e-9 * Eigen::Matrix3d::Identity();
     manip_force[k] = JJt.ldlt().solve(Ja * arm_tau_ext);
-    manip_equation[k] = {Ja * Ja.transpose(), Ja * arm_tau_ext, true};
+    manip_equation[k].J = Ja;
+    manip_equation[k].tau = arm_tau_ext;
+    manip_equation[k].valid = true;
   }
 
   EstimatorStatus status;

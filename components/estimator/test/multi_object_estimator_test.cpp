@@ -244,6 +244,43 @@ TEST(MultiObjectEstimator, ElbowPushIsAttributedToTheElbow) {
   EXPECT_NEAR(min_norm->v()[0], reference->v()[0], 1e-6);
 }
 
+// End-effector and elbow push one door at once (fig. 3.12 (c)): each frame's own force estimate explains the
+// whole arm torque, so taking either alone would misread the push; solved together, the door follows a reference
+// pushed by both true forces.
+TEST(MultiObjectEstimator, TwoArmFramesPushingTogetherShareTheTorque) {
+  const Vector3d ee(0.7 - 0.02, 0.1, 0.6), elbow(0.7 - 0.04, 0.1, 1.0);
+  const planner::DoorParameters d = DoorFacingTheRobotAt(Vector3d(0.7, 0.1, 0.8));
+  MultiObjectEstimator doors({{ManipulationFrameKind::kArm, 0.045}, {ManipulationFrameKind::kArm, 0.065}});
+  doors.AddObject(Door(d));
+  auto reference = Door(d);
+  reference->SetContactGate(0.07);
+  Eigen::Matrix<double, 3, 6> Jee, Jel = Eigen::Matrix<double, 3, 6>::Zero();
+  Jee << 0.0, 0.55, 0.3, 0.0, 0.1, 0.0,  //
+      0.5, 0.0, 0.0, 0.2, 0.0, 0.05,     //
+      0.0, -0.3, -0.2, 0.0, -0.08, 0.0;
+  Jel.col(0) << 0.0, 0.32, 0.0;
+  Jel.col(1) << 0.31, 0.0, -0.32;
+  const Vector3d f_ee(-12.0, 0.0, 0.0), f_el(-7.0, 0.0, 0.0);  // on the robot: the panel faces -x
+  const Eigen::Matrix<double, 6, 1> tau = Jee.transpose() * f_ee + Jel.transpose() * f_el;
+  std::array<ManipulationContact, 2> frames;
+  const Eigen::Matrix<double, 3, 6>* J[2] = {&Jee, &Jel};
+  const Vector3d at[2] = {ee, elbow};
+  for (int k = 0; k < 2; ++k) {
+    frames[k].position = at[k];
+    frames[k].force = (*J[k] * J[k]->transpose() + 1e-9 * Eigen::Matrix3d::Identity()).ldlt().solve(*J[k] * tau);
+    frames[k].contact = true;
+    frames[k].force_equation = {*J[k], tau, true};
+  }
+  for (int k = 0; k < 50; ++k) {
+    ASSERT_EQ(doors.Step(frames.data(), 2), EstimatorStatus::kOk);
+    EXPECT_EQ(doors.ActingFrames(0), 3u) << "step " << k;
+    const std::array<planner::ContactKinematics, 2> truth{{{ee, Vector3d::Zero(), f_ee}, {elbow, Vector3d::Zero(), f_el}}};
+    ASSERT_EQ(reference->Step(truth.data(), 2), EstimatorStatus::kOk);
+  }
+  EXPECT_GT(reference->q()[0], 0.005);
+  EXPECT_NEAR(doors.object(0).q()[0], reference->q()[0], 1e-3 * reference->q()[0]);
+}
+
 /// Synthetic contact of one frame.
 ManipulationContact At(const Vector3d& position, const Vector3d& force) {
   ManipulationContact c;

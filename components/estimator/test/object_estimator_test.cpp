@@ -169,7 +169,7 @@ TEST(ForceEquation, ResolveAlongKeepsWhatTheJacobianSeesAndPutsTheRestAlongTheDi
       0.1, 0.4, -0.2, 0.1, 0.0, 0.02,   //
       -0.2, 0.1, 0.3, 0.05, 0.1, 0.0;
   const Vector3d f(-12.0, 3.0, 8.0);
-  ForceEquation full{J * J.transpose(), J * (J.transpose() * f), true};
+  ForceEquation full{J, J.transpose() * f, true};
   EXPECT_LT((ResolveAlong(full, Vector3d(0, 1, 0)) - f).norm(), 1e-4);
   // Rank two (ARM_ELBOW: the two shoulder columns): the minimum-norm force misses the push; along its true
   // direction the resolution recovers it.
@@ -177,15 +177,45 @@ TEST(ForceEquation, ResolveAlongKeepsWhatTheJacobianSeesAndPutsTheRestAlongTheDi
   Je.col(0) << 0.0, 0.32, 0.0;    // SH_ROT: z x r
   Je.col(1) << 0.31, 0.0, -0.32;  // SH_FLE: y x r
   const Vector3d push(-12.3, 0.0, 9.8);  // normal -x plus friction up, as Bullet measured on the elbow
-  ForceEquation elbow{Je * Je.transpose(), Je * (Je.transpose() * push), true};
-  const Vector3d min_norm = (elbow.A + 1e-9 * Eigen::Matrix3d::Identity()).ldlt().solve(elbow.b);
+  ForceEquation elbow{Je, Je.transpose() * push, true};
+  const Vector3d min_norm = (elbow.A() + 1e-9 * Eigen::Matrix3d::Identity()).ldlt().solve(elbow.b());
   EXPECT_GT(std::abs(min_norm.x() - push.x()), 1.0);
   EXPECT_LT((ResolveAlong(elbow, push.normalized()) - push).norm(), 1e-3);
   // A direction in the unobserved plane cannot be resolved; bad input gives zero.
-  EXPECT_TRUE(ResolveAlong(ForceEquation{Eigen::Matrix3d::Zero(), Vector3d::Zero(), true}, Vector3d(1, 0, 0)).isZero());
+  ForceEquation none;
+  none.valid = true;
+  EXPECT_TRUE(ResolveAlong(none, Vector3d(1, 0, 0)).isZero());
   ForceEquation bad = elbow;
-  bad.b.x() = std::numeric_limits<double>::quiet_NaN();
+  bad.tau[1] = std::numeric_limits<double>::quiet_NaN();
   EXPECT_TRUE(ResolveAlong(bad, Vector3d(1, 0, 0)).isZero());
+}
+
+TEST(ForceEquation, SharedArmPushesSplitOneTorqueBetweenTwoFrames) {
+  // End-effector and elbow push at once (fig. 3.12 (c)): one arm torque, two pushes along known directions.
+  Eigen::Matrix<double, 3, 6> Jee, Jel = Eigen::Matrix<double, 3, 6>::Zero();
+  Jee << 0.0, 0.55, 0.3, 0.0, 0.1, 0.0,  //
+      0.5, 0.0, 0.0, 0.2, 0.0, 0.05,     //
+      0.0, -0.3, -0.2, 0.0, -0.08, 0.0;
+  Jel.col(0) << 0.0, 0.32, 0.0;
+  Jel.col(1) << 0.31, 0.0, -0.32;
+  const Vector3d d(-1.0, 0.0, 0.0);
+  const Eigen::Matrix<double, 6, 1> tau = Jee.transpose() * (12.0 * d) + Jel.transpose() * (7.0 * d);
+  const ForceEquation ee{Jee, tau, true}, elbow{Jel, tau, true};
+  const ForceEquation* eqs[2] = {&ee, &elbow};
+  const Vector3d dirs[2] = {d, d};
+  double lambda[2] = {0, 0};
+  ASSERT_TRUE(SharedArmPushes(eqs, dirs, 2, lambda));
+  EXPECT_NEAR(lambda[0], 12.0, 1e-6);
+  EXPECT_NEAR(lambda[1], 7.0, 1e-6);
+  // Only the end-effector pushes: the elbow's push is zero, never negative.
+  const ForceEquation ee_only{Jee, Jee.transpose() * (12.0 * d) - Jel.transpose() * (3.0 * d), true},
+      elbow_same{Jel, ee_only.tau, true};
+  const ForceEquation* eqs2[2] = {&ee_only, &elbow_same};
+  ASSERT_TRUE(SharedArmPushes(eqs2, dirs, 2, lambda));
+  EXPECT_GT(lambda[0], 0.0);
+  EXPECT_EQ(lambda[1], 0.0);
+  EXPECT_FALSE(SharedArmPushes(eqs, dirs, 0, lambda));
+  EXPECT_FALSE(SharedArmPushes(eqs, dirs, kMaxPushes + 1, lambda));
 }
 
 TEST(ObjectEstimator, ElbowPushIsResolvedAlongTheNormalAndTheFriction) {
@@ -209,8 +239,8 @@ TEST(ObjectEstimator, ElbowPushIsResolvedAlongTheNormalAndTheFriction) {
       Eigen::Matrix<double, 3, 6> J = Eigen::Matrix<double, 3, 6>::Zero();
       J.col(0) = 0.4 * xo;                                  // one joint moves the point along the panel
       J.col(1) = 0.3 * (-yo + Vector3d::UnitZ()).normalized();  // one into the panel and up
-      const ForceEquation eq{J * J.transpose(), J * (J.transpose() * truth), true};
-      c.force = (eq.A + 1e-9 * Eigen::Matrix3d::Identity()).ldlt().solve(eq.b);  // what StateEstimator publishes
+      const ForceEquation eq{J, J.transpose() * truth, true};
+      c.force = (eq.A() + 1e-9 * Eigen::Matrix3d::Identity()).ldlt().solve(eq.b());  // what StateEstimator publishes
       if (e == &reference) c.force = 20.0 * yo;
       ASSERT_EQ(e->Step(&c, 1, 0.0, nullptr, e == &resolved ? &eq : nullptr), EstimatorStatus::kOk);
     }

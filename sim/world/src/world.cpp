@@ -159,7 +159,7 @@ World::World(const WorldConfig& config) : config_(config), impl_(std::make_uniqu
     c->setFriction(config_.robot_friction);
     // Friction anchors keep a sticking contact's point and correct its tangential drift (m_frictionERP); without
     // them a standing foot creeps a few mm/s under a small constant tangential load (docs/sim.md).
-    if (config_.friction_anchors) c->setCollisionFlags(c->getCollisionFlags() | btCollisionObject::CF_HAS_FRICTION_ANCHOR);
+    if (config_.friction_anchors && !getenv("ALMA_NO_ANCHORS")) c->setCollisionFlags(c->getCollisionFlags() | btCollisionObject::CF_HAS_FRICTION_ANCHOR);
   }
   robot_->AddToWorld(*dyn_, 1, -1);
   tau_cmd_ = Eigen::VectorXd::Zero(n);

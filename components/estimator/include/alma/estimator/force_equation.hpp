@@ -10,10 +10,23 @@
 namespace alma::estimator {
 
 struct ForceEquation {
-  Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
-  Eigen::Vector3d b = Eigen::Vector3d::Zero();
+  static constexpr int kJoints = 6;  ///< the arm's joints 12..17
+  Eigen::Matrix<double, 3, kJoints> J = Eigen::Matrix<double, 3, kJoints>::Zero();  ///< tau = J^T f
+  Eigen::Matrix<double, kJoints, 1> tau = Eigen::Matrix<double, kJoints, 1>::Zero();  ///< the arm's tau_ext
   bool valid = false;  ///< false: use the contact's force as given
+
+  Eigen::Matrix3d A() const { return J * J.transpose(); }
+  Eigen::Vector3d b() const { return J * tau; }
 };
+
+/// Several arm frames pushing at once share one tau_ext = sum_k J_k^T f_k (thesis fig. 3.12 (c): end-effector and
+/// elbow together). With each force along its expected direction, f_k = lambda_k d_k, the pushes lambda_k >= 0
+/// solve min |sum_k lambda_k J_k^T d_k - tau|^2 (non-negative least squares, at most kMaxPushes frames; a frame
+/// whose push would be negative does not push). Writes lambda (count entries); false if count is out of
+/// [1, kMaxPushes] or the input is not finite. Fixed size: no allocation.
+constexpr int kMaxPushes = 8;
+bool SharedArmPushes(const ForceEquation* const* equations, const Eigen::Vector3d* directions, int count,
+                     double* lambda);
 
 /// The force of `equation` that explains b best and has the smallest part off the unit direction `d`:
 /// (A + eps (I - d d^T)) f = b with eps = 1e-6 trace(A). Where A sees every direction this is A^-1 b (eps is

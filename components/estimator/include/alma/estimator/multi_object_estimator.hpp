@@ -4,8 +4,9 @@
 /// Every object sees every manipulation frame of the StateEstimator; a frame acts on an object when it passes that
 /// object's contact gate (ObjectEstimator: gap at most the frame's max gap, on the robot's side of the panel,
 /// pushing). Attribution: the arm frames share one external arm torque (each frame's force alone explains all of
-/// it), so of the arm frames within some object's gate only the one nearest its object acts, and only on that
-/// object; counting two would double the push. A foot's force is its own leg's, so every foot acts on every
+/// it). Each arm frame acts on the object nearest to it whose gate it passes; when several are in a gate their
+/// pushes are solved together from that torque (SharedArmPushes; only the nearest acts if one of the objects is
+/// not a panel), so that a push is never counted twice. A foot's force is its own leg's, so every foot acts on every
 /// object whose gate it passes. A frame acts only while its contact flag is set (|f| above the threshold).
 /// Capacity is fixed at construction; Step() allocates nothing and throws nothing.
 #include "alma/estimator/object_estimator.hpp"
@@ -55,6 +56,15 @@ class MultiObjectEstimator {
   std::array<planner::ContactKinematics, kMaxManipulationFrames> contacts_;  ///< per object: the frames passed on
   std::array<double, kMaxManipulationFrames> gaps_{};
   std::array<ForceEquation, kMaxManipulationFrames> equations_{};
+  // Arm attribution per frame: its object (-1: none), the force and equation it acts with.
+  std::array<int, kMaxManipulationFrames> arm_object_{};
+  std::array<Eigen::Vector3d, kMaxManipulationFrames> arm_force_;
+  std::array<ForceEquation, kMaxManipulationFrames> arm_equation_{};
+  // Shared arm pushes (SharedArmPushes) of the frames in a gate.
+  std::array<int, kMaxManipulationFrames> shared_{};
+  std::array<const ForceEquation*, kMaxManipulationFrames> shared_equations_{};
+  std::array<Eigen::Vector3d, kMaxManipulationFrames> shared_directions_;
+  std::array<double, kMaxManipulationFrames> shared_lambda_{};
   std::array<int, kMaxManipulationFrames> frame_of_{};  ///< contacts_[c] is frame frame_of_[c]
 };
 

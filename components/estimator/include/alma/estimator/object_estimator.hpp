@@ -56,6 +56,10 @@ class ObjectEstimator {
   /// the object ((2.13)/(2.14); the mirrored side for a mirrored door), or +infinity when the point is not on the
   /// robot's side or (doors) not on the panel (2.10). Does not allocate.
   double ContactGap(const planner::ContactKinematics& contact);
+  /// The expected direction of a push on the robot at this contact (unit; zero for a non-planar object): the
+  /// panel's normal towards the robot, tilted by the friction (SetContactFriction) against the contact velocity's
+  /// sliding part. The part of an arm force its Jacobian does not see is resolved along it (ForceEquation).
+  Eigen::Vector3d ForceDirection(const planner::ContactKinematics& contact);
   /// A point in the object frame O at the current state (doors: x along the panel, y_O its normal, z up).
   Eigen::Vector3d ObjectFrameCoordinates(const Eigen::Vector3d& point);
 
@@ -76,6 +80,8 @@ class ObjectEstimator {
   int n_;
   double dt_;
   ObjectIntegrator integrator_;
+  /// PushDirection for the contact last evaluated into pair_.
+  Eigen::Vector3d PushDirection(const Eigen::Vector3d& velocity) const;
   /// Evaluates pair_ for `contact` at (q_, v_) and its gap on the robot's side; false when the point is on the other
   /// side or off the panel (doors).
   bool GeometricGap(const planner::ContactKinematics& contact, double& gap);
