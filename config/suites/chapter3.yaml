@@ -35,6 +35,8 @@ runs:
      experiment: "fig. 3.12 (b): the same, d = 4, 0.25 rad (not in the file)"}
   - {id: contact_point_choice_equal, scenario: door_push_contact_choice_equal,
      experiment: "fig. 3.12 (c): end-effector and elbow equally far: both push"}
+  - {id: door_push_ee_then_elbow, scenario: door_push_ee_then_elbow,
+     experiment: "3.2, fig. 3.4 (b): forearm parallel to the panel; the end-effector opens, the elbow holds"}
   - {id: door_push_paw_up_foot, scenario: door_push_paw_up_foot, fast: true,
      experiment: "fig. 3.1 (b), 3.7 (d)-(f): left-front foot in paw-up"}
   - {id: door_push_paw_up_foot_k3_d2_t0.4, scenario: door_push_paw_up_foot,

@@ -85,15 +85,16 @@ EstimatorStatus MultiObjectEstimator::Step(const ManipulationContact* frames, in
       shared_directions_[n] = objects_[arm_object_[k]]->ForceDirection(probe);
       ++n;
     }
-    shared = SharedArmPushes(shared_equations_.data(), shared_directions_.data(), n, shared_lambda_.data());
+    shared = n <= kMaxPushes &&
+             SharedArmForces(shared_equations_.data(), shared_directions_.data(), n, shared_forces_.data());
     if (shared) {
       double largest = 0.0;
-      for (int j = 0; j < n; ++j) largest = std::max(largest, shared_lambda_[j]);
+      for (int j = 0; j < n; ++j) largest = std::max(largest, shared_forces_[j].norm());
       for (int j = 0; j < n; ++j) {
         const int k = shared_[j];
-        // A push below 1 % of the largest is the fit's noise (a frame that does not touch): it does not act.
-        if (!(shared_lambda_[j] > 0.01 * largest)) arm_object_[k] = -1;
-        arm_force_[k] = shared_lambda_[j] * shared_directions_[j];
+        // A force below 1 % of the largest is the fit's noise (a frame that does not touch): it does not act.
+        if (!(shared_forces_[j].norm() > 0.01 * largest)) arm_object_[k] = -1;
+        arm_force_[k] = shared_forces_[j];
         arm_equation_[k].valid = false;  // resolved
       }
     }

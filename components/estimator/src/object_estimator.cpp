@@ -2,6 +2,7 @@
 #include "alma/estimator/object_estimator.hpp"
 
 #include <Eigen/LU>
+#include <Eigen/SVD>
 
 #include <Eigen/Cholesky>
 
@@ -25,45 +26,72 @@ Eigen::Vector3d ResolveAlong(const ForceEquation& equation, const Eigen::Vector3
   return f.allFinite() ? f : Eigen::Vector3d::Zero();
 }
 
-bool SharedArmPushes(const ForceEquation* const* equations, const Eigen::Vector3d* directions, int count,
-                     double* lambda) {
+bool SeesEveryDirection(const ForceEquation& equation) {
+  const Eigen::JacobiSVD<Eigen::Matrix<double, 3, ForceEquation::kJoints>> svd(equation.J);
+  const auto& sigma = svd.singularValues();
+  return sigma[0] > 0.0 && sigma[2] >= 0.05 * sigma[0];
+}
+
+bool SharedArmForces(const ForceEquation* const* equations, const Eigen::Vector3d* directions, int count,
+                     Eigen::Vector3d* forces) {
+  constexpr int kMaxColumns = 3 * kMaxPushes;
   if (count < 1 || count > kMaxPushes) return false;
-  using Columns = Eigen::Matrix<double, ForceEquation::kJoints, Eigen::Dynamic, 0, ForceEquation::kJoints, kMaxPushes>;
-  Columns G(ForceEquation::kJoints, count);
-  for (int k = 0; k < count; ++k) {
-    G.col(k).noalias() = equations[k]->J.transpose() * directions[k];  // g_k = J_k^T d_k
-  }
   const Eigen::Matrix<double, ForceEquation::kJoints, 1>& tau = equations[0]->tau;  // shared by the arm frames
+  // Columns: three per frame that sees every direction (J_k^T, free), one per other frame (J_k^T d_k, >= 0).
+  Eigen::Matrix<double, ForceEquation::kJoints, Eigen::Dynamic, 0, ForceEquation::kJoints, kMaxColumns> G(
+      ForceEquation::kJoints, 0);
+  std::array<int, kMaxPushes> first{}, width{};
+  int m = 0;
+  for (int k = 0; k < count; ++k) {
+    first[k] = m;
+    width[k] = SeesEveryDirection(*equations[k]) ? 3 : 1;
+    m += width[k];
+  }
+  G.resize(ForceEquation::kJoints, m);
+  for (int k = 0; k < count; ++k) {
+    if (width[k] == 3) {
+      G.middleCols<3>(first[k]) = equations[k]->J.transpose();
+    } else {
+      G.col(first[k]).noalias() = equations[k]->J.transpose() * directions[k];  // g_k = J_k^T d_k
+    }
+  }
   if (!G.allFinite() || !tau.allFinite()) return false;
-  // Active set: least squares on the frames still pushing; drop the most negative push and repeat.
-  std::array<bool, kMaxPushes> on{};
-  for (int k = 0; k < count; ++k) on[k] = G.col(k).squaredNorm() > 1e-12;
-  for (int round = 0; round <= count; ++round) {
-    Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxPushes, kMaxPushes> N(count, count);
-    Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxPushes, 1> r(count);
+  std::array<bool, kMaxColumns> on{}, constrained{};
+  for (int k = 0; k < count; ++k) {
+    for (int j = first[k]; j < first[k] + width[k]; ++j) {
+      constrained[j] = width[k] == 1;
+      on[j] = G.col(j).squaredNorm() > 1e-12;
+    }
+  }
+  // Active set: least squares on the columns still on; drop the most negative constrained push and repeat.
+  Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxColumns, 1> x(m);
+  for (int round = 0; round <= m; ++round) {
+    Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxColumns, kMaxColumns> N(m, m);
+    Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxColumns, 1> r(m);
     N.setZero();
     r.setZero();
-    for (int k = 0; k < count; ++k) {
-      if (!on[k]) {
-        N(k, k) = 1.0;  // lambda_k = 0
+    for (int i = 0; i < m; ++i) {
+      if (!on[i]) {
+        N(i, i) = 1.0;  // x_i = 0
         continue;
       }
-      r[k] = G.col(k).dot(tau);
-      for (int l = 0; l < count; ++l)
-        if (on[l]) N(k, l) = G.col(k).dot(G.col(l));
-      N(k, k) += 1e-9 * (1.0 + N(k, k));
+      r[i] = G.col(i).dot(tau);
+      for (int j = 0; j < m; ++j)
+        if (on[j]) N(i, j) = G.col(i).dot(G.col(j));
+      N(i, i) += 1e-9 * (1.0 + N(i, i));
     }
-    const Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxPushes, 1> x = N.ldlt().solve(r);
+    x = N.ldlt().solve(r);
     int worst = -1;
-    for (int k = 0; k < count; ++k)
-      if (on[k] && x[k] < 0.0 && (worst < 0 || x[k] < x[worst])) worst = k;
-    if (worst < 0) {
-      for (int k = 0; k < count; ++k) lambda[k] = on[k] && std::isfinite(x[k]) ? x[k] : 0.0;
-      return true;
-    }
+    for (int i = 0; i < m; ++i)
+      if (on[i] && constrained[i] && x[i] < 0.0 && (worst < 0 || x[i] < x[worst])) worst = i;
+    if (worst < 0) break;
     on[worst] = false;
+    x.setZero();
   }
-  for (int k = 0; k < count; ++k) lambda[k] = 0.0;
+  for (int k = 0; k < count; ++k) {
+    forces[k] = width[k] == 3 ? Eigen::Vector3d(x.segment<3>(first[k])) : Eigen::Vector3d(x[first[k]] * directions[k]);
+    if (!forces[k].allFinite()) forces[k].setZero();
+  }
   return true;
 }
 

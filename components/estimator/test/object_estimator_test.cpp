@@ -190,32 +190,36 @@ TEST(ForceEquation, ResolveAlongKeepsWhatTheJacobianSeesAndPutsTheRestAlongTheDi
   EXPECT_TRUE(ResolveAlong(bad, Vector3d(1, 0, 0)).isZero());
 }
 
-TEST(ForceEquation, SharedArmPushesSplitOneTorqueBetweenTwoFrames) {
-  // End-effector and elbow push at once (fig. 3.12 (c)): one arm torque, two pushes along known directions.
+TEST(ForceEquation, SharedArmForcesSplitOneTorqueBetweenTwoFrames) {
+  // End-effector and elbow push at once (fig. 3.12 (c)): one arm torque. The end-effector's Jacobian sees every
+  // direction (a free force, here with a tangential part), the elbow's two shoulder columns do not (a push along
+  // its direction).
   Eigen::Matrix<double, 3, 6> Jee, Jel = Eigen::Matrix<double, 3, 6>::Zero();
   Jee << 0.0, 0.55, 0.3, 0.0, 0.1, 0.0,  //
       0.5, 0.0, 0.0, 0.2, 0.0, 0.05,     //
-      0.0, -0.3, -0.2, 0.0, -0.08, 0.0;
+      0.1, -0.2, 0.4, 0.3, 0.0, 0.1;
   Jel.col(0) << 0.0, 0.32, 0.0;
   Jel.col(1) << 0.31, 0.0, -0.32;
-  const Vector3d d(-1.0, 0.0, 0.0);
-  const Eigen::Matrix<double, 6, 1> tau = Jee.transpose() * (12.0 * d) + Jel.transpose() * (7.0 * d);
+  const Vector3d d(-1.0, 0.0, 0.0), f_ee(-12.0, 2.0, 3.0);
+  const Eigen::Matrix<double, 6, 1> tau = Jee.transpose() * f_ee + Jel.transpose() * (7.0 * d);
   const ForceEquation ee{Jee, tau, true}, elbow{Jel, tau, true};
+  EXPECT_TRUE(SeesEveryDirection(ee));
+  EXPECT_FALSE(SeesEveryDirection(elbow));
   const ForceEquation* eqs[2] = {&ee, &elbow};
   const Vector3d dirs[2] = {d, d};
-  double lambda[2] = {0, 0};
-  ASSERT_TRUE(SharedArmPushes(eqs, dirs, 2, lambda));
-  EXPECT_NEAR(lambda[0], 12.0, 1e-6);
-  EXPECT_NEAR(lambda[1], 7.0, 1e-6);
+  Vector3d f[2];
+  ASSERT_TRUE(SharedArmForces(eqs, dirs, 2, f));
+  EXPECT_LT((f[0] - f_ee).norm(), 1e-5);
+  EXPECT_LT((f[1] - 7.0 * d).norm(), 1e-5);
   // Only the end-effector pushes: the elbow's push is zero, never negative.
-  const ForceEquation ee_only{Jee, Jee.transpose() * (12.0 * d) - Jel.transpose() * (3.0 * d), true},
-      elbow_same{Jel, ee_only.tau, true};
+  const Eigen::Matrix<double, 6, 1> tau_ee = Jee.transpose() * f_ee - Jel.transpose() * (3.0 * d);
+  const ForceEquation ee_only{Jee, tau_ee, true}, elbow_same{Jel, tau_ee, true};
   const ForceEquation* eqs2[2] = {&ee_only, &elbow_same};
-  ASSERT_TRUE(SharedArmPushes(eqs2, dirs, 2, lambda));
-  EXPECT_GT(lambda[0], 0.0);
-  EXPECT_EQ(lambda[1], 0.0);
-  EXPECT_FALSE(SharedArmPushes(eqs, dirs, 0, lambda));
-  EXPECT_FALSE(SharedArmPushes(eqs, dirs, kMaxPushes + 1, lambda));
+  ASSERT_TRUE(SharedArmForces(eqs2, dirs, 2, f));
+  EXPECT_GT(f[0].norm(), 1.0);
+  EXPECT_TRUE(f[1].isZero());
+  EXPECT_FALSE(SharedArmForces(eqs, dirs, 0, f));
+  EXPECT_FALSE(SharedArmForces(eqs, dirs, kMaxPushes + 1, f));
 }
 
 TEST(ObjectEstimator, ElbowPushIsResolvedAlongTheNormalAndTheFriction) {

@@ -19,19 +19,23 @@ struct ForceEquation {
   Eigen::Vector3d b() const { return J * tau; }
 };
 
-/// Several arm frames pushing at once share one tau_ext = sum_k J_k^T f_k (thesis fig. 3.12 (c): end-effector and
-/// elbow together). With each force along its expected direction, f_k = lambda_k d_k, the pushes lambda_k >= 0
-/// solve min |sum_k lambda_k J_k^T d_k - tau|^2 (non-negative least squares, at most kMaxPushes frames; a frame
-/// whose push would be negative does not push). Writes lambda (count entries); false if count is out of
-/// [1, kMaxPushes] or the input is not finite. Fixed size: no allocation.
-constexpr int kMaxPushes = 8;
-bool SharedArmPushes(const ForceEquation* const* equations, const Eigen::Vector3d* directions, int count,
-                     double* lambda);
-
 /// The force of `equation` that explains b best and has the smallest part off the unit direction `d`:
 /// (A + eps (I - d d^T)) f = b with eps = 1e-6 trace(A). Where A sees every direction this is A^-1 b (eps is
 /// negligible); a direction A does not see goes to d as far as it can. Zero if A is not finite or the system
 /// stays singular (d in the unobserved plane). Fixed size: no allocation.
 Eigen::Vector3d ResolveAlong(const ForceEquation& equation, const Eigen::Vector3d& d);
+
+/// Several arm frames pushing at once share one tau_ext = sum_k J_k^T f_k (thesis fig. 3.12 (c): end-effector and
+/// elbow together). A frame whose Jacobian sees all three force components (ARM_EE: smallest singular value of J
+/// at least 5 % of the largest) keeps a free force; a frame that does not (ARM_ELBOW) pushes along its expected
+/// direction, f_k = lambda_k d_k with lambda_k >= 0. The forces solve min |sum_k J_k^T f_k - tau|^2 with those
+/// constraints (least squares with an active set on the lambdas; a frame whose push would be negative does not
+/// push). Writes `forces` (count entries); false if count is out of [1, kMaxPushes] or the input is not finite.
+/// Fixed size: no allocation.
+constexpr int kMaxPushes = 4;
+bool SharedArmForces(const ForceEquation* const* equations, const Eigen::Vector3d* directions, int count,
+                     Eigen::Vector3d* forces);
+/// Whether the frame's Jacobian sees every force direction (the rule of SharedArmForces).
+bool SeesEveryDirection(const ForceEquation& equation);
 
 }  // namespace alma::estimator

@@ -5,7 +5,7 @@
 /// object's contact gate (ObjectEstimator: gap at most the frame's max gap, on the robot's side of the panel,
 /// pushing). Attribution: the arm frames share one external arm torque (each frame's force alone explains all of
 /// it). Each arm frame acts on the object nearest to it whose gate it passes; when several are in a gate their
-/// pushes are solved together from that torque (SharedArmPushes; only the nearest acts if one of the objects is
+/// pushes are solved together from that torque (SharedArmForces; only the nearest acts if one of the objects is
 /// not a panel), so that a push is never counted twice. A foot's force is its own leg's, so every foot acts on every
 /// object whose gate it passes. A frame acts only while its contact flag is set (|f| above the threshold).
 /// Capacity is fixed at construction; Step() allocates nothing and throws nothing.
@@ -60,11 +60,11 @@ class MultiObjectEstimator {
   std::array<int, kMaxManipulationFrames> arm_object_{};
   std::array<Eigen::Vector3d, kMaxManipulationFrames> arm_force_;
   std::array<ForceEquation, kMaxManipulationFrames> arm_equation_{};
-  // Shared arm pushes (SharedArmPushes) of the frames in a gate.
+  // Shared arm pushes (SharedArmForces) of the frames in a gate.
   std::array<int, kMaxManipulationFrames> shared_{};
   std::array<const ForceEquation*, kMaxManipulationFrames> shared_equations_{};
   std::array<Eigen::Vector3d, kMaxManipulationFrames> shared_directions_;
-  std::array<double, kMaxManipulationFrames> shared_lambda_{};
+  std::array<Eigen::Vector3d, kMaxManipulationFrames> shared_forces_;
   std::array<int, kMaxManipulationFrames> frame_of_{};  ///< contacts_[c] is frame frame_of_[c]
 };
 
