@@ -23,6 +23,9 @@ runs:
      experiment: "fig. 3.3: base 0.3 m back and 0.1 m left (not in the file)"}
   - {id: door_frame_constraint, scenario: door_frame_constraint, fast: true,
      experiment: "(2.10), fig. 3.11: end-effector moves inside the frame first"}
+  - {id: door_frame_constraint_y-1.1_d4, scenario: door_frame_constraint,
+     set: ["objects.door.hinge_position=[0.82,-1.1,0.0]", objects.door.damping=4],
+     experiment: "(2.10), fig. 3.11: door 0.05 m nearer, damping 4 (not in the file)"}
   - {id: contact_point_choice, scenario: door_push_three_contacts, fast: true,
      experiment: "fig. 3.12: end-effector, elbow or foot; the closest pushes"}
   - {id: contact_point_choice_k2_t0.8, scenario: door_push_three_contacts,
