@@ -37,7 +37,10 @@ runs:
      set: [objects.door.damping=4, "objects.door.target=[0.25]"],
      experiment: "fig. 3.12 (b): the same, d = 4, 0.25 rad (not in the file)"}
   - {id: contact_point_choice_equal, scenario: door_push_contact_choice_equal,
-     experiment: "fig. 3.12 (c): end-effector and elbow equally far: both push"}
+     experiment: "fig. 3.12 (c): end-effector and elbow equally far: both push (in the hold)"}
+  - {id: contact_point_choice_equal_k4_t0.25, scenario: door_push_contact_choice_equal,
+     set: [objects.door.stiffness=4, "objects.door.target=[0.25]"],
+     experiment: "fig. 3.12 (c): the same, k = 4, 0.25 rad (not in the file)"}
   - {id: door_push_ee_then_elbow, scenario: door_push_ee_then_elbow,
      experiment: "3.2, fig. 3.4 (b): forearm parallel to the panel; the end-effector opens, the elbow holds"}
   - {id: door_push_ee_then_elbow_k2_d3, scenario: door_push_ee_then_elbow,
