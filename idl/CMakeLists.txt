@@ -5,7 +5,7 @@ find_program(FASTDDSGEN fastddsgen REQUIRED)
 
 set(ALMA_IDL_FILES
   Common Imu JointState JointCommand RobotState ObjectState GaitCommand TaskReference MpcPlan ComponentStatus
-  SimClock)
+  SimClock Grasp)
 
 set(gen_root ${CMAKE_CURRENT_BINARY_DIR}/gen)
 set(gen_dir ${gen_root}/alma/msg)

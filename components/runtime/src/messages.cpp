@@ -4,6 +4,7 @@
 
 #include "alma/msg/ComponentStatusPubSubTypes.h"
 #include "alma/msg/GaitCommandPubSubTypes.h"
+#include "alma/msg/GraspPubSubTypes.h"
 #include "alma/msg/ImuPubSubTypes.h"
 #include "alma/msg/JointCommandPubSubTypes.h"
 #include "alma/msg/JointStatePubSubTypes.h"
@@ -39,6 +40,7 @@ ALMA_DEFINE_MESSAGE(alma::msg::TaskReference, alma::msg::TaskReferencePubSubType
 ALMA_DEFINE_MESSAGE(alma::msg::MpcPlan, alma::msg::MpcPlanPubSubType)
 ALMA_DEFINE_MESSAGE(alma::msg::ComponentStatus, alma::msg::ComponentStatusPubSubType)
 ALMA_DEFINE_MESSAGE(alma::msg::SimClock, alma::msg::SimClockPubSubType)
+ALMA_DEFINE_MESSAGE(alma::msg::Grasp, alma::msg::GraspPubSubType)
 
 // The IDL writes array bounds as literals (fastddsgen 2.3 cannot use constants there): check them here.
 namespace {
@@ -220,6 +222,13 @@ json J(const alma::msg::ComponentStatus& m) {
           {"error_code", m.error_code()},
           {"last_error", m.last_error().to_string()}};
 }
+json J(const alma::msg::Grasp& m) {
+  return {{"header", J(m.header())},
+          {"object_id", m.object_id()},
+          {"name", CharArray(m.name())},
+          {"frame", CharArray(m.frame())},
+          {"state", m.state() == alma::msg::GRASP_HELD ? "held" : m.state() == alma::msg::GRASP_RELEASED ? "released" : "unknown"}};
+}
 json J(const alma::msg::SimClock& m) {
   return {{"header", J(m.header())},
           {"sim_time_ns", m.sim_time_ns()},
@@ -245,7 +254,7 @@ const std::vector<MessageInfo>& AllMessages() {
       Info<alma::msg::Imu>(),          Info<alma::msg::JointState>(),    Info<alma::msg::JointCommand>(),
       Info<alma::msg::RobotState>(),   Info<alma::msg::ObjectState>(),   Info<alma::msg::GaitCommand>(),
       Info<alma::msg::TaskReference>(), Info<alma::msg::MpcPlan>(),      Info<alma::msg::ComponentStatus>(),
-      Info<alma::msg::SimClock>()};
+      Info<alma::msg::SimClock>(),     Info<alma::msg::Grasp>()};
   return all;
 }
 

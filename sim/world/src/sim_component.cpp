@@ -48,6 +48,8 @@ void SimComponent::DeclareParams(runtime::ParamSchema& s) {
   s.String("encoders_topic").Default("/alma/sim/joint_encoders");
   s.String("imu_topic").Default("/alma/sim/imu");
   s.String("torque_topic").Default("/alma/sim/motor_torque");
+  s.String("grasp_command_topic").Default("/alma/grasp_command").Doc("grasp commands (Grasp: release an object)");
+  s.String("grasp_topic").Default("/alma/sim/truth/grasp").Doc("grasp state changes (Grasp, truth)");
 }
 
 void SimComponent::OnConfigure(const runtime::Params& p) {
@@ -132,7 +134,73 @@ void SimComponent::OnConfigure(const runtime::Params& p) {
   ack_sub_ = std::make_unique<runtime::Subscription<msg::SimClock>>(
       participant(), TopicName(p.Get<std::string>("ack_topic")), QosProfile::kState,
       [this](const msg::SimClock& m) { OnAck(m); });
+  grasp_pub_ = std::make_unique<runtime::Publisher<msg::Grasp>>(
+      participant(), TopicName(p.Get<std::string>("grasp_topic")), QosProfile::kStatus);
+  grasp_sub_ = std::make_unique<runtime::Subscription<msg::Grasp>>(
+      participant(), TopicName(p.Get<std::string>("grasp_command_topic")), QosProfile::kStatus,
+      [this](const msg::Grasp& m) { OnGraspCommand(m); });
+  num_pending_grasps_ = 0;
+  grasp_seq_ = 0;
+  grasp_error_[0] = '\0';
   SetRate(0.0);  // own stepping thread
+}
+
+void SimComponent::OnGraspCommand(const msg::Grasp& m) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (num_pending_grasps_ >= kMaxPendingGrasps) return;  // 16 per step: more are repeats of the same decision
+  PendingGrasp& g = pending_grasps_[num_pending_grasps_++];
+  g.object_id = m.object_id();
+  std::memcpy(g.name, m.name().data(), sizeof(g.name));
+  g.name[sizeof(g.name) - 1] = '\0';
+  g.state = m.state();
+}
+
+void SimComponent::PublishGrasp(int object, bool held) {
+  World& w = *world_;
+  runtime::FillHeader(grasp_msg_.header(), static_cast<std::uint64_t>(w.TimeNs()), grasp_seq_++, "world");
+  grasp_msg_.object_id(static_cast<std::uint32_t>(object));
+  CopyName(grasp_msg_.name().data(), w.Object(object).name);
+  CopyName(grasp_msg_.frame().data(), held ? w.GraspFrame(object) : "");
+  grasp_msg_.state(held ? msg::GRASP_HELD : msg::GRASP_RELEASED);
+  grasp_pub_->Publish(grasp_msg_);
+}
+
+void SimComponent::ApplyGraspCommands() {
+  int n = 0;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    n = num_pending_grasps_;
+    std::copy(pending_grasps_, pending_grasps_ + n, applying_);
+    num_pending_grasps_ = 0;
+  }
+  World& w = *world_;
+  for (int i = 0; i < n; ++i) {
+    const PendingGrasp& g = applying_[i];
+    // By name (the scenario's object id) when given, else by the world's object index (ObjectState.id here).
+    const int object = g.name[0] != '\0' ? w.ObjectIndex(g.name)
+                       : g.object_id < static_cast<std::uint32_t>(w.NumObjects()) ? static_cast<int>(g.object_id)
+                                                                                 : -1;
+    GraspStatus status = GraspStatus::kUnknownObject;
+    if (g.state != msg::GRASP_RELEASED) {
+      std::snprintf(grasp_error_, sizeof(grasp_error_), "grasp command for '%s' (id %u): state %u is not supported "
+                    "(only release, GRASP_RELEASED = 0)", g.name, g.object_id, static_cast<unsigned>(g.state));
+    } else {
+      status = w.Release(object);
+      if (status == GraspStatus::kReleased) {
+        std::fprintf(stderr, "[%s] grasp: released '%s' at t = %.3f s\n", Name().c_str(), w.Object(object).name, w.Time());
+        PublishGrasp(object, false);
+        continue;
+      }
+      if (status == GraspStatus::kAlreadyReleased) continue;  // the planner repeats its decision
+      std::snprintf(grasp_error_, sizeof(grasp_error_), "grasp command: cannot release '%s' (id %u): %s", g.name,
+                    g.object_id, ToString(status));
+    }
+    if (std::strcmp(grasp_error_, last_error_printed_) != 0) {  // once per distinct error, not at the command rate
+      std::fprintf(stderr, "[%s] %s\n", Name().c_str(), grasp_error_);
+      std::memcpy(last_error_printed_, grasp_error_, sizeof(grasp_error_));
+      ReportFault(kGraspCommandFaultCode, last_error_printed_);
+    }
+  }
 }
 
 void SimComponent::OnTorque(const msg::JointCommand& m) {
@@ -185,6 +253,8 @@ void SimComponent::OnCleanup() {
   reported_drop_ = -1;
   torque_sub_.reset();
   ack_sub_.reset();
+  grasp_sub_.reset();
+  grasp_pub_.reset();
   clock_pub_.reset();
   truth_robot_pub_.reset();
   truth_objects_pub_.reset();
@@ -382,6 +452,8 @@ void SimComponent::Run() {
   const auto start = Clock::now();
   const double dt = w.Config().dt;
   const std::uint64_t first = w.StepCount();
+  for (int i = 0; i < w.NumObjects(); ++i)
+    if (w.Held(i)) PublishGrasp(i, true);
   Publish();
   while (!stop_.load()) {
     if (duration_s_ > 0.0 && w.Time() >= duration_s_ - 0.5 * dt) {
@@ -404,6 +476,7 @@ void SimComponent::Run() {
       tau_step_ = tau_in_;
     }
     w.SetJointTorques(tau_step_);
+    ApplyGraspCommands();
     w.Step();
     if (record_) trajectory_.insert(trajectory_.end(), w.EncoderQ().data(), w.EncoderQ().data() + w.nj());
     const double wall = std::chrono::duration<double>(Clock::now() - start).count();

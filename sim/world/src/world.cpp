@@ -13,12 +13,15 @@
 #include <BulletDynamics/Featherstone/btMultiBodyDynamicsWorld.h>
 #include <BulletDynamics/Featherstone/btMultiBodyJointLimitConstraint.h>
 #include <BulletDynamics/Featherstone/btMultiBodyJointMotor.h>
+#include <BulletDynamics/Featherstone/btMultiBodyPoint2Point.h>
 #include <BulletDynamics/Featherstone/btMultiBodyLinkCollider.h>
+#include <LinearMath/btAabbUtil2.h>
 #include <LinearMath/btDefaultMotionState.h>
 
 #include <algorithm>
 #include <cassert>
 #include <cmath>
+#include <cstring>
 #include <stdexcept>
 
 namespace alma::sim {
@@ -37,6 +40,8 @@ const std::vector<std::string> kAlmaJointOrder = {
     "RH_HAA", "RH_HFE", "RH_KFE", "ARM_SH_ROT", "ARM_SH_FLE", "ARM_EL_FLE", "ARM_EL_ROT", "ARM_WR_FLE", "ARM_WR_ROT"};
 
 constexpr int kMaxPendingForces = 64;
+constexpr int kRobotGroup = 1;         // collision group of the robot's colliders (AddToWorld)
+constexpr double kGraspClearance = 0.01;  // [m] a released ball collides with the robot again once this far clear
 
 // Bullet 3.24 predicts multibody link transforms every step for continuous collision detection and deformables;
 // this world uses neither, so the prediction pass (a second forward-kinematics sweep) is skipped.
@@ -89,6 +94,11 @@ struct World::SceneObject {
   // ball / box
   std::unique_ptr<btRigidBody> body;
   std::unique_ptr<btCollisionShape> shape;
+  // grasp (balls with attached_to): held by a point-to-point constraint until released
+  std::unique_ptr<btMultiBodyPoint2Point> grasp;
+  std::string grasp_frame;
+  bool held = false;
+  bool clearing = false;  // released, robot collisions still off until the ball is clear of the robot
 };
 
 World::World(const WorldConfig& config) : config_(config), impl_(std::make_unique<Impl>()), rng_(config.seed) {
@@ -251,6 +261,33 @@ World::World(const WorldConfig& config) : config_(config), impl_(std::make_uniqu
               s.friction, s.restitution);
     objects_.back()->body->setLinearVelocity(Bt(s.velocity));
   }
+  // Grasps: a ball held at a robot frame. The constraint pins the ball's centre to the frame origin (a point on
+  // the frame's Bullet body), so the arm carries the ball's weight and inertia; the ball ignores the robot's
+  // colliders while held (it sits inside the gripper) and until it is clear of them after the release.
+  for (auto& o : objects_) {
+    if (o->kind != ObjectTruth::Kind::kBall) continue;
+    const BallSpec& s = config_.balls[o->spec];
+    if (s.attached_to.empty()) continue;
+    if (!robot_->HasLink(s.attached_to)) {
+      throw std::runtime_error(config_.source + ": key '" + s.key + ".attached_to': no link '" + s.attached_to +
+                               "' in '" + config_.urdf + "'");
+    }
+    btMultiBody& rmb = robot_->MultiBody();
+    const Eigen::Vector3d p = robot_->FramePose(s.attached_to).translation();
+    btTransform T = o->body->getWorldTransform();
+    T.setOrigin(Bt(p));
+    o->body->setWorldTransform(T);
+    o->body->setCenterOfMassTransform(T);
+    const int link = robot_->BulletLinkIndex(s.attached_to);
+    const btTransform T_link = link < 0 ? rmb.getBaseWorldTransform() : rmb.getLink(link).m_cachedWorldTransform;
+    o->grasp = std::make_unique<btMultiBodyPoint2Point>(&rmb, link, o->body.get(), T_link.inverse() * Bt(p),
+                                                        btVector3(0, 0, 0));
+    o->grasp->finalizeMultiDof();
+    dyn_->addMultiBodyConstraint(o->grasp.get());
+    o->grasp_frame = s.attached_to;
+    o->held = true;
+    o->body->getBroadphaseHandle()->m_collisionFilterMask &= ~kRobotGroup;
+  }
   for (size_t i = 0; i < config_.boxes.size(); ++i) {
     const BoxSpec& s = config_.boxes[i];
     add_rigid(ObjectTruth::Kind::kBox, s.name, static_cast<int>(i), new btBoxShape(Bt(Eigen::Vector3d(s.size / 2))),
@@ -281,6 +318,8 @@ World::~World() {
     if (!l.active) dyn_->addMultiBodyConstraint(l.c);  // so that every constraint is removed once below
   }
   for (auto& c : w.constraints) dyn_->removeMultiBodyConstraint(c.get());
+  for (auto& o : objects_)
+    if (o->grasp && o->held) dyn_->removeMultiBodyConstraint(o->grasp.get());
   for (auto& o : objects_) {
     if (o->door) {
       dyn_->removeCollisionObject(o->door_collider.get());
@@ -303,6 +342,65 @@ int World::ObjectIndex(const std::string& name) const {
     if (objects_[i]->name == name) return static_cast<int>(i);
   }
   return -1;
+}
+
+int World::ObjectIndex(const char* name) const {
+  if (name == nullptr) return -1;
+  for (size_t i = 0; i < objects_.size(); ++i) {
+    if (std::strcmp(objects_[i]->name.c_str(), name) == 0) return static_cast<int>(i);
+  }
+  return -1;
+}
+
+const char* ToString(GraspStatus status) {
+  switch (status) {
+    case GraspStatus::kReleased: return "released";
+    case GraspStatus::kAlreadyReleased: return "already released";
+    case GraspStatus::kNotGrasped: return "not held (the object has no attached_to)";
+    case GraspStatus::kUnknownObject: return "no such object";
+  }
+  return "unknown status";
+}
+
+GraspStatus World::Release(int object) {
+  if (object < 0 || object >= NumObjects()) return GraspStatus::kUnknownObject;
+  SceneObject& o = *objects_[object];
+  if (!o.grasp) return GraspStatus::kNotGrasped;
+  if (!o.held) return GraspStatus::kAlreadyReleased;
+  dyn_->removeMultiBodyConstraint(o.grasp.get());  // array removal: no allocation
+  o.held = false;
+  o.clearing = true;
+  return GraspStatus::kReleased;
+}
+
+bool World::Held(int object) const {
+  return object >= 0 && object < NumObjects() && objects_[object]->held;
+}
+
+const char* World::GraspFrame(int object) const {
+  return object >= 0 && object < NumObjects() && objects_[object]->held ? objects_[object]->grasp_frame.c_str() : "";
+}
+
+void World::UpdateGraspClearance() {
+  // A released ball starts inside the gripper's colliders: it collides with the robot again only once its bounding
+  // box (grown by kGraspClearance) overlaps none of the robot's (else Bullet would push it out of the hand).
+  for (auto& o : objects_) {
+    if (!o->clearing) continue;
+    btVector3 lo, hi;
+    o->body->getAabb(lo, hi);
+    const btVector3 margin(kGraspClearance, kGraspClearance, kGraspClearance);
+    lo -= margin;
+    hi += margin;
+    bool overlap = false;
+    for (const btMultiBodyLinkCollider* c : robot_->Colliders()) {
+      btVector3 clo, chi;
+      c->getCollisionShape()->getAabb(c->getWorldTransform(), clo, chi);
+      overlap = overlap || TestAabbAgainstAabb2(lo, hi, clo, chi);
+    }
+    if (overlap) continue;
+    o->body->getBroadphaseHandle()->m_collisionFilterMask |= kRobotGroup;
+    o->clearing = false;
+  }
 }
 
 bool World::ApplyExternalForce(const std::string& target, const Eigen::Vector3d& f, const Eigen::Vector3d& p) {
@@ -386,6 +484,7 @@ void World::Step() {
     if (o->door) o->door->forwardKinematics(impl_->world_to_local, impl_->local_origin);
   }
   ++steps_;
+  UpdateGraspClearance();
   UpdateSensors(false);
   UpdateContactFrames();
 }

@@ -232,7 +232,7 @@ WorldConfig ParseWorldConfig(const std::string& yaml, const std::string& source,
         c.doors.push_back(s);
       } else if (kind == "ball") {
         MapReader b(objs[i], path, source,
-                    {"kind", "name", "radius", "mass", "restitution", "friction", "position", "velocity"});
+                    {"kind", "name", "radius", "mass", "restitution", "friction", "position", "velocity", "attached_to"});
         BallSpec s;
         s.name = name = b.String("name", "ball" + std::to_string(c.balls.size()));
         s.radius = b.Positive("radius", s.radius);
@@ -241,6 +241,12 @@ WorldConfig ParseWorldConfig(const std::string& yaml, const std::string& source,
         s.friction = b.NonNegative("friction", s.friction);
         s.position = b.Vec3("position", s.position);
         s.velocity = b.Vec3("velocity", s.velocity);
+        s.attached_to = b.String("attached_to", "");
+        s.key = path;
+        if (!s.attached_to.empty() && objs[i]["position"])
+          b.Fail(path + ".position", "no position for a ball with attached_to (it starts at the frame '" + s.attached_to + "')");
+        if (!s.attached_to.empty() && objs[i]["velocity"])
+          b.Fail(path + ".velocity", "no velocity for a ball with attached_to (it moves with the frame '" + s.attached_to + "')");
         c.balls.push_back(s);
       } else if (kind == "box") {
         MapReader b(objs[i], path, source,

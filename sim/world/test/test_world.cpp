@@ -414,5 +414,118 @@ TEST(World, BallFallsAndBounces) {
   EXPECT_NEAR(w.Object(1).q[2], 0.2, 0.01);  // the box rests on the ground
 }
 
+
+// ---- Grasp (docs/sim.md, "Grasp"): a ball held at a robot frame until released. ----
+
+std::string GripperWorld(double theta0, const std::string& ball) {
+  return "world: {dt: 0.001, seed: 3}\nground: {enabled: false}\n"
+         "robot: {urdf: pendulum_gripper.urdf, floating_base: false, initial_joints: {hinge: " +
+         std::to_string(theta0) + "}}\nobjects:\n  - " + ball + "\n";
+}
+
+// The held ball loads the link: the pendulum with a 0.3 kg ball at its 1 m tip has the period of the compound
+// pendulum plus a point mass there (the point-to-point constraint carries force, not torque: the ball's own
+// rotational inertia does not count), and the ball stays at the tip, without contacts with the gripper it sits in.
+TEST(World, HeldBallFollowsTheLinkAndLoadsIt) {
+  const double theta0 = 0.3, mb = 0.3;
+  World w(ParseWorldConfig(GripperWorld(theta0, "{kind: ball, name: ball, radius: 0.05, mass: 0.3, attached_to: gripper}"),
+                           "grasp-world", kData));
+  ASSERT_EQ(w.NumObjects(), 1);
+  EXPECT_TRUE(w.Held(0));
+  EXPECT_STREQ(w.GraspFrame(0), "gripper");
+  const double I = 0.04 + 1.2 * 0.25 + mb * 1.0, mgl = (1.2 * 0.5 + mb * 1.0) * 9.81;
+  const double T_ref = 4.0 * std::sqrt(I / mgl) * EllipticK(std::sin(theta0 / 2.0));
+  std::vector<double> crossings;
+  double prev = w.EncoderQ()[0], worst = 0.0;
+  int contacts = 0;
+  for (int k = 0; k < 8000; ++k) {
+    w.Step();
+    const double th = w.EncoderQ()[0];
+    if (prev > 0.0 && th <= 0.0) crossings.push_back(w.Time() - w.Config().dt * th / (th - prev));
+    prev = th;
+    const Eigen::Vector3d tip = w.Robot().FramePose("gripper").translation();
+    const ObjectTruth b = w.Object(0);
+    worst = std::max(worst, (Eigen::Vector3d(b.q[0], b.q[1], b.q[2]) - tip).norm());
+    contacts += w.ContactPoints(0);
+  }
+  EXPECT_LT(worst, 1e-3) << "the held ball drifted from the frame by " << worst << " m";
+  EXPECT_EQ(contacts, 0) << "a held ball must not collide with the robot";
+  ASSERT_GE(crossings.size(), 4u);
+  const double T = (crossings.back() - crossings.front()) / static_cast<double>(crossings.size() - 1);
+  EXPECT_NEAR(T, T_ref, 2e-3 * T_ref) << "T = " << T << " analytic (rod + point mass) " << T_ref;
+  const double T_free = 4.0 * std::sqrt(0.34 / (0.6 * 9.81)) * EllipticK(std::sin(theta0 / 2.0));
+  EXPECT_GT(std::abs(T - T_free), 0.02) << "the ball did not load the pendulum";
+}
+
+// Released at the bottom of the swing, the ball leaves with the tip's velocity and flies ballistic
+// (x = x0 + v0 t, z = z0 + vz0 t - g t^2 / 2), while the pendulum swings on; Release and the steps right after it
+// do not allocate; a second release is reported as already done.
+TEST(World, ReleasedBallFliesBallistic) {
+  World w(ParseWorldConfig(GripperWorld(0.8, "{kind: ball, name: ball, radius: 0.05, mass: 0.3, attached_to: gripper}"),
+                           "grasp-world", kData));
+  double prev = w.EncoderQ()[0];
+  for (int k = 0; k < 5000; ++k) {  // to the first downward zero crossing: the tip moves fastest, horizontally
+    w.Step();
+    if (prev > 0.0 && w.EncoderQ()[0] <= 0.0) break;
+    prev = w.EncoderQ()[0];
+  }
+  ASSERT_TRUE(w.Held(0));
+  const ObjectTruth b0 = w.Object(0);
+  const Eigen::Vector3d p0(b0.q[0], b0.q[1], b0.q[2]), v0(b0.v[0], b0.v[1], b0.v[2]);
+  EXPECT_GT(v0.norm(), 1.0);  // it moves with the tip (about 2.5 m/s)
+  g_allocs.store(0);
+  g_bt_allocs.store(0);
+  g_count_allocs.store(true);
+  const GraspStatus first = w.Release(0);
+  const double t0 = w.Time();
+  double worst = 0.0;
+  for (int k = 0; k < 400; ++k) {
+    w.Step();
+    const double t = w.Time() - t0;
+    const ObjectTruth b = w.Object(0);
+    const Eigen::Vector3d expected = p0 + v0 * t + Eigen::Vector3d(0, 0, -0.5 * 9.81 * t * t);
+    worst = std::max(worst, (Eigen::Vector3d(b.q[0], b.q[1], b.q[2]) - expected).norm());
+    // Count Release and the steps while the ball is still inside the gripper's bounding box: once it is clear,
+    // its collisions with the robot are back and Bullet allocates the new broadphase pair (docs/sim.md, "Notes").
+    if (k == 50) g_count_allocs.store(false);
+  }
+  EXPECT_EQ(first, GraspStatus::kReleased);
+  EXPECT_FALSE(w.Held(0));
+  EXPECT_STREQ(w.GraspFrame(0), "");
+  // Semi-implicit Euler at 1 kHz: within 2 mm over 0.4 s.
+  EXPECT_LT(worst, 2e-3) << "the released ball left the ballistic path by " << worst << " m";
+  EXPECT_EQ(g_allocs.load(), 0) << "operator new during Release / Step";
+  EXPECT_EQ(g_bt_allocs.load(), 0) << "btAlignedAlloc during Release / Step";
+  EXPECT_EQ(w.Release(0), GraspStatus::kAlreadyReleased);
+  // The pendulum swings on (its own period again, without the ball): it is not stuck to the ball.
+  EXPECT_NE(w.EncoderQ()[0], 0.0);
+}
+
+// Releasing what is not held: an unknown object (index or name) or a free ball is a status, never a crash; a bad
+// attached_to is an error of the world file naming the key.
+TEST(World, ReleaseOfAnUnknownObjectIsRejected) {
+  World w(ParseWorldConfig(GripperWorld(0.0, "{kind: ball, name: free_ball, radius: 0.05, mass: 0.3, position: [1, 0, 1]}"),
+                           "grasp-world", kData));
+  EXPECT_EQ(w.Release(-1), GraspStatus::kUnknownObject);
+  EXPECT_EQ(w.Release(7), GraspStatus::kUnknownObject);
+  EXPECT_EQ(w.ObjectIndex("no_such_ball"), -1);
+  EXPECT_EQ(w.Release(w.ObjectIndex("no_such_ball")), GraspStatus::kUnknownObject);
+  EXPECT_EQ(w.Release(w.ObjectIndex("free_ball")), GraspStatus::kNotGrasped);
+  EXPECT_STREQ(ToString(GraspStatus::kUnknownObject), "no such object");
+  EXPECT_NE(std::string(ToString(GraspStatus::kNotGrasped)).find("attached_to"), std::string::npos);
+  w.Step();
+  EXPECT_TRUE(std::isfinite(w.Object(0).q[2]));
+  try {
+    World bad(ParseWorldConfig(GripperWorld(0.0, "{kind: ball, radius: 0.05, mass: 0.3, attached_to: no_link}"),
+                               "grasp.yaml", kData));
+    FAIL() << "no error for an unknown attached_to link";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("grasp.yaml: key 'objects[0].attached_to'"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("no_link"), std::string::npos) << e.what();
+  }
+  ExpectError(GripperWorld(0.0, "{kind: ball, radius: 0.05, attached_to: gripper, position: [0, 0, 1]}"),
+              {"bad.yaml", "objects[0].position", "attached_to"});
+}
+
 }  // namespace
 }  // namespace alma::sim

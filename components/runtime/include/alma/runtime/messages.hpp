@@ -4,6 +4,7 @@
 
 #include "alma/msg/ComponentStatus.h"
 #include "alma/msg/GaitCommand.h"
+#include "alma/msg/Grasp.h"
 #include "alma/msg/Imu.h"
 #include "alma/msg/JointCommand.h"
 #include "alma/msg/JointState.h"
@@ -26,6 +27,7 @@ ALMA_DECLARE_MESSAGE(alma::msg::TaskReference);
 ALMA_DECLARE_MESSAGE(alma::msg::MpcPlan);
 ALMA_DECLARE_MESSAGE(alma::msg::ComponentStatus);
 ALMA_DECLARE_MESSAGE(alma::msg::SimClock);
+ALMA_DECLARE_MESSAGE(alma::msg::Grasp);
 
 namespace alma::runtime {
 

@@ -5,6 +5,9 @@
 // Outputs: /alma/sim/clock (SimClock, every step), /alma/sim/truth/robot (RobotState, ground truth),
 // /alma/sim/truth/objects (ObjectState, estimated = false), and to the joint driver's sim backend
 // /alma/sim/imu (Imu) and /alma/sim/joint_encoders (JointState, header.seq = step).
+// Grasps (docs/sim.md, "Grasp"): in /alma/grasp_command (Grasp, state RELEASED: drop the object held by a robot
+// frame before the next step), out /alma/sim/truth/grasp (Grasp: each held object at the start, each release when
+// it happens). A command naming an unknown or never-held object is reported (stderr, ComponentStatus 702), ignored.
 // Inputs: /alma/sim/motor_torque (JointCommand from the joint driver, tau_ff = motor torque, header.seq = step
 // answered), /alma/sim/lockstep_ack (SimClock with header.frame_id = participant name, step = step answered).
 // Lockstep fault handling (docs/deploy.md, "Fault handling"): with lockstep_drop_timeout_s > 0 a participant that has
@@ -29,6 +32,8 @@ namespace alma::sim {
 
 /// ComponentStatus.error_code while a lockstep participant is dropped (last_error names it).
 inline constexpr int kLockstepDropFaultCode = 701;
+/// ComponentStatus.error_code after a grasp command the world rejected (last_error says which and why).
+inline constexpr int kGraspCommandFaultCode = 702;
 
 class SimComponent : public runtime::Component {
  public:
@@ -77,6 +82,10 @@ class SimComponent : public runtime::Component {
   void ReportParticipants(std::uint64_t step);
   void OnTorque(const msg::JointCommand& m);
   void OnAck(const msg::SimClock& m);
+  void OnGraspCommand(const msg::Grasp& m);
+  /// Applies the grasp commands received since the last step (stepping thread; no allocation).
+  void ApplyGraspCommands();
+  void PublishGrasp(int object, bool held);
 
   std::unique_ptr<World> world_;
   bool lockstep_ = false, wait_driver_ = true, record_ = false;
@@ -91,6 +100,21 @@ class SimComponent : public runtime::Component {
   std::unique_ptr<runtime::Publisher<msg::Imu>> imu_pub_;
   std::unique_ptr<runtime::Subscription<msg::JointCommand>> torque_sub_;
   std::unique_ptr<runtime::Subscription<msg::SimClock>> ack_sub_;
+  std::unique_ptr<runtime::Subscription<msg::Grasp>> grasp_sub_;
+  std::unique_ptr<runtime::Publisher<msg::Grasp>> grasp_pub_;
+  static constexpr int kMaxPendingGrasps = 16;
+  struct PendingGrasp {
+    std::uint32_t object_id = 0;
+    char name[24] = {};
+    std::uint8_t state = 0;
+  };
+  PendingGrasp pending_grasps_[kMaxPendingGrasps];  // guarded by mutex_
+  int num_pending_grasps_ = 0;                       // guarded by mutex_
+  PendingGrasp applying_[kMaxPendingGrasps];         // stepping thread
+  msg::Grasp grasp_msg_{};
+  std::uint64_t grasp_seq_ = 0;
+  char grasp_error_[160] = {};                       // ComponentStatus text of the last rejected command
+  char last_error_printed_[160] = {};
   // Shared with the DDS callbacks.
   std::mutex mutex_;
   std::condition_variable answered_cv_;

@@ -39,6 +39,10 @@ struct BallSpec {
   std::string name;
   double radius = 0.1, mass = 0.5, restitution = 0.5, friction = 0.5;
   Eigen::Vector3d position = Eigen::Vector3d::Zero(), velocity = Eigen::Vector3d::Zero();
+  /// Grasp: a robot link (URDF frame) that holds the ball from the start, its centre at the frame's origin, until
+  /// World::Release (docs/sim.md, "Grasp"); empty: a free ball at `position`.
+  std::string attached_to;
+  std::string key;  ///< key path in the world file for messages ("objects[2]")
 };
 
 struct BoxSpec {
@@ -111,6 +115,15 @@ struct ObjectTruth {
   double v[6] = {0, 0, 0, 0, 0, 0};
 };
 
+/// Result of World::Release (real-time safe, no exception): what happened to the grasp.
+enum class GraspStatus {
+  kReleased,         ///< the object was held and is free from the next step on
+  kAlreadyReleased,  ///< the object was held and had been released before (a repeated command: nothing to do)
+  kNotGrasped,       ///< the object exists but was never held (no attached_to)
+  kUnknownObject,    ///< no object with that index / name
+};
+const char* ToString(GraspStatus status);
+
 /// The simulated world. Step() is real-time safe (no allocation, no exceptions).
 class World {
  public:
@@ -141,6 +154,16 @@ class World {
   void ApplyRobotForce(int bullet_link, const Eigen::Vector3d& force_I, const Eigen::Vector3d& point_I);
   void ApplyObjectForce(int object, const Eigen::Vector3d& force_I, const Eigen::Vector3d& point_I);
   int ObjectIndex(const std::string& name) const;  ///< -1 if unknown
+  int ObjectIndex(const char* name) const;         ///< same, allocation-free (real-time)
+
+  /// Grasp (docs/sim.md): a ball with `attached_to` is held at its frame by a point-to-point constraint between
+  /// the frame's body and the ball's centre (so the ball's mass and inertia load the arm) and does not collide
+  /// with the robot. Release(i) drops the constraint before the next step; the ball collides with the robot again
+  /// once its bounding box is clear of every robot collider's. Real-time safe.
+  GraspStatus Release(int object);
+  /// Whether object i is held by a robot frame now, and which frame ("" if none). Real-time safe.
+  bool Held(int object) const;
+  const char* GraspFrame(int object) const;
 
   /// Advances one fixed step dt: applies motor torques, joint damping, door spring/damper, external forces; steps
   /// Bullet (joint friction and door Coulomb friction as velocity-motor constraints, joint limits as limit
@@ -183,6 +206,7 @@ class World {
   void UpdateLimitConstraints();
   void SyncKinematics() const;
   void UpdateContactFrames();
+  void UpdateGraspClearance();
   mutable bool kinematics_dirty_ = false;
   struct ContactFrame {
     std::string link;
