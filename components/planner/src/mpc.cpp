@@ -158,4 +158,12 @@ void Mpc::RepairShiftedStages(double source_t0, int shift) {
   }
 }
 
+bool PlanReleasesObject(const Plan& plan, const Layout& layout, int object, double force_threshold) {
+  if (!plan.valid || plan.u.empty() || object < 0 || object >= layout.NumObjects()) return false;
+  for (const Eigen::VectorXd& u : plan.u)
+    for (int i = 0; i < layout.NumManipulationPoints(); ++i)
+      if (u.segment<3>(layout.ManipulationForce(layout.Pair(i, object))).norm() > force_threshold) return false;
+  return true;
+}
+
 }  // namespace alma::planner

@@ -6,6 +6,8 @@
 #include "alma/runtime/param_paths.hpp"
 
 #include <algorithm>
+#include <cstdio>
+#include <cstring>
 
 namespace alma::planner {
 
@@ -19,6 +21,10 @@ void PlannerComponent::DeclareParams(runtime::ParamSchema& s) {
   s.String("task_reference_topic").Default(std::string("/alma/task_reference"));
   s.String("gait_command_topic").Default(std::string("/alma/gait_command"));
   s.String("plan_topic").Default(std::string("/alma/mpc_plan"));
+  s.String("grasp_command_topic").Default(std::string("/alma/grasp_command"))
+      .Doc("release commands (Grasp) of the balls held at start (attached_to)");
+  s.Double("release_force_threshold").Default(1.0).Range(0.0, 1e3)
+      .Doc("[N] a held object is released once no planned force on it exceeds this at any node");
   s.Bool("use_sim_time").Default(false).Doc("take time from the simulator's SimClock");
   s.String("clock_topic").Default(std::string("/alma/sim/clock"));
 }
@@ -52,6 +58,11 @@ void PlannerComponent::OnConfigure(const runtime::Params& p) {
       part, p.Get<std::string>("gait_command_topic"), runtime::QosProfile::kPlan);
   plan_pub_ = std::make_unique<runtime::Publisher<msg::MpcPlan>>(part, p.Get<std::string>("plan_topic"),
                                                                   runtime::QosProfile::kPlan);
+  grasp_pub_ = std::make_unique<runtime::Publisher<msg::Grasp>>(part, p.Get<std::string>("grasp_command_topic"),
+                                                                 runtime::QosProfile::kStatus);
+  release_force_ = p.Get<double>("release_force_threshold");
+  release_sent_.assign(config.objects.size(), 0);
+  grasp_seq_ = 0;
   if (p.Get<bool>("use_sim_time"))
     sim_clock_ = std::make_unique<runtime::Subscription<msg::SimClock>>(part, p.Get<std::string>("clock_topic"),
                                                                         runtime::QosProfile::kStatus);
@@ -60,6 +71,7 @@ void PlannerComponent::OnConfigure(const runtime::Params& p) {
 
 void PlannerComponent::OnCleanup() {
   plan_pub_.reset();
+  grasp_pub_.reset();
   sim_clock_.reset();
   gait_command_.reset();
   task_reference_.reset();
@@ -166,8 +178,28 @@ runtime::StepStatus PlannerComponent::Step(const runtime::StepContext& step_in) 
   }
   if (!mpc_->plan().valid) return runtime::StepStatus::Ok();  // nothing good to publish yet
   FillPlan(start_ns_ + static_cast<uint64_t>(mpc_->plan().t0 * 1e9), step.cycle, ok);
-  return plan_pub_->Publish(plan_) ? runtime::StepStatus::Ok()
-                                   : runtime::StepStatus::Error(1, "MpcPlan publish refused");
+  if (!plan_pub_->Publish(plan_)) return runtime::StepStatus::Error(1, "MpcPlan publish refused");
+  // Grasp release (docs/scenarios.md, "Ball throw"): a ball held at start is let go once an accepted plan puts no
+  // force on it at any node; the command is repeated at every update from then on (the receiver ignores repeats).
+  const auto& objects = problem_->config().objects;
+  for (size_t j = 0; j < objects.size(); ++j) {
+    if (objects[j].attached_to.empty()) continue;
+    if (!release_sent_[j] && ok && PlanReleasesObject(mpc_->plan(), l, static_cast<int>(j), release_force_)) {
+      release_sent_[j] = 1;
+      std::fprintf(stderr, "[%s] release of '%s' at t = %.3f s (no planned force on it in the horizon)\n",
+                   Name().c_str(), objects[j].id.c_str(), t);
+    }
+    if (!release_sent_[j]) continue;
+    runtime::FillHeader(grasp_.header(), step.now_ns, grasp_seq_++, "world");
+    grasp_.object_id(static_cast<uint32_t>(j));
+    grasp_.name().fill('\0');
+    std::strncpy(grasp_.name().data(), objects[j].id.c_str(), grasp_.name().size() - 1);
+    grasp_.frame().fill('\0');
+    std::strncpy(grasp_.frame().data(), objects[j].attached_to.c_str(), grasp_.frame().size() - 1);
+    grasp_.state(msg::GRASP_RELEASED);
+    if (!grasp_pub_->Publish(grasp_)) return runtime::StepStatus::Error(2, "Grasp publish refused");
+  }
+  return runtime::StepStatus::Ok();
 }
 
 void PlannerComponent::FillPlan(uint64_t t0_ns, uint64_t seq, bool ok) {

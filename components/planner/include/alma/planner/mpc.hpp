@@ -27,6 +27,13 @@ struct Plan {
   void State(double t, Eigen::VectorXd& x_out) const;
 };
 
+/// The grasp release of a held object (a ball with attached_to) read from a plan: true when no contact point of
+/// `layout` puts a force above `force_threshold` [N] on object j at any node of the plan, i.e. the plan lets go of
+/// it now and does not take it back within its horizon. Contact-implicit: the release the relaxed complementarity
+/// (2.11), (2.14) chose; multi-phase baseline: the first plan at or after switch_time (f_m = 0 by the schedule).
+/// The planner component publishes it as the Grasp command (docs/scenarios.md, "Ball throw"). Allocation-free.
+bool PlanReleasesObject(const Plan& plan, const Layout& layout, int object, double force_threshold = 1.0);
+
 struct MpcSettings {
   int iterations_per_update = 1;  ///< real-time iteration count per cycle
   int initial_iterations = 30;    ///< first (cold) solve

@@ -3,7 +3,9 @@
 ///
 /// Topics (defaults): in  /alma/robot_state (RobotState, state), /alma/object_state (ObjectState, state),
 ///                        /alma/task_reference (TaskReference, plan), /alma/gait_command (GaitCommand, plan);
-///                    out /alma/mpc_plan (MpcPlan, plan) at the scenario's mpc_rate (>= 60 Hz by default).
+///                    out /alma/mpc_plan (MpcPlan, plan) at the scenario's mpc_rate (>= 60 Hz by default),
+///                        /alma/grasp_command (Grasp, status): for each ball held at start (attached_to), the
+///                        release once a plan lets go of it (PlanReleasesObject), repeated at every update after.
 /// Parameters: scenario (name or file, required), set (list of key=value overrides), threads, topic names,
 /// use_sim_time (plan times follow /alma/sim/clock instead of the steady clock; no plan before the first tick).
 /// A failed or non-finite solve republishes the last good plan with its solver_status set to the failure.
@@ -40,6 +42,11 @@ class PlannerComponent : public runtime::Component {
   std::unique_ptr<runtime::Subscription<msg::GaitCommand>> gait_command_;
   std::unique_ptr<runtime::Subscription<msg::SimClock>> sim_clock_;  ///< only with use_sim_time
   std::unique_ptr<runtime::Publisher<msg::MpcPlan>> plan_pub_;
+  std::unique_ptr<runtime::Publisher<msg::Grasp>> grasp_pub_;
+  msg::Grasp grasp_{};
+  std::vector<char> release_sent_;  ///< per object: the release decided (held objects only)
+  double release_force_ = 1.0;
+  uint64_t grasp_seq_ = 0;
   msg::RobotState robot_{};
   msg::ObjectState objects_msg_{};
   msg::TaskReference task_{};
