@@ -13,6 +13,7 @@
 #include "alma/scenario/stack.hpp"
 
 #include <array>
+#include <cstring>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -97,8 +98,12 @@ class Monitor {
         });
     plan_sub_ = std::make_unique<runtime::Subscription<msg::MpcPlan>>(
         p, "/alma/mpc_plan", runtime::QosProfile::kPlan, [this](const msg::MpcPlan& m) { OnPlan(m); });
+    balls_.assign(config.objects.size(), BallTrack{});
+    grasp_sub_ = std::make_unique<runtime::Subscription<msg::Grasp>>(
+        p, "/alma/sim/truth/grasp", runtime::QosProfile::kStatus, [this](const msg::Grasp& m) { OnGrasp(m); });
   }
   ~Monitor() {
+    grasp_sub_.reset();
     plan_sub_.reset();
     state_sub_.reset();
     clock_sub_.reset();
@@ -114,6 +119,20 @@ class Monitor {
     std::lock_guard<std::mutex> lock(mutex_);
     return samples_;
   }
+  /// Per scenario object: the simulator's release of a held ball and the ball's first touchdown after it.
+  struct BallTrack {
+    bool held = false;               // held at start (the simulator's grasp truth)
+    double release_t = kNaN;         // simulator time of the release [s]
+    bool landed = false;
+    Eigen::Vector2d landing = Eigen::Vector2d::Constant(kNaN);  // where the centre crossed z = radius (x, y)
+    double landing_t = kNaN;
+    double prev_z = kNaN;
+    Eigen::Vector2d prev_xy = Eigen::Vector2d::Zero();
+  };
+  std::vector<BallTrack> Balls() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return balls_;
+  }
   /// One line per received plan: t0, solver status, iterations, cost, solve time, largest |x| and |u|, planned base
   /// position at the first and the last node.
   std::vector<std::array<double, 17>> Plans() {
@@ -128,7 +147,10 @@ class Monitor {
       const int dofs = config_.objects[j].Dofs();
       for (uint32_t e = 0; e < std::min<uint32_t>(m.count(), msg::MAX_OBJECTS); ++e) {
         const auto& entry = m.objects()[e];
-        if (entry.id() != j) continue;
+        // By name (the simulator groups its objects by kind: its ids are not the scenario's order), else by id.
+        const std::size_t len = strnlen(entry.name().data(), entry.name().size());
+        if (len > 0 ? config_.objects[j].id.compare(0, std::string::npos, entry.name().data(), len) != 0 : entry.id() != j)
+          continue;
         for (int i = 0; i < dofs && i < static_cast<int>(entry.nq()); ++i)
           out[c + i] = sim_convention ? PlannerCoordinate(config_.objects[j].kind, i, entry.q()[i]) : entry.q()[i];
       }
@@ -155,6 +177,39 @@ class Monitor {
   void OnTruthObjects(const msg::ObjectState& m) {
     std::lock_guard<std::mutex> lock(mutex_);
     Fill(m, truth_, true);
+    TrackBalls(m.header().stamp_ns() * 1e-9);
+  }
+  void OnGrasp(const msg::Grasp& m) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    const std::size_t len = strnlen(m.name().data(), m.name().size());
+    for (size_t j = 0; j < config_.objects.size(); ++j) {
+      if (config_.objects[j].id.compare(0, std::string::npos, m.name().data(), len) != 0) continue;
+      if (m.state() == msg::GRASP_HELD) balls_[j].held = true;
+      if (m.state() == msg::GRASP_RELEASED && !std::isfinite(balls_[j].release_t))
+        balls_[j].release_t = m.header().stamp_ns() * 1e-9;
+    }
+  }
+  /// The first touchdown of each ball after its release, from the truth at every simulator step: its centre
+  /// crossing z = radius + 2 mm downwards, interpolated between the two steps (thesis 3.4.2: where it lands).
+  void TrackBalls(double t) {
+    size_t off = 0;
+    for (size_t j = 0; j < config_.objects.size(); off += config_.objects[j].Dofs(), ++j) {
+      const auto& o = config_.objects[j];
+      if (o.kind != planner::ObjectKind::kBall) continue;
+      BallTrack& b = balls_[j];
+      const double z = truth_[off + 2];
+      const Eigen::Vector2d xy(truth_[off], truth_[off + 1]);
+      const double level = o.ball.radius + 0.002;
+      const bool free = !o.attached_to.empty() ? std::isfinite(b.release_t) && t > b.release_t : true;
+      if (free && !b.landed && std::isfinite(b.prev_z) && b.prev_z > level && z <= level) {
+        const double a = (b.prev_z - level) / (b.prev_z - z);
+        b.landing = (1 - a) * b.prev_xy + a * xy;
+        b.landing_t = t - (1 - a) * 1e-3;
+        b.landed = true;
+      }
+      b.prev_z = z;
+      b.prev_xy = xy;
+    }
   }
   void OnEstimate(const msg::ObjectState& m) {
     std::lock_guard<std::mutex> lock(mutex_);
@@ -242,7 +297,9 @@ class Monitor {
   double arm_force_estimate_ = kNaN;
   std::vector<Sample> samples_;
   std::vector<std::array<double, 17>> plans_;
+  std::vector<BallTrack> balls_;
   std::unique_ptr<runtime::Subscription<msg::MpcPlan>> plan_sub_;
+  std::unique_ptr<runtime::Subscription<msg::Grasp>> grasp_sub_;
   std::unique_ptr<runtime::Subscription<msg::ObjectState>> objects_sub_, estimate_sub_;
   std::unique_ptr<runtime::Subscription<msg::RobotState>> robot_sub_, state_sub_;
   std::unique_ptr<runtime::Subscription<msg::SimClock>> clock_sub_;
@@ -315,7 +372,7 @@ double FootSlipMax(const std::vector<Sample>& samples) {
 }
 
 double Metric(const planner::Criterion& c, const planner::PlannerConfig& config, const std::vector<Sample>& samples,
-              bool* measured) {
+              const std::vector<Monitor::BallTrack>& balls, bool* measured) {
   *measured = true;
   if (samples.empty()) {
     *measured = false;
@@ -329,6 +386,16 @@ double Metric(const planner::Criterion& c, const planner::PlannerConfig& config,
     return e;
   }
   if (c.metric == "estimate_error_max_rel" && j >= 0) return Summarize(config, j, samples).estimate_error_max_rel;
+  if ((c.metric == "landing_error" || c.metric == "release_time") && j >= 0 &&
+      config.objects[j].kind == planner::ObjectKind::kBall) {
+    // Ball throw (3.4.2) on the simulator's truth: where the ball first touches the ground after the release, its
+    // horizontal distance from the target; the simulator's release time. Never released / never landed: infinite.
+    const Monitor::BallTrack& b = balls[j];
+    if (c.metric == "release_time")
+      return std::isfinite(b.release_t) ? b.release_t : std::numeric_limits<double>::infinity();
+    if (!b.landed) return std::numeric_limits<double>::infinity();
+    return (b.landing - config.objects[j].target_position.head<2>()).norm();
+  }
   if (c.metric == "peak_normal_force") {
     double peak = 0;
     std::vector<int> slots;
@@ -457,6 +524,7 @@ RunOutcome RunScenario(const std::string& name_or_file, const RunOptions& option
   RunOutcome outcome;
   std::vector<Sample> samples;
   std::vector<std::array<double, 17>> plans;
+  std::vector<Monitor::BallTrack> balls;
   bool failed = false, timed_out = false;
   {
     runtime::Participant participant("alma_scenario", launch.transport);
@@ -501,6 +569,7 @@ RunOutcome RunScenario(const std::string& name_or_file, const RunOptions& option
     host.Join();
     samples = monitor.Samples();
     plans = monitor.Plans();
+    balls = monitor.Balls();
     if (bag) {
       bag->Stop();
       outcome.bag_messages = bag->Written();
@@ -523,7 +592,7 @@ RunOutcome RunScenario(const std::string& name_or_file, const RunOptions& option
   nlohmann::json criteria = nlohmann::json::array();
   for (const auto& c : settings.criteria) {
     bool measured = false;
-    const double v = Metric(c, config, samples, &measured);
+    const double v = Metric(c, config, samples, balls, &measured);
     // A non-finite value (first_contact_time of a frame that never pushed: infinite) never passes.
     const bool pass = measured && std::isfinite(v) && (c.at_least ? v >= c.threshold : v <= c.threshold);
     if (measured) success = success && pass;
@@ -539,8 +608,16 @@ RunOutcome RunScenario(const std::string& name_or_file, const RunOptions& option
     nlohmann::json fin = nlohmann::json::array(), tgt = nlohmann::json::array();
     for (double v : o.final) fin.push_back(Number(v));
     for (double v : o.target) tgt.push_back(Number(v));
-    objects.push_back({{"id", config.objects[j].id}, {"final", fin}, {"target", tgt},
-                       {"estimate_error_max_rel", Number(o.estimate_error_max_rel)}});
+    nlohmann::json entry = {{"id", config.objects[j].id}, {"final", fin}, {"target", tgt},
+                            {"estimate_error_max_rel", Number(o.estimate_error_max_rel)}};
+    if (config.objects[j].kind == planner::ObjectKind::kBall) {  // the throw on the simulator's truth
+      const auto& b = balls[j];
+      entry["held_at_start"] = b.held;
+      entry["release_time"] = Number(b.release_t);
+      entry["landing_time"] = Number(b.landing_t);
+      entry["landing_point"] = {Number(b.landing.x()), Number(b.landing.y())};
+    }
+    objects.push_back(entry);
   }
   m["objects"] = objects;
   m["success"] = success;

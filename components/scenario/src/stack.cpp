@@ -68,7 +68,7 @@ const std::vector<std::string>& FullStackMetrics() {
   static const std::vector<std::string> names = {
       "object_final_error", "estimate_error_max_rel", "peak_normal_force", "base_height_min",
       "base_position_error_max", "goal_distance", "foot_slip_max", "contact_impulse_share", "contact_impulse",
-      "first_contact_time", "first_contact_edge_distance", "initial_edge_distance"};
+      "first_contact_time", "first_contact_edge_distance", "initial_edge_distance", "landing_error", "release_time"};
   return names;
 }
 
@@ -175,6 +175,11 @@ StackSettings ReadStackSettings(const planner::Scenario& s) {
     // 0.1 rad on the robot), the open-loop estimate within 15 % (fig. 3.13), and the robot upright. Penetration and
     // pulling are properties of the planner's model (Bullet contacts cannot pull or stay penetrated).
     for (const auto& c : s.criteria) {
+      if (c.metric == "landing_error" || c.metric == "release_time") {  // ball throw (3.4.2), the simulator's truth
+        planner::Criterion cr = c;
+        if (c.metric == "landing_error") cr.threshold = std::max(c.threshold, 0.15);
+        out.criteria.push_back(cr);
+      }
       if (c.metric == "object_final_error") {
         planner::Criterion cr = c;
         cr.threshold = std::max(c.threshold, 0.1);
@@ -185,6 +190,11 @@ StackSettings ReadStackSettings(const planner::Scenario& s) {
     }
     out.criteria.push_back({"base_height_min_m", "base_height_min", "", "", 0.3, true});
   }
+  // The estimator component estimates doors only (docs/estimator.md): a ball's state comes from the simulator.
+  for (const auto& o : s.planner.objects)
+    if (o.kind == planner::ObjectKind::kBall && !out.ground_truth_estimator)
+      Fail(s, "estimator", "object '" + o.id + "' is a ball: the open-loop estimator does not estimate balls, set "
+                           "run.sim.estimator: ground_truth (the simulator's ball state, docs/scenarios.md)");
   return out;
 }
 
@@ -267,9 +277,13 @@ YAML::Node MakeWorld(const planner::Scenario& s, const planner::PlannerConfig& c
       n["kind"] = "ball";
       n["radius"] = o.ball.radius;
       n["mass"] = o.ball.mass;
-      n["position"] = Vec(o.initial_position.head<3>());
-      n["velocity"] = Vec(o.initial_velocity.size() >= 3 ? Eigen::Vector3d(o.initial_velocity.head<3>())
-                                                          : Eigen::Vector3d::Zero());
+      if (!o.attached_to.empty()) {
+        n["attached_to"] = o.attached_to;  // held at the frame until the planner releases it (docs/sim.md, "Grasp")
+      } else {
+        n["position"] = Vec(o.initial_position.head<3>());
+        n["velocity"] = Vec(o.initial_velocity.size() >= 3 ? Eigen::Vector3d(o.initial_velocity.head<3>())
+                                                            : Eigen::Vector3d::Zero());
+      }
     } else {
       const auto& b = o.box;
       n["kind"] = "box";
