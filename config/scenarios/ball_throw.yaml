@@ -41,6 +41,16 @@ run:
     # (the thesis shows the CIO ball on the target, fig. 3.10 (c), without a number; 0.15 m here), a release the
     # planner chose (not at the start), and the robot standing.
     estimator: ground_truth
+    # A sustained throw, not a kick: in its own model the planner throws with an impulse of 40-60 N within one
+    # 60 Hz node (its arm is kinematic, joint velocities jump between nodes); the real arm cannot follow it (elbow
+    # and wrist at their torque limits) and the ball left 0.3 m short. With a force weight of 0.5 the planner
+    # accelerates the ball with 5-9 N over 0.4 s (in its own model: landing error 0.034 m, release 0.99 s), the
+    # WBC feeds the planned joint accelerations forward (first-order hold of the planned joint velocities), and 3
+    # iterations per update let the plan re-converge from the measured ball (docs/scenarios.md, "Ball throw").
+    set:
+      - planner.weights.manipulation_force=0.5
+      - planner.iterations_per_update=3
+    params: {wbc: {joint_acceleration_feedforward: true}}
     criteria:
       - {name: landing_error_m, metric: landing_error, object: ball, threshold: 0.15}
       - {name: release_time_s, metric: release_time, object: ball, threshold: 0.05, at_least: true}

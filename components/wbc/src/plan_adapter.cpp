@@ -189,6 +189,12 @@ PlanStatus PlanAdapter::Evaluate(const PlanView& p, uint64_t t_ns, const Eigen::
   ref.q_j = x_.segment(L::kJoints, nj_);
   ref.qd_j = u_.segment(jv, nj_);
   ref.qdd_j.setZero();
+  if (config_.joint_acceleration_feedforward && k1 > k_) {  // first-order hold of v_j between nodes k and k + 1
+    const Eigen::Map<const Eigen::VectorXd> vk(p.u + static_cast<size_t>(k_) * nu_ + jv, nj_);
+    const Eigen::Map<const Eigen::VectorXd> vk1(p.u + static_cast<size_t>(k1) * nu_ + jv, nj_);
+    ref.qdd_j = (vk1 - vk) / p.dt;
+    ref.qd_j += a_ * p.dt * ref.qdd_j;
+  }
   // Contacts: default Free with zero force.
   for (int c = 0; c < nc_; ++c) ref.contact_mode[c] = ContactMode::Free;
   ref.contact_force.setZero();
@@ -244,7 +250,7 @@ PlanStatus PlanAdapter::Evaluate(const PlanView& p, uint64_t t_ns, const Eigen::
     ref.base_angular_acceleration = vdot_b.tail<3>();
   }
   if (!ref.base_position.allFinite() || !ref.base_linear_velocity.allFinite() ||
-      !ref.base_angular_velocity.allFinite() || !ref.qd_j.allFinite() || !ref.contact_force.allFinite() ||
+      !ref.base_angular_velocity.allFinite() || !ref.qd_j.allFinite() || !ref.qdd_j.allFinite() || !ref.contact_force.allFinite() ||
       !ref.contact_position.allFinite() || !ref.base_linear_acceleration.allFinite() ||
       !ref.base_angular_acceleration.allFinite())
     return Fail(PlanStatus::NonFinite, "evaluated reference not finite");

@@ -85,6 +85,8 @@ void WbcComponent::DeclareParams(runtime::ParamSchema& s) {
   s.Bool("use_feedback").Default(true).Doc("u = u_k + K_k (x - x*) when the plan carries gains");
   s.Bool("acceleration_feedforward").Default(true)
       .Doc("base acceleration feed-forward from the planned momentum rate (2.5) (docs/wbc.md)");
+  s.Bool("joint_acceleration_feedforward").Default(false)
+      .Doc("joint references as a first-order hold of the planned joint velocities, their rate fed forward");
   s.String("mode").Default("hierarchical").OneOf({"hierarchical", "weighted"});
   s.Double("friction_coefficient").Default(0.6).Range(0.05, 2.0);
   s.Double("base_kp_lin").Default(400.0).Range(0.0, 1e5);
@@ -153,6 +155,7 @@ void WbcComponent::OnConfigure(const runtime::Params& p) {
     for (int64_t d : p.Get<std::vector<int64_t>>("object_dofs")) a.object_dofs.push_back(static_cast<int>(d));
     a.use_feedback = p.Get<bool>("use_feedback");
     a.acceleration_feedforward = p.Get<bool>("acceleration_feedforward");
+    a.joint_acceleration_feedforward = p.Get<bool>("joint_acceleration_feedforward");
     a.max_age_s = p.Get<double>("plan_timeout_s");
     a.max_lead_s = p.Get<double>("plan_max_lead_s");
     adapter_ = std::make_unique<PlanAdapter>(*model_, a, wbc_->contact_frames());

@@ -61,6 +61,11 @@ struct PlanAdapterConfig {
   /// accelerations at their (zero) references, Adot v neglected. Without it the base task only has the PD about
   /// x*(t), which re-starts at the measured state with every plan, and the planned forces lose their effect.
   bool acceleration_feedforward = true;
+  /// Joint references as a first-order hold of the planned joint velocities (inputs of (2.3)): qd_j*(t) linear
+  /// from v_j,k to v_j,k+1 over node k and qdd_j* = (v_j,k+1 - v_j,k) / dt, instead of the zero-order hold with
+  /// zero acceleration. The planner's arm is kinematic (joint velocities jump between nodes); a real arm reaches
+  /// the next node's velocity only if its acceleration is fed forward (ball throw, docs/scenarios.md). Off by default.
+  bool joint_acceleration_feedforward = false;
   double max_lead_s = 0.05;        ///< t may precede t0 by this much (clock jitter); more: FutureStamp
   double max_age_s = 0.5;          ///< t - t0 above this: Stale (also beyond the horizon)
 };
