@@ -62,6 +62,7 @@ void PlannerComponent::OnConfigure(const runtime::Params& p) {
                                                                  runtime::QosProfile::kStatus);
   release_force_ = p.Get<double>("release_force_threshold");
   release_sent_.assign(config.objects.size(), 0);
+  object_seen_.assign(config.objects.size(), 0);
   grasp_seq_ = 0;
   if (p.Get<bool>("use_sim_time"))
     sim_clock_ = std::make_unique<runtime::Subscription<msg::SimClock>>(part, p.Get<std::string>("clock_topic"),
@@ -110,6 +111,7 @@ runtime::StepStatus PlannerComponent::Step(const runtime::StepContext& step_in) 
         object_q_[j][i] = entry.q()[i];
         object_v_[j][i] = entry.v()[i];
       }
+      object_seen_[j] = 1;
     }
   }
   if (task_reference_->Latest(task_) && task_.header().seq() != last_task_seq_) {
@@ -161,7 +163,13 @@ runtime::StepStatus PlannerComponent::Step(const runtime::StepContext& step_in) 
                                 r.base_orientation()[2]);
   const Eigen::Vector3d v(r.base_linear_velocity()[0], r.base_linear_velocity()[1], r.base_linear_velocity()[2]);
   const Eigen::Vector3d w(r.base_angular_velocity()[0], r.base_angular_velocity()[1], r.base_angular_velocity()[2]);
-  const Eigen::VectorXd x = problem_->StateFromMeasurement(pos, quat, v, w, qj, qdj, object_q_, object_v_);
+  Eigen::VectorXd x = problem_->StateFromMeasurement(pos, quat, v, w, qj, qdj, object_q_, object_v_);
+  // A ball held at start whose state has not arrived yet is where its frame is (as alma plan starts it), not at
+  // the file's initial position (which would read as a ball far from the hand, i.e. thrown).
+  for (size_t j = 0; j < object_seen_.size(); ++j)
+    if (!object_seen_[j] && !problem_->config().objects[j].attached_to.empty())
+      x.segment<3>(l.ObjectPosition(static_cast<int>(j))) =
+          problem_->FramePosition(x, problem_->config().objects[j].attached_to);
   const double t = (step.now_ns - start_ns_) * 1e-9;
   const bool ok = mpc_->Update(t, x);
   if (verbose_) std::fprintf(stderr, "[planner] %s%s\n", DescribeUpdate(*mpc_, *problem_, t, x).c_str(), ok ? "" : " (rejected)");

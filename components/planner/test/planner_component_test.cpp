@@ -105,6 +105,77 @@ TEST(PlannerComponent, FollowsSimulationTime) {
   EXPECT_FALSE(host.AnyFailed());
 }
 
+// PlanReleasesObject: released when no contact point's planned force on the object exceeds the threshold at any
+// node; a force at the last node, an invalid plan or an unknown object is no release.
+TEST(PlannerComponent, PlanReleasesAnObjectOnlyWithoutForceOnItInTheWholeHorizon) {
+  const Scenario s = LoadScenario("ball_throw");
+  auto model = std::make_shared<const model::Model>(model::Model::FromUrdfFile(s.planner.urdf_path, model::ModelOptions::AlmaC()));
+  const ContactImplicitProblem problem(model, ResolveRobotDefaults(*model, s.planner));
+  const Layout& l = problem.layout();
+  Plan plan;
+  plan.valid = true;
+  plan.u.assign(10, Eigen::VectorXd::Zero(l.nu()));
+  EXPECT_TRUE(PlanReleasesObject(plan, l, 0));
+  const int f = l.ManipulationForce(l.Pair(0, 0));
+  plan.u[9][f + 2] = -0.8;  // below 1 N
+  EXPECT_TRUE(PlanReleasesObject(plan, l, 0));
+  plan.u[9][f + 2] = -4.9;  // held at the end of the horizon
+  EXPECT_FALSE(PlanReleasesObject(plan, l, 0));
+  EXPECT_TRUE(PlanReleasesObject(plan, l, 0, 5.0));
+  EXPECT_FALSE(PlanReleasesObject(plan, l, 1));
+  EXPECT_FALSE(PlanReleasesObject(plan, l, -1));
+  plan.u[9][f + 2] = 0.0;
+  plan.valid = false;
+  EXPECT_FALSE(PlanReleasesObject(plan, l, 0));
+}
+
+// The grasp release of a held ball (docs/scenarios.md, "Ball throw"): in the multi-phase baseline with the switch at
+// 0.1 s the plan puts no force on the ball from the first update at t >= 0.1 s on, and the planner publishes the
+// release (name, frame, state RELEASED) then, not before; the CIO plan of the same throw holds the ball at t = 0.
+TEST(PlannerComponent, PublishesTheReleaseOfAHeldBallWhenThePlanLetsGo) {
+  testkit::ShmGuard shm;
+  Participant test_side("test", testkit::IsolatedTransport());
+  Publisher<msg::RobotState> state_pub(test_side, "/alma/robot_state", QosProfile::kState);
+  Publisher<msg::SimClock> clock_pub(test_side, "/alma/sim/clock", QosProfile::kStatus);
+  Subscription<msg::MpcPlan> plan_sub(test_side, "/alma/mpc_plan", QosProfile::kPlan);
+  Subscription<msg::Grasp> grasp_sub(test_side, "/alma/grasp_command", QosProfile::kStatus);
+  Participant host_side("host", testkit::IsolatedTransport());
+  ComponentHost host(host_side);
+  host.Add({"planner", "planner",
+            YAML::Load("scenario: ball_throw_multi_phase\nset: [planner.switch_time=0.1]\nuse_sim_time: true"),
+            "<test>", ""});
+  host.Start();
+  const Scenario s = LoadScenario("ball_throw");
+  const auto model = model::Model::FromUrdfFile(s.planner.urdf_path, model::ModelOptions::AlmaC());
+  const msg::RobotState rs = StandingRobotState(ResolveRobotDefaults(model, s.planner));
+  ASSERT_TRUE(testkit::WaitUntil([&] { return state_pub.MatchedSubscriptions() > 0 && clock_pub.MatchedSubscriptions() > 0; }));
+  msg::SimClock clock{};
+  double released_at = -1.0, last_plan_t0 = -1.0;
+  msg::Grasp g{};
+  for (int k = 0; k <= 12 && released_at < 0.0; ++k) {  // simulation time k / 60 s, one plan per tick
+    clock.sim_time_ns(static_cast<uint64_t>(std::llround(k * 1e9 / 60.0)));
+    const size_t plans = plan_sub.Count();
+    ASSERT_TRUE(testkit::WaitUntil([&] {
+      clock_pub.Publish(clock);
+      state_pub.Publish(rs);
+      msg::MpcPlan p;
+      return plan_sub.Count() > plans && plan_sub.Latest(p) &&
+             std::llabs(static_cast<long long>(p.t0_ns()) - static_cast<long long>(clock.sim_time_ns())) < 1000;
+    }, std::chrono::seconds(60))) << "no plan at t = " << k / 60.0;
+    last_plan_t0 = k / 60.0;
+    if (grasp_sub.Latest(g)) released_at = g.header().stamp_ns() * 1e-9;
+  }
+  ASSERT_GE(released_at, 0.0) << "no release by t = " << last_plan_t0;
+  EXPECT_NEAR(released_at, 0.1, 1e-6) << "the baseline's release is its switch time";
+  EXPECT_EQ(g.state(), msg::GRASP_RELEASED);
+  EXPECT_STREQ(g.name().data(), "ball");
+  EXPECT_STREQ(g.frame().data(), "ARM_EE");
+  EXPECT_EQ(g.object_id(), 0u);
+  host.RequestStop();
+  host.Join();
+  EXPECT_FALSE(host.AnyFailed());
+}
+
 // A failed update (here: a non-finite measurement) keeps the last good plan, reports the failure in the plan's
 // solver_status and on ComponentStatus, and the next good measurement clears it.
 TEST(PlannerComponent, FailedUpdateKeepsTheLastPlanAndIsReported) {

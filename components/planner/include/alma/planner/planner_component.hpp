@@ -45,6 +45,7 @@ class PlannerComponent : public runtime::Component {
   std::unique_ptr<runtime::Publisher<msg::Grasp>> grasp_pub_;
   msg::Grasp grasp_{};
   std::vector<char> release_sent_;  ///< per object: the release decided (held objects only)
+  std::vector<char> object_seen_;   ///< per object: an ObjectState entry arrived (else: a held ball is at its frame)
   double release_force_ = 1.0;
   uint64_t grasp_seq_ = 0;
   msg::RobotState robot_{};
