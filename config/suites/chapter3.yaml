@@ -54,3 +54,13 @@ runs:
   - {id: stand_still, scenario: stand_still, experiment: "locomotion: stand 10 s"}
   - {id: trot_in_place, scenario: trot_in_place, experiment: "locomotion: trot in place 10 s"}
   - {id: walk_forward, scenario: walk_forward, experiment: "locomotion: trot 1 m forward"}
+  - {id: ball_throw, scenario: ball_throw, fast: true,
+     experiment: "3.4.2, fig. 3.10 (c): CIO chooses the release; the simulator holds the ball until the planner lets go"}
+  - {id: ball_throw_multi_phase_0.1, scenario: ball_throw_multi_phase, set: [planner.switch_time=0.1],
+     experiment: "3.4.2, fig. 3.10 (a): multi-phase baseline, switch at 0.1 s (the thesis: far from the target)"}
+  - {id: ball_throw_multi_phase_0.7, scenario: ball_throw_multi_phase, set: [planner.switch_time=0.7],
+     experiment: "3.4.2, fig. 3.10 (b): multi-phase baseline, switch at 0.7 s (the thesis: far from the target)"}
+  - {id: ball_throw_target_1.6_0.2, scenario: ball_throw, set: ["objects.ball.target=[1.6,0.2,0.05]"],
+     experiment: "3.4.2: CIO, target 0.2 m to the side (not in the file)"}
+  - {id: ball_throw_mass_0.3, scenario: ball_throw, set: [objects.ball.mass=0.3],
+     experiment: "3.4.2: CIO, a 0.3 kg ball (not in the file)"}

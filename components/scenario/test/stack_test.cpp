@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <sstream>
@@ -238,4 +239,45 @@ TEST(Suite, ResultsTableGoesBetweenTheMarkers) {
   EXPECT_NE(text.str().find("tail"), std::string::npos);
   std::ofstream(file) << "no markers\n";
   EXPECT_THROW(scenario::ReplaceMarkedBlock(file, table), std::runtime_error);
+}
+
+// Ball throw (3.4.2) on the full stack: the world holds the ball at its attached_to frame (no position: it starts
+// there), the criteria measure the landing and the release on the simulator's truth, the ball's state comes from
+// the simulator (the open-loop estimator estimates doors only: asking for it is an error naming the key).
+TEST(Stack, BallThrowHoldsTheBallInTheSimulatedGripper) {
+  const planner::Scenario s = scenario::LoadFullStackScenario("ball_throw", {"objects.ball.mass=0.3"}, nullptr);
+  const model::Model model = model::Model::FromUrdfFile(s.planner.urdf_path, model::ModelOptions::AlmaC());
+  const auto settings = scenario::ReadStackSettings(s);
+  EXPECT_TRUE(settings.ground_truth_estimator);
+  const YAML::Node w = scenario::MakeWorld(s, scenario::ResolvedConfig(s, model), settings);
+  ASSERT_EQ(w["objects"].size(), 1u);
+  const YAML::Node b = w["objects"][0];
+  EXPECT_EQ(b["kind"].as<std::string>(), "ball");
+  EXPECT_EQ(b["name"].as<std::string>(), "ball");
+  EXPECT_EQ(b["attached_to"].as<std::string>(), "ARM_EE");
+  EXPECT_FALSE(b["position"]) << "a held ball starts at its frame";
+  EXPECT_DOUBLE_EQ(b["mass"].as<double>(), 0.3);
+  bool landing = false, release = false;
+  for (const auto& c : settings.criteria) {
+    landing = landing || (c.metric == "landing_error" && c.object == "ball" && !c.at_least);
+    release = release || (c.metric == "release_time" && c.object == "ball" && c.at_least);
+  }
+  EXPECT_TRUE(landing);
+  EXPECT_TRUE(release);
+  const auto& metrics = scenario::FullStackMetrics();
+  EXPECT_NE(std::find(metrics.begin(), metrics.end(), "landing_error"), metrics.end());
+  EXPECT_NE(std::find(metrics.begin(), metrics.end(), "release_time"), metrics.end());
+  try {
+    scenario::ReadStackSettings(planner::LoadScenario("ball_throw", {"run.sim.estimator=open_loop"}));
+    FAIL() << "open-loop estimator with a ball";
+  } catch (const planner::ScenarioError& e) {
+    EXPECT_NE(std::string(e.what()).find("run.sim.estimator"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("ground_truth"), std::string::npos) << e.what();
+  }
+  // The baseline: the same stack with a prescribed switch; its criterion states the thesis' miss (at least 0.15 m).
+  const auto base = scenario::ReadStackSettings(
+      scenario::LoadFullStackScenario("ball_throw_multi_phase", {"planner.switch_time=0.7"}, nullptr));
+  bool miss = false;
+  for (const auto& c : base.criteria) miss = miss || (c.metric == "landing_error" && c.at_least);
+  EXPECT_TRUE(miss);
 }
