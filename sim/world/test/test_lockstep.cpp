@@ -4,6 +4,7 @@
 
 #include <filesystem>
 #include <atomic>
+#include <cstring>
 #include <fstream>
 #include <mutex>
 #include <thread>
@@ -356,6 +357,79 @@ TEST_F(Lockstep, LaunchFileRuns) {
   EXPECT_EQ(tk::RunCommand({tk::AlmaExecutable(), "launch", launch, "--check"}, &out), 0) << out;
   EXPECT_EQ(tk::RunCommand({tk::AlmaExecutable(), "launch", launch, "--duration", "3"}, &out, std::chrono::minutes(2)), 0)
       << out;
+}
+
+// Grasp commands over DDS (docs/sim.md, "Grasp"): the held ball is reported held at the start; a release of an
+// unknown object or of a free ball is a fault (ComponentStatus 702), not a crash, and the world steps on; the release
+// of the held ball drops it (truth: RELEASED, with the step's time), a repeat changes nothing.
+TEST_F(Lockstep, GraspCommandsReleaseTheHeldBallAndRejectUnknownObjects) {
+  rt::Participant p("test_grasp", tk::IsolatedTransport());
+  const std::string world = std::string(ALMA_BINARY_DIR) + "/test_lockstep_grasp_" + std::to_string(::getpid()) + ".yaml";
+  std::ofstream(world) << "world: {dt: 0.001}\nrobot: {urdf: " << kUrdf << ", base_position: [0, 0, 0.6], "
+                       << "place_on_ground: true}\nobjects:\n"
+                       << "  - {kind: ball, name: free, radius: 0.05, mass: 0.5, position: [2, 0, 0.05]}\n"
+                       << "  - {kind: ball, name: held, radius: 0.05, mass: 0.5, attached_to: ARM_EE}\n";
+  std::mutex m;
+  std::vector<msg::Grasp> truth;
+  rt::Subscription<msg::Grasp> truth_sub(p, "/alma/sim/truth/grasp", rt::QosProfile::kStatus, [&](const msg::Grasp& g) {
+    std::lock_guard<std::mutex> lock(m);
+    truth.push_back(g);
+  });
+  rt::Publisher<msg::Grasp> cmd(p, "/alma/grasp_command", rt::QosProfile::kStatus);
+  SimComponent sim({"sim", "sim", &p});
+  YAML::Node sp;
+  sp["world"] = world;
+  sp["mode"] = "realtime";
+  sp["real_time_factor"] = 1.0;
+  ASSERT_TRUE(sim.Configure(sp, "<test>")) << sim.LastError();
+  ASSERT_TRUE(tk::WaitUntil([&] { return cmd.MatchedSubscriptions() > 0 && truth_sub.MatchedPublishers() > 0; }));
+  ASSERT_TRUE(sim.Activate());
+  ASSERT_TRUE(tk::WaitUntil([&] {
+    std::lock_guard<std::mutex> lock(m);
+    return !truth.empty();
+  }));
+  {
+    std::lock_guard<std::mutex> lock(m);
+    EXPECT_STREQ(truth[0].name().data(), "held");
+    EXPECT_STREQ(truth[0].frame().data(), "ARM_EE");
+    EXPECT_EQ(truth[0].state(), msg::GRASP_HELD);
+  }
+  auto send = [&](const char* name, std::uint32_t id) {
+    msg::Grasp g{};
+    std::strncpy(g.name().data(), name, g.name().size() - 1);
+    g.object_id(id);
+    g.state(msg::GRASP_RELEASED);
+    cmd.Publish(g);
+  };
+  send("no_such_ball", 0);
+  EXPECT_TRUE(tk::WaitUntil([&] { return sim.LastErrorCode() == kGraspCommandFaultCode; }));
+  const std::uint64_t steps = sim.Steps();
+  EXPECT_TRUE(tk::WaitUntil([&] { return sim.Steps() > steps + 20; })) << "the world stopped after a bad command";
+  EXPECT_TRUE(sim.GetWorld()->Held(1));
+  send("", 7);  // by index: no object 7
+  send("free", 0);  // a ball that was never held
+  std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  EXPECT_TRUE(sim.GetWorld()->Held(1));
+  send("held", 0);
+  ASSERT_TRUE(tk::WaitUntil([&] {
+    std::lock_guard<std::mutex> lock(m);
+    return truth.size() >= 2;
+  }));
+  send("held", 0);  // a repeat: nothing more
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  sim.Deactivate();
+  {
+    std::lock_guard<std::mutex> lock(m);
+    ASSERT_EQ(truth.size(), 2u);
+    EXPECT_STREQ(truth[1].name().data(), "held");
+    EXPECT_EQ(truth[1].state(), msg::GRASP_RELEASED);
+    EXPECT_EQ(truth[1].object_id(), 1u);
+    EXPECT_GT(truth[1].header().stamp_ns(), 0u);
+  }
+  EXPECT_FALSE(sim.GetWorld()->Held(1));
+  EXPECT_EQ(sim.State(), rt::LifecycleState::kInactive) << "a bad grasp command must not stop the simulator";
+  sim.Shutdown();
+  std::filesystem::remove(world);
 }
 
 }  // namespace
