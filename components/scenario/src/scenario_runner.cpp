@@ -82,6 +82,7 @@ class Monitor {
       doors_.push_back(o.kind == planner::ObjectKind::kDoor ? planner::MakeDoor(o.door) : nullptr);
     estimate_.assign(coordinates_.size(), kNaN);
     truth_.assign(coordinates_.size(), kNaN);
+    balls_.assign(config.objects.size(), BallTrack{});  // before the truth subscription (TrackBalls)
     objects_sub_ = std::make_unique<runtime::Subscription<msg::ObjectState>>(
         p, "/alma/sim/truth/objects", runtime::QosProfile::kState, [this](const msg::ObjectState& m) { OnTruthObjects(m); });
     estimate_sub_ = std::make_unique<runtime::Subscription<msg::ObjectState>>(
@@ -98,7 +99,6 @@ class Monitor {
         });
     plan_sub_ = std::make_unique<runtime::Subscription<msg::MpcPlan>>(
         p, "/alma/mpc_plan", runtime::QosProfile::kPlan, [this](const msg::MpcPlan& m) { OnPlan(m); });
-    balls_.assign(config.objects.size(), BallTrack{});
     grasp_sub_ = std::make_unique<runtime::Subscription<msg::Grasp>>(
         p, "/alma/sim/truth/grasp", runtime::QosProfile::kStatus, [this](const msg::Grasp& m) { OnGrasp(m); });
   }
