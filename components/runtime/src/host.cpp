@@ -517,7 +517,10 @@ void ComponentHost::RunComponent(Entry& e) {
       }
     }
   }
-  c.Shutdown();
+  {
+    std::lock_guard<std::mutex> lock(shutdown_mutex_);  // one component's endpoints at a time (host.hpp)
+    c.Shutdown();
+  }
   publish_status(SteadyNowNs());
   e.done.store(true);
 }

@@ -108,6 +108,10 @@ class ComponentHost {
   std::vector<std::unique_ptr<Entry>> entries_;
   std::atomic<bool> stop_{false};
   std::mutex barrier_mutex_;  // configure barrier: every component configures before any activates
+  // Components of one host shut down one at a time: deleting the DDS endpoints of several components of one
+  // participant from several threads at once crashed Fast DDS 2.9 (a reader's WriterProxy destructor while another
+  // component deleted its writers; seen about once in 12 composed ball-throw runs).
+  std::mutex shutdown_mutex_;
   std::condition_variable barrier_cv_;
   size_t configured_ = 0;
   bool started_ = false;
