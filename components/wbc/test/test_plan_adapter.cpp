@@ -166,6 +166,30 @@ TEST(PlanAdapter, InterpolatesStateHoldsInputAndMapsContacts) {
   EXPECT_NEAR(ref.base_position.x(), 0.2, 1e-12);
 }
 
+// Joint acceleration feed-forward (option): a first-order hold of the planned joint velocities, qd_j*(t) from
+// v_j,k to v_j,k+1 over node k, and qdd_j* their rate; the default stays the zero-order hold with zero acceleration.
+TEST(PlanAdapter, JointAccelerationFeedForwardIsTheRateOfThePlannedJointVelocities) {
+  std::mt19937 rng(7);
+  const Layout l = DoorLayout();
+  const msg::MpcPlan plan = MakePlan(l, rng);  // v_j,k = 0.01 (j + 1) (k + 1), dt = 0.1 s
+  PlanAdapterConfig config = DoorConfig();
+  config.joint_acceleration_feedforward = true;
+  PlanAdapter a(AlmaC(), config, kContacts);
+  WholeBodyController wbc(AlmaC(), WbcConfig{});
+  WbcReference ref = wbc.MakeReference();
+  ASSERT_EQ(a.Validate(ViewOf(plan)), PlanStatus::Ok) << a.reason();
+  ASSERT_EQ(a.Evaluate(ViewOf(plan), kT0 + 125'000'000ull, nullptr, nullptr, ref), PlanStatus::Ok) << a.reason();
+  for (int j = 0; j < 18; ++j) {
+    EXPECT_NEAR(ref.qdd_j(j), 0.01 * (j + 1) / 0.1, 1e-9);                       // (v_2 - v_1) / dt
+    EXPECT_NEAR(ref.qd_j(j), 0.01 * (j + 1) * 2 + 0.25 * 0.01 * (j + 1), 1e-9);  // a quarter of the way to v_2
+  }
+  PlanAdapter zoh(AlmaC(), DoorConfig(), kContacts);
+  ASSERT_EQ(zoh.Validate(ViewOf(plan)), PlanStatus::Ok);
+  ASSERT_EQ(zoh.Evaluate(ViewOf(plan), kT0 + 125'000'000ull, nullptr, nullptr, ref), PlanStatus::Ok);
+  EXPECT_NEAR(ref.qdd_j.norm(), 0.0, 1e-15);
+  EXPECT_NEAR(ref.qd_j(0), 0.02, 1e-12);
+}
+
 // The base acceleration feed-forward realises the planned momentum rate (2.5): A_b(q*) vdot_b = m g + sum f and
 // sum (r - r_G) x f, checked with an independent CMM and forward kinematics; without forces the base falls at g.
 TEST(PlanAdapter, BaseAccelerationFeedForwardRealisesThePlannedMomentumRate) {
