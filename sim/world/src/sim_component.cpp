@@ -142,6 +142,7 @@ void SimComponent::OnConfigure(const runtime::Params& p) {
   num_pending_grasps_ = 0;
   grasp_seq_ = 0;
   grasp_error_[0] = '\0';
+  last_error_printed_[0] = '\0';
   SetRate(0.0);  // own stepping thread
 }
 
