@@ -32,6 +32,29 @@ planner:
 run:
   duration: 2.5
   feedback: false          # feed-forward plant input; the 60 Hz LQ gains destabilise the plant at the throw
+  sim:
+    # On the full stack the ball starts in the simulated gripper (world `attached_to: ARM_EE`, a point-to-point
+    # constraint: the arm carries its weight and inertia) and the simulator lets go of it when the planner says so:
+    # the planner publishes the release on /alma/grasp_command once a plan puts no force on the ball at any node
+    # (docs/scenarios.md, "Ball throw"). The open-loop estimator estimates doors only: the ball's state (and the
+    # robot's) is the simulator's truth. Criteria on the simulator's truth: where the ball first touches the ground
+    # (the thesis shows the CIO ball on the target, fig. 3.10 (c), without a number; 0.15 m here), a release the
+    # planner chose (not at the start), and the robot standing.
+    estimator: ground_truth
+    # A sustained throw, not a kick: in its own model the planner throws with an impulse of 40-60 N within one
+    # 60 Hz node (its arm is kinematic, joint velocities jump between nodes); the real arm cannot follow it (elbow
+    # and wrist at their torque limits) and the ball left 0.3 m short. With a force weight of 0.5 the planner
+    # accelerates the ball with 5-9 N over 0.4 s (in its own model: landing error 0.034 m, release 0.99 s), the
+    # WBC feeds the planned joint accelerations forward (first-order hold of the planned joint velocities), and 3
+    # iterations per update let the plan re-converge from the measured ball (docs/scenarios.md, "Ball throw").
+    set:
+      - planner.weights.manipulation_force=0.5
+      - planner.iterations_per_update=3
+    params: {wbc: {joint_acceleration_feedforward: true}}
+    criteria:
+      - {name: landing_error_m, metric: landing_error, object: ball, threshold: 0.15}
+      - {name: release_time_s, metric: release_time, object: ball, threshold: 0.05, at_least: true}
+      - {name: base_height_min_m, metric: base_height_min, threshold: 0.3, at_least: true}
 criteria:
   - {name: landing_error_m, metric: landing_error, object: ball, threshold: 0.1}
   - {name: release_time_s, metric: release_time, object: ball, threshold: 0.05, at_least: true}
