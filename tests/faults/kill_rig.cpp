@@ -263,6 +263,15 @@ std::uint64_t KillRig::RunPacedUntil(std::uint64_t from, std::uint64_t max_steps
   return recovered() ? from + max_steps : 0;
 }
 
+bool KillRig::RunRealTime(std::uint64_t from, std::uint64_t to) {
+  for (std::uint64_t k = from; k < to; ++k) {
+    RunUntil(k + 1);
+    if (!WaitHolding(k + 1)) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  return true;
+}
+
 bool KillRig::WaitHolding(std::uint64_t step, std::chrono::milliseconds timeout) {
   std::unique_lock<std::mutex> lock(mutex_);
   return cv_.wait_for(lock, timeout, [&] { return holding_ == step; });

@@ -86,6 +86,10 @@ class KillRig {
   /// every peer has matched it), until `recovered()` holds or `max_steps` have passed. Returns the step at which it
   /// held (0: never).
   std::uint64_t RunPacedUntil(std::uint64_t from, std::uint64_t max_steps, const std::function<bool()>& recovered);
+  /// Steps from `from` to `to` one step at a time, at about real time (1 ms per step): a restarted process warms
+  /// up (discovery, first allocations, page faults) while the asynchronous estimator keeps up, as it does on the
+  /// robot, where the plant does not run ahead of the wall clock. False if a step is not reached.
+  bool RunRealTime(std::uint64_t from, std::uint64_t to);
   /// Waits until the monitor holds at `step` (every earlier step answered and recorded).
   bool WaitHolding(std::uint64_t step, std::chrono::milliseconds timeout = std::chrono::seconds(60));
   /// Waits until `process` has answered a lockstep step >= `step`.

@@ -156,6 +156,7 @@ TEST_F(Kill, Planner) {
               (unsigned long long)back, (unsigned long long)(back - end));
   ASSERT_GT(back, 0u) << "no plan from the restarted planner";
   const std::uint64_t resume_end = back + 300;
+  ASSERT_TRUE(rig.RunRealTime(back, back + 100));  // the restarted process warms up (Kill.Wbc)
   RunTo(resume_end);
   EXPECT_TRUE(rig.WaitStatus("sim", 0, end)) << "the drop is cleared";
   const auto after = rig.PlanSteps();
@@ -220,6 +221,10 @@ TEST_F(Kill, Wbc) {
   ASSERT_GT(first_new, 0u) << "no command from the restarted WBC";
   ASSERT_GT(first_active, 0u) << "the driver stays in damping";
   const std::uint64_t resume_end = tracking_at + 300;
+  // The restarted process is still warming up: 100 steps at about real time before the rig runs ahead of the wall
+  // clock again (in CI a free run right after the restart let the asynchronous estimator fall 2.5 ms behind, the
+  // WBC's state_max_age_s, about once in 7 runs; the WBC then damped, as it should for a stale state).
+  ASSERT_TRUE(rig.RunRealTime(tracking_at, tracking_at + 100));
   RunTo(resume_end);
   for (std::uint64_t k = first_new + 1; k < resume_end - 1; ++k) {
     EXPECT_FALSE(rig.Record(k).watchdog) << "step " << k << ": commands flow, the watchdog is off";
@@ -278,6 +283,7 @@ TEST_F(Kill, Estimator) {
               (unsigned long long)back, (unsigned long long)(back - end));
   ASSERT_GT(back, 0u) << "the WBC never tracks again";
   const std::uint64_t resume_end = back + 300;
+  ASSERT_TRUE(rig.RunRealTime(back, back + 100));  // the restarted process warms up (Kill.Wbc)
   RunTo(resume_end);
   EXPECT_GT(rig.LastRobotStateStep(), end);
   EXPECT_TRUE(rig.WaitStatus("sim", 0, end));
