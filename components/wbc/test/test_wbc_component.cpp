@@ -389,7 +389,6 @@ TEST(WbcComponent, StepAllocatesNothing) {
 TEST(WbcComponent, ConsumesTheRealPlannersPlan) {
   testkit::ShmGuard shm;
   Participant test_side("test", testkit::IsolatedTransport());
-  Publisher<msg::RobotState> state_pub(test_side, "/alma/robot_state", QosProfile::kState);
   Subscription<msg::JointCommand> cmd_sub(test_side, "/alma/joint_command", QosProfile::kCommand);
   Subscription<msg::MpcPlan> plan_sub(test_side, "/alma/mpc_plan", QosProfile::kPlan);
   std::mutex status_mutex;
@@ -406,6 +405,13 @@ TEST(WbcComponent, ConsumesTheRealPlannersPlan) {
   auto* wbc = dynamic_cast<WbcComponent*>(&host.Add({"wbc", "wbc", Params(), "<test>", ""}));
   ASSERT_NE(wbc, nullptr);
   host.Start();
+  // The state writer is created once the host's readers exist, and the test waits until both (planner, WBC) have
+  // matched it. Created before the host participant, it now and then (about 1 in 10 runs) never matched the
+  // readers of that second participant of the same process, while the reverse direction (plans) did (Fast DDS
+  // 2.9.1; docs/runtime.md).
+  Publisher<msg::RobotState> state_pub(test_side, "/alma/robot_state", QosProfile::kState);
+  ASSERT_TRUE(testkit::WaitUntil([&] { return state_pub.MatchedSubscriptions() >= 2; }, std::chrono::seconds(30)))
+      << "RobotState readers matched: " << state_pub.MatchedSubscriptions();
   const planner::Scenario s = planner::LoadScenario("door_push_arm");
   const planner::PlannerConfig c = planner::ResolveRobotDefaults(AlmaC(), s.planner);
   Eigen::VectorXd q = AlmaC().Neutral();
