@@ -5,6 +5,8 @@
 #include "alma/model/algorithms.hpp"
 #include "alma/testing/allocation_counter.hpp"
 
+#include "arm_jacobians.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -254,12 +256,7 @@ TEST(MultiObjectEstimator, TwoArmFramesPushingTogetherShareTheTorque) {
   doors.AddObject(Door(d));
   auto reference = Door(d);
   reference->SetContactGate(0.07);
-  Eigen::Matrix<double, 3, 6> Jee, Jel = Eigen::Matrix<double, 3, 6>::Zero();
-  Jee << 0.0, 0.55, 0.3, 0.0, 0.1, 0.0,  //
-      0.5, 0.0, 0.0, 0.2, 0.0, 0.05,     //
-      0.1, -0.2, 0.4, 0.3, 0.0, 0.1;
-  Jel.col(0) << 0.0, 0.32, 0.0;
-  Jel.col(1) << 0.31, 0.0, -0.32;
+  const Eigen::Matrix<double, 3, 6> Jee = test_jacobians::EndEffector(), Jel = test_jacobians::Elbow();
   const Vector3d f_ee(-12.0, 0.0, 0.0), f_el(-7.0, 0.0, 0.0);  // on the robot: the panel faces -x
   ASSERT_TRUE(SeesEveryDirection({Jee, Eigen::Matrix<double, 6, 1>::Zero(), true}));
   const Eigen::Matrix<double, 6, 1> tau = Jee.transpose() * f_ee + Jel.transpose() * f_el;

@@ -3,6 +3,8 @@
 #include "alma/testing/allocation_counter.hpp"
 #include "alma/estimator/object_estimator.hpp"
 
+#include "arm_jacobians.hpp"
+
 #include <gtest/gtest.h>
 
 #include <Eigen/Cholesky>
@@ -194,12 +196,7 @@ TEST(ForceEquation, SharedArmForcesSplitOneTorqueBetweenTwoFrames) {
   // End-effector and elbow push at once (fig. 3.12 (c)): one arm torque. The end-effector's Jacobian sees every
   // direction (a free force, here with a tangential part), the elbow's two shoulder columns do not (a push along
   // its direction).
-  Eigen::Matrix<double, 3, 6> Jee, Jel = Eigen::Matrix<double, 3, 6>::Zero();
-  Jee << 0.0, 0.55, 0.3, 0.0, 0.1, 0.0,  //
-      0.5, 0.0, 0.0, 0.2, 0.0, 0.05,     //
-      0.1, -0.2, 0.4, 0.3, 0.0, 0.1;
-  Jel.col(0) << 0.0, 0.32, 0.0;
-  Jel.col(1) << 0.31, 0.0, -0.32;
+  const Eigen::Matrix<double, 3, 6> Jee = test_jacobians::EndEffector(), Jel = test_jacobians::Elbow();
   const Vector3d d(-1.0, 0.0, 0.0), f_ee(-12.0, 2.0, 3.0);
   const Eigen::Matrix<double, 6, 1> tau = Jee.transpose() * f_ee + Jel.transpose() * (7.0 * d);
   const ForceEquation ee{Jee, tau, true}, elbow{Jel, tau, true};
