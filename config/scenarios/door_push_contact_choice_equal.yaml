@@ -1,9 +1,9 @@
 # Contact point choice at equal distance (thesis fig. 3.12 (c)): the candidates of
 # door_push_contact_choice_elbow, with the forearm folded down so that it is parallel to the panel and the
 # end-effector (2.5 cm sphere) is as far from the panel as the elbow (4.5 cm sphere), 0.3 m from the hinge as
-# well. Neither is the closer one: both push. A spring door (k 3) must be held at the target; the end-effector
-# opens it alone, and in the hold both push at once (the elbow joins after about 8 s), so the shares are taken over
-# the last 2 s of 10.
+# well. Neither is the closer one: the thesis has both push. A spring door (k 3) must be held at the target; the
+# shares are taken over the last 2 s of 10 (the hold). On this stack the end-effector opens and holds it alone
+# (docs/scenarios.md, session 8): the criteria fail.
 extends: door_push_contact_choice_elbow
 description: Push the door with end-effector and elbow together, both equally far from the panel
 robot:

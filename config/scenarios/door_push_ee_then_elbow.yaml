@@ -1,7 +1,8 @@
 # Contact switch from the end-effector to the elbow, on its own (thesis 3.2, fig. 3.4 (b)): the forearm hangs
-# parallel to the panel, the end-effector 1 cm nearer to it than the elbow. The end-effector opens the door; the
-# elbow, whose shoulder joints hold the push more cheaply than the folded forearm, then takes the contact and holds
-# the door at the target. No contact sequence is given: the planner's relaxed complementarity (2.11) decides.
+# parallel to the panel, the end-effector 1 cm nearer to it than the elbow. The end-effector opens the door; in
+# the thesis the elbow then takes the contact and holds the door at the target. No contact sequence is given: the
+# planner's relaxed complementarity (2.11) decides. On this stack the end-effector holds it alone
+# (docs/scenarios.md, session 8): the hold criterion fails.
 extends: door_push_elbow
 description: Push the door with end-effector and elbow; the contact moves from the end-effector to the elbow
 robot:
@@ -22,7 +23,7 @@ run:
       - planner.weights.penetration=1e6
       - planner.contact_radii=[0.025,0.045]
       - objects.door.position_weight=3000
-      - run.duration=10   # the takeover is gradual: the elbow starts to share the hold after about 6 s
+      - run.duration=10   # the hold: the last 2 s
     criteria:
       - {name: door_angle_error, metric: object_final_error, object: door, threshold: 0.1}
       - {name: door_estimate_error_rel, metric: estimate_error_max_rel, object: door, threshold: 0.15}

@@ -143,6 +143,9 @@ void EstimatorComponent::DeclareParams(runtime::ParamSchema& s) {
            "manipulation_frame");
   s.DoubleList("contact_gaps").Default(runtime::ParamValue(std::vector<double>{})).Range(0, 10)
       .Doc("contact gate per manipulation frame, m (empty: door.contact_gap for each)");
+  s.DoubleList("contact_radii").Default(runtime::ParamValue(std::vector<double>{})).Range(0, 1)
+      .Doc("sphere radius per manipulation frame, m: the door estimate keeps each sphere out of its panel "
+           "(non-penetration (2.13)); empty: no such bound");
   s.Double("manipulation_force_threshold").Default(e.manipulation_force_threshold).Range(0, 1e4).Doc("N");
   s.Double("manipulation_observer_gain").Default(e.manipulation_observer_gain).Range(0, 1e4)
       .Doc("1/s, momentum observer of the arm's external torques (0: quasi-static)");
@@ -229,18 +232,24 @@ void EstimatorComponent::OnConfigure(const runtime::Params& p) {
     }
   }
 
-  // Contact gate per manipulation frame.
+  // Contact gate and sphere radius per manipulation frame.
+  std::vector<std::string> frame_names;
+  for (int k = 0; k < frames; ++k) frame_names.push_back(estimator_->manipulation_frame_name(k));
+  auto one_per_frame = [&](const char* key, const std::vector<double>& values) {
+    if (values.size() == static_cast<std::size_t>(frames)) return;
+    throw std::invalid_argument(std::string("estimator parameter '") + key +
+                                "': expected one value per manipulation frame (" + std::to_string(frames) + ": " +
+                                JoinNames(frame_names) + "), got " + std::to_string(values.size()));
+  };
   std::vector<double> gaps = p.Get<std::vector<double>>("contact_gaps");
   if (gaps.empty()) gaps.assign(static_cast<std::size_t>(frames), p.Get<double>("door.contact_gap"));
-  if (gaps.size() != static_cast<std::size_t>(frames)) {
-    std::vector<std::string> names;
-    for (int k = 0; k < frames; ++k) names.push_back(estimator_->manipulation_frame_name(k));
-    throw std::invalid_argument("estimator parameter 'contact_gaps': expected one gap per manipulation frame (" +
-                                std::to_string(frames) + ": " + JoinNames(names) + "), got " +
-                                std::to_string(gaps.size()));
-  }
+  one_per_frame("contact_gaps", gaps);
+  const std::vector<double> radii = p.Get<std::vector<double>>("contact_radii");
+  if (!radii.empty()) one_per_frame("contact_radii", radii);
   std::vector<MultiObjectEstimator::FrameGate> gates(static_cast<std::size_t>(frames));
-  for (int k = 0; k < frames; ++k) gates[k] = {estimator_->manipulation_kind(k), gaps[k]};
+  for (int k = 0; k < frames; ++k) {
+    gates[k] = {estimator_->manipulation_kind(k), gaps[k], radii.empty() ? -1.0 : radii[k]};  // -1: no bound
+  }
 
   // Doors: every (or every named) door of the world file, or the single door.* door.
   doors_.reset();

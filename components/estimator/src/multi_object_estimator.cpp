@@ -20,6 +20,9 @@ MultiObjectEstimator::MultiObjectEstimator(const std::vector<FrameGate>& frames)
       throw std::invalid_argument("MultiObjectEstimator: frame " + std::to_string(k) +
                                   ": contact gate must be a finite number >= 0");
     }
+    if (!std::isfinite(frames[k].radius)) {
+      throw std::invalid_argument("MultiObjectEstimator: frame " + std::to_string(k) + ": radius must be finite");
+    }
     frames_[k] = frames[k];
   }
   objects_.reserve(kMaxObjects);
@@ -108,7 +111,7 @@ EstimatorStatus MultiObjectEstimator::Step(const ManipulationContact* frames, in
     int n = 0;
     for (int k = 0; k < count; ++k) {
       const bool arm = frames_[k].kind == ManipulationFrameKind::kArm;
-      if (arm ? arm_object_[k] != i : !frames[k].contact) continue;
+      if (arm ? arm_object_[k] != i : !frames[k].contact || frames[k].ground_contact) continue;
       contacts_[n].position = frames[k].position;
       contacts_[n].velocity = frames[k].velocity;
       contacts_[n].force = arm_force_[k];  // on the robot, as the object models expect (Q = -J_o^T f, (2.18))
@@ -125,6 +128,13 @@ EstimatorStatus MultiObjectEstimator::Step(const ManipulationContact* frames, in
     acting_[i] = 0;
     for (int c = 0; c < n; ++c) {
       if (objects_[i]->ContactActed(c)) acting_[i] |= 1u << frame_of_[c];
+    }
+    bounding_[i] = 0;
+    for (int k = 0; k < count; ++k) {
+      if (frames_[k].radius >= 0.0 &&
+          objects_[i]->KeepOutOfPanel(frames[k].position, frames[k].velocity, frames_[k].radius)) {
+        bounding_[i] |= 1u << k;
+      }
     }
   }
   return result;

@@ -6,6 +6,7 @@
 
 #include <Eigen/Cholesky>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <limits>
@@ -161,6 +162,53 @@ double ObjectEstimator::ContactGap(const planner::ContactKinematics& contact) {
   double gap = 0.0;
   if (!contact.position.allFinite() || !GeometricGap(contact, gap)) return std::numeric_limits<double>::infinity();
   return gap;
+}
+
+planner::PairQuantities::RowN ObjectEstimator::GapJacobian() const {
+  planner::PairQuantities::RowN g = pair_.dgap_dq;
+  if (mirrored_) g -= 2.0 * pair_.dframe_dq.row(1);  // gap - 2 y
+  return g;
+}
+
+bool ObjectEstimator::KeepOutOfPanel(const Eigen::Vector3d& position, const Eigen::Vector3d& velocity, double radius) {
+  if (!model_->HasContactFrame() || !position.allFinite() || !velocity.allFinite() || !std::isfinite(radius) ||
+      radius < 0.0) {
+    return false;
+  }
+  sphere_.position = position;
+  sphere_.velocity = velocity;
+  sphere_.force.setZero();
+  constexpr double kTolerance = 1e-6;  // m
+  bool moved = false;
+  double gap = 0.0, turned = 0.0;
+  for (int iteration = 0; iteration < 4; ++iteration) {
+    if (!GeometricGap(sphere_, gap)) break;  // off the panel or on its other side
+    const double depth = radius - gap;       // phi >= r (2.13)
+    if (!(depth > kTolerance)) break;
+    const planner::PairQuantities::RowN g = GapJacobian();
+    // Near the hinge the gap hardly depends on the angle (d phi / d theta is the lever): a sphere there says little
+    // about the door, and a Newton step would turn it far.
+    if (!(g.norm() >= kMinLever)) break;
+    const double step = std::min(depth / g.norm(), kMaxStep - turned);  // minimum-norm step to gap = r
+    if (!(step > 0.0)) break;
+    qs_ = q_ + (step / g.norm()) * g.transpose();
+    turned += step;
+    if (!qs_.allFinite()) break;
+    q_ = qs_;
+    moved = true;
+  }
+  if (!moved || !GeometricGap(sphere_, gap)) return moved;
+  // The panel touches the sphere and does not move into it: the part of the object's own velocity that closes the
+  // gap goes (d phi / d q v >= 0, an inelastic contact). The sphere's velocity is not given to the panel: a swinging
+  // foot that meets a door stops on it, it does not throw it (the position step follows a pushing sphere).
+  const planner::PairQuantities::RowN g = GapJacobian();
+  const double closing = g.dot(v_);
+  const double gg = g.squaredNorm();
+  if (closing < 0.0 && gg > 1e-12) {
+    vs_ = v_ - (closing / gg) * g.transpose();
+    if (vs_.allFinite()) v_ = vs_;
+  }
+  return true;
 }
 
 Eigen::Vector3d ObjectEstimator::PushDirection(const Eigen::Vector3d& velocity) const {

@@ -256,6 +256,7 @@ EstimatorStatus StateEstimator::Update(const ImuSample& imu, const JointSample& 
     c.force = manip_force[k];
     c.force_equation = manip_equation[k];
     c.contact = manip_force[k].norm() > params_.manipulation_force_threshold;
+    c.ground_contact = manipulation_foot_[k] >= 0 && flags[manipulation_foot_[k]];
   }
   if (manipulation_count_ > 0) {
     const ManipulationContact& first = state_.manipulation[0];

@@ -249,8 +249,10 @@ std::string WriteTwoDoorWorld(const Standing& s, const std::string& tag) {
 
 /// Runs the estimator on `world` with the end effector and the left-front foot as manipulation frames, the
 /// standing robot pushing with `ee_force` / `lf_push`, until `done` holds for the published ObjectState.
+/// `lf_lifted`: the left-front foot is off the ground (schedule [0, 1, 1, 1]; its leg carries only `lf_push`): a
+/// stance foot's force is the ground's and does not push a door (docs/estimator.md).
 msg::ObjectState RunTwoDoors(const std::string& world, const Vector3d& ee_force, const Vector3d& lf_push,
-                             const std::function<bool(const msg::ObjectState&)>& done) {
+                             const std::function<bool(const msg::ObjectState&)>& done, bool lf_lifted = false) {
   testkit::ShmGuard shm;
   const Standing s = MakeStanding();
   Participant test_side("test", testkit::IsolatedTransport());
@@ -263,6 +265,9 @@ msg::ObjectState RunTwoDoors(const std::string& world, const Vector3d& ee_force,
       "rate_hz: 400\nground_height: 0.03\nconvergence_updates: 10\n"
       "manipulation_frames: [ARM_EE, LF_FOOT]\ncontact_gaps: [0.045, 0.05]");
   params["world"] = world;
+  if (lf_lifted) params["contact"] = YAML::Load("[0, 1, 1, 1]");
+  const Vector3d lf_force =
+      lf_lifted ? Vector3d(lf_push - Vector3d(0.0, 0.0, 0.25 * s.model->total_mass() * 9.81)) : lf_push;
   host.Add({"estimator", "estimator", params, "<test>", ""});
   host.Start();
   msg::ObjectState os{};
@@ -271,7 +276,7 @@ msg::ObjectState RunTwoDoors(const std::string& world, const Vector3d& ee_force,
   msg::JointState js{};
   uint64_t k = 0;
   EXPECT_TRUE(testkit::WaitUntil([&] {
-    FillSensors(s, ee_force, k++, imu, js, lf_push);
+    FillSensors(s, ee_force, k++, imu, js, lf_force);
     js_pub.Publish(js);
     imu_pub.Publish(imu);
     return obj_sub.Latest(os) && done(os);
@@ -306,11 +311,11 @@ TEST(EstimatorComponent, EveryWorldDoorFollowsItsOwnPusher) {
   check_entries(arm);
   EXPECT_LT(arm.objects()[0].v()[0], 0.0);
   EXPECT_NEAR(arm.objects()[1].q()[0], 0.0, 1e-9);  // the standing foot's vertical force does not push the panel
-  // The left-front foot pushes the low door (+x, robot on its +y_O side: the angle increases).
+  // The lifted left-front foot pushes the low door (+x, robot on its +y_O side: the angle increases).
   const msg::ObjectState foot = RunTwoDoors(world, Vector3d::Zero(), Vector3d(-20.0, 0.0, 0.0),
                                             [](const msg::ObjectState& os) {
                                               return os.count() == 2 && os.objects()[1].q()[0] > 0.01;
-                                            });
+                                            }, true);
   check_entries(foot);
   EXPECT_GT(foot.objects()[1].v()[0], 0.0);
   EXPECT_EQ(foot.objects()[0].q()[0], 0.0);
@@ -373,6 +378,11 @@ TEST(EstimatorComponent, BadManipulationFrameAndDoorParametersFailConfigure) {
   EXPECT_FALSE(c.Configure(YAML::Load("manipulation_frames: [ARM_EE, LF_FOOT]\ncontact_gaps: [0.045]"), "<test>"));
   EXPECT_NE(c.LastError().find("contact_gaps"), std::string::npos) << c.LastError();
   EXPECT_NE(c.LastError().find("ARM_EE, LF_FOOT"), std::string::npos) << c.LastError();
+  EXPECT_FALSE(c.Configure(YAML::Load("manipulation_frames: [ARM_EE, LF_FOOT]\ncontact_radii: [0.025, 0.03, 0.1]"),
+                           "<test>"));
+  EXPECT_NE(c.LastError().find("contact_radii"), std::string::npos) << c.LastError();
+  EXPECT_FALSE(c.Configure(YAML::Load("manipulation_frames: [ARM_EE]\ncontact_radii: [-0.1]"), "<test>"));
+  EXPECT_NE(c.LastError().find("contact_radii"), std::string::npos) << c.LastError();
   const std::string world = WriteTwoDoorWorld(MakeStanding(), "bad_params");
   YAML::Node unknown_door = YAML::Load("doors: [tall, garage]");
   unknown_door["world"] = world;

@@ -330,6 +330,48 @@ TEST(MultiObjectEstimator, EachDoorFollowsItsOwnPusher) {
   EXPECT_EQ(second.ActingFrames(0), 0u);
 }
 
+// A stance foot carries the ground's force, whose friction part its leg cannot tell from a push: it does not push
+// the door. Its sphere still bounds the door: a spring door that closes on it is held where the foot is, and a
+// kick whose force the leg misses still opens the door to the foot.
+TEST(MultiObjectEstimator, StanceFootHoldsTheDoorButDoesNotPushIt) {
+  planner::DoorParameters low = DoorFacingTheRobotAt(Vector3d(0.45, 0.0, 0.1));
+  low.stiffness = 20.0;
+  low.rest_angle = -0.2;  // the spring closes the door towards the robot
+  const double radius = 0.03;
+  auto make = [&](double sphere) {
+    auto doors = std::make_unique<MultiObjectEstimator>(std::vector<FrameGate>{
+        {ManipulationFrameKind::kArm, 0.045, 0.025}, {ManipulationFrameKind::kFoot, 0.05, sphere}});
+    doors->AddObject(Door(low));
+    return doors;
+  };
+  // The foot stands touching the closed panel (centre one radius off it) with ground friction along the normal.
+  std::array<ManipulationContact, 2> frames{{At(Vector3d(0.0, 0.0, 0.8), Vector3d::Zero()),
+                                             At(Vector3d(0.45 - radius, 0.0, 0.1), Vector3d(-20.0, 0.0, 150.0))}};
+  frames[1].ground_contact = true;
+  auto held = make(radius), unbounded = make(-1.0);
+  for (int k = 0; k < 400; ++k) {
+    ASSERT_EQ(held->Step(frames.data(), 2), EstimatorStatus::kOk);
+    ASSERT_EQ(unbounded->Step(frames.data(), 2), EstimatorStatus::kOk);
+  }
+  EXPECT_EQ(held->ActingFrames(0), 0u) << "a stance foot does not push";
+  EXPECT_EQ(held->BoundingFrames(0), 1u << 1) << "it holds the spring door";
+  EXPECT_NEAR(held->object(0).q()[0], 0.0, 1e-6);
+  EXPECT_LT(unbounded->object(0).q()[0], -0.05) << "without the bound the spring closes the door through the foot";
+  // The foot swings 5 mm into the panel and its leg reads no force: the door opens until it touches the foot.
+  frames[1] = At(Vector3d(0.45 - radius + 0.005, 0.0, 0.15), Vector3d::Zero());
+  ASSERT_EQ(held->Step(frames.data(), 2), EstimatorStatus::kOk);
+  const planner::ContactKinematics foot{frames[1].position, Vector3d::Zero(), Vector3d::Zero()};
+  EXPECT_NEAR(held->object(0).ContactGap(foot), radius, 1e-6);
+  EXPECT_GT(held->object(0).q()[0], 0.005 / 0.45 * 0.9);
+  // The same foot off the ground pushes with its force.
+  frames[1] = At(Vector3d(0.45 - radius, 0.0, 0.15), Vector3d(-20.0, 0.0, 0.0));
+  auto pushed = make(radius);
+  ASSERT_EQ(pushed->Step(frames.data(), 2), EstimatorStatus::kOk);
+  EXPECT_EQ(pushed->ActingFrames(0), 1u << 1);
+  EXPECT_THROW(MultiObjectEstimator({{ManipulationFrameKind::kFoot, 0.05, std::numeric_limits<double>::infinity()}}),
+               std::invalid_argument);
+}
+
 TEST(MultiObjectEstimator, PerContactGatesAndBadInput) {
   const planner::DoorParameters d = DoorFacingTheRobotAt(Vector3d(0.7, 0.0, 0.8));
   auto door = Door(d);
@@ -360,7 +402,7 @@ TEST(MultiObjectEstimator, PerContactGatesAndBadInput) {
 }
 
 TEST(MultiObjectEstimator, StepDoesNotAllocate) {
-  MultiObjectEstimator doors({{ManipulationFrameKind::kArm, 0.045},
+  MultiObjectEstimator doors({{ManipulationFrameKind::kArm, 0.045, 0.025},  // inside door 0: bounds it
                               {ManipulationFrameKind::kArm, 0.045},
                               {ManipulationFrameKind::kFoot, 0.05}});
   doors.AddObject(Door(DoorFacingTheRobotAt(Vector3d(0.7, 0.0, 0.8))));
@@ -369,6 +411,7 @@ TEST(MultiObjectEstimator, StepDoesNotAllocate) {
   const std::array<ManipulationContact, 3> frames{
       {At(Vector3d(0.69, 0.0, 0.8), push), At(Vector3d(0.42, 1.4, 0.3), push), At(Vector3d(0.45, 1.6, 0.1), push)}};
   ASSERT_EQ(doors.Step(frames.data(), 3), EstimatorStatus::kOk);
+  EXPECT_EQ(doors.BoundingFrames(0), 1u << 0);  // the end effector's sphere was 1.5 cm inside door 0
   alma::testing::StartCountingAllocations();
   for (int k = 0; k < 100; ++k) doors.Step(frames.data(), 3);
   EXPECT_EQ(alma::testing::StopCountingAllocations(), 0u);

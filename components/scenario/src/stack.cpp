@@ -376,15 +376,21 @@ YAML::Node MakeLaunch(const planner::Scenario& s, const std::vector<std::string>
     // frames' forces from the arm torques, a foot's from its leg torques (docs/estimator.md). A frame counts as a
     // contact while it is within its radius (planner.contact_radii; defaults: the 2.5 cm ARM_EE sphere, the 3 cm
     // feet, the 4.5 cm upper arm at ARM_ELBOW) + 2 cm of a panel.
-    YAML::Node contact_frames(YAML::NodeType::Sequence), gaps(YAML::NodeType::Sequence), door_ids(YAML::NodeType::Sequence);
+    YAML::Node contact_frames(YAML::NodeType::Sequence), gaps(YAML::NodeType::Sequence), radii(YAML::NodeType::Sequence),
+        door_ids(YAML::NodeType::Sequence);
     for (size_t i = 0; i < s.planner.manipulation_frames.size(); ++i) {
       const std::string& f = s.planner.manipulation_frames[i];
       const double fallback = f == "ARM_ELBOW" ? 0.045 : f.size() > 5 && f.compare(f.size() - 5, 5, "_FOOT") == 0 ? 0.03 : 0.025;
+      const double radius = i < s.planner.manipulation_radii.size() ? s.planner.manipulation_radii[i] : fallback;
       contact_frames.push_back(f);
-      gaps.push_back((i < s.planner.manipulation_radii.size() ? s.planner.manipulation_radii[i] : fallback) + 0.02);
+      gaps.push_back(radius + 0.02);
+      radii.push_back(radius);
     }
     e["manipulation_frames"] = contact_frames;
     e["contact_gaps"] = gaps;
+    // The same spheres bound the door estimate: no frame is inside a panel (non-penetration (2.13), the force
+    // estimate lags a kick and cannot tell a stance foot's ground friction from a push; docs/estimator.md).
+    e["contact_radii"] = radii;
     int n_doors = 0;
     for (const auto& o : s.planner.objects)
       if (o.kind == planner::ObjectKind::kDoor) ++n_doors, door_ids.push_back(o.id);

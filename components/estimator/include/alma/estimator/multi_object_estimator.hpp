@@ -7,7 +7,11 @@
 /// it). Each arm frame acts on the object nearest to it whose gate it passes; when several are in a gate their
 /// pushes are solved together from that torque (SharedArmForces; only the nearest acts if one of the objects is
 /// not a panel), so that a push is never counted twice. A foot's force is its own leg's, so every foot acts on every
-/// object whose gate it passes. A frame acts only while its contact flag is set (|f| above the threshold).
+/// object whose gate it passes. A frame acts only while its contact flag is set (|f| above the threshold), a foot
+/// only while it is not in stance (its leg then carries the ground's force, whose friction part a leg's three
+/// torques cannot tell from a push). After the force step every frame with a radius bounds every door from below
+/// by non-penetration (ObjectEstimator::KeepOutOfPanel): a stance foot holds a spring door, a kick the force
+/// estimate under-reads still opens it.
 /// Capacity is fixed at construction; Step() allocates nothing and throws nothing.
 #include "alma/estimator/object_estimator.hpp"
 #include "alma/estimator/state_estimator.hpp"
@@ -27,9 +31,10 @@ class MultiObjectEstimator {
   struct FrameGate {
     ManipulationFrameKind kind = ManipulationFrameKind::kArm;
     double max_gap = 0.03;
+    double radius = -1.0;  ///< its sphere [m], kept out of door panels (KeepOutOfPanel); < 0: no bound
   };
 
-  /// At most kMaxManipulationFrames frames, gates finite and >= 0; throws std::invalid_argument otherwise.
+  /// At most kMaxManipulationFrames frames, gates finite and >= 0, radii finite; throws std::invalid_argument otherwise.
   explicit MultiObjectEstimator(const std::vector<FrameGate>& frames);
 
   /// Adds an object (at most kMaxObjects; throws std::invalid_argument on a null or a full set). Its own
@@ -47,12 +52,15 @@ class MultiObjectEstimator {
   int FrameCount() const { return frame_count_; }
   /// Frames that acted on object i in the last Step (bit k: frame k), after its gate.
   std::uint32_t ActingFrames(int i) const { return acting_[i]; }
+  /// Frames whose sphere moved object i's estimate out of its panel in the last Step (bit k: frame k).
+  std::uint32_t BoundingFrames(int i) const { return bounding_[i]; }
 
  private:
   int frame_count_ = 0;
   std::array<FrameGate, kMaxManipulationFrames> frames_{};
   std::vector<std::unique_ptr<ObjectEstimator>> objects_;  ///< reserved for kMaxObjects
   std::array<std::uint32_t, kMaxObjects> acting_{};
+  std::array<std::uint32_t, kMaxObjects> bounding_{};
   std::array<planner::ContactKinematics, kMaxManipulationFrames> contacts_;  ///< per object: the frames passed on
   std::array<double, kMaxManipulationFrames> gaps_{};
   std::array<ForceEquation, kMaxManipulationFrames> equations_{};

@@ -74,6 +74,7 @@ struct ManipulationContact {
   Eigen::Vector3d velocity = Eigen::Vector3d::Zero();
   Eigen::Vector3d force = Eigen::Vector3d::Zero();
   bool contact = false;  ///< |force| > manipulation_force_threshold
+  bool ground_contact = false;  ///< feet: in stance (the filter's contact flag), `force` is mostly the ground's
   /// Arm frames: A = J J^T, b = J tau_ext of which `force` is the minimum-norm solution (ForceEquation); invalid
   /// for feet, whose leg sees all three force components.
   ForceEquation force_equation;
