@@ -1,9 +1,9 @@
 # Contact point choice at equal distance (thesis fig. 3.12 (c)): the candidates of
 # door_push_contact_choice_elbow, with the forearm folded down so that it is parallel to the panel and the
 # end-effector (2.5 cm sphere) is as far from the panel as the elbow (4.5 cm sphere), 0.3 m from the hinge as
-# well. Neither is the closer one: the thesis has both push. A spring door (k 3) must be held at the target; the
-# shares are taken over the last 2 s of 10 (the hold). On this stack the end-effector opens and holds it alone
-# (docs/scenarios.md, session 8): the criteria fail.
+# well. Neither is the closer one: both push. A spring door (k 3) must be held at the target; the end-effector
+# opens it, the elbow comes to the panel by the shoulder during the hold and then both push (equal weights: about
+# half each), so the shares are taken over the last 2 s of 10.
 extends: door_push_contact_choice_elbow
 description: Push the door with end-effector and elbow together, both equally far from the panel
 robot:
@@ -19,7 +19,8 @@ run:
       - objects.door.target_speed=0.6
       - objects.door.target_settle_time=1.0
       - objects.door.target_start_time=0.5
-      - planner.weights.arm_joint_velocity=30
+      - planner.weights.arm_joint_velocity=10  # (30 elsewhere) the elbow reaches the panel by the shoulder, which
+                                                # moves the whole arm: at 30 it crept there in 9 s (planner model)
       - planner.weights.penetration=1e6
       - planner.contact_radii=[0.025,0.045,0.03]
       - objects.door.position_weight=3000

@@ -41,11 +41,17 @@ runs:
   - {id: contact_point_choice_equal_k4_t0.25, scenario: door_push_contact_choice_equal,
      set: [objects.door.stiffness=4, "objects.door.target=[0.25]"],
      experiment: "fig. 3.12 (c): the same, k = 4, 0.25 rad (not in the file)"}
+  - {id: contact_point_choice_equal_k2_d3, scenario: door_push_contact_choice_equal,
+     set: [objects.door.stiffness=2, objects.door.damping=3],
+     experiment: "fig. 3.12 (c): the same, k = 2, d = 3 (not in the file)"}
   - {id: door_push_ee_then_elbow, scenario: door_push_ee_then_elbow,
      experiment: "3.2, fig. 3.4 (b): forearm parallel to the panel; the end-effector opens, the elbow holds"}
   - {id: door_push_ee_then_elbow_k2_d3, scenario: door_push_ee_then_elbow,
      set: [objects.door.stiffness=2, objects.door.damping=3],
      experiment: "3.2, fig. 3.4 (b): the same, k = 2, d = 3 (not in the file)"}
+  - {id: door_push_ee_then_elbow_k5_t0.35, scenario: door_push_ee_then_elbow,
+     set: [objects.door.stiffness=5, "objects.door.target=[0.35]"],
+     experiment: "3.2, fig. 3.4 (b): the same, k = 5, 0.35 rad (not in the file)"}
   - {id: door_push_paw_up_foot, scenario: door_push_paw_up_foot, fast: true,
      experiment: "fig. 3.1 (b), 3.7 (d)-(f): left-front foot in paw-up"}
   - {id: door_push_paw_up_foot_k3_d2_t0.4, scenario: door_push_paw_up_foot,
