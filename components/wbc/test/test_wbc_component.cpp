@@ -341,7 +341,12 @@ TEST(WbcComponent, StepAllocatesNothing) {
   Subscription<msg::MpcPlan> plan_echo(test_side, "/alma/mpc_plan", QosProfile::kPlan);
   Participant host_side("host", testkit::IsolatedTransport());
   WbcComponent wbc(ComponentContext{"wbc", "wbc", &host_side});
-  ASSERT_TRUE(wbc.Configure(Params(), "<test>")) << wbc.LastError();
+  // The plan hold is wall-clock time here: a trial is about 35 ms, but the asynchronous plan writer can miss the
+  // component's reader for a few trials in a slow moment; 0.45 s (below plan_timeout_s) keeps such a moment from
+  // reading as a lost planner (one CI run saw kPlanLost with the default 0.2 s).
+  YAML::Node params = Params();
+  params["plan_hold_s"] = 0.45;
+  ASSERT_TRUE(wbc.Configure(params, "<test>")) << wbc.LastError();
   ASSERT_TRUE(wbc.Activate()) << wbc.LastError();
   const Eigen::VectorXd q = StandingQ();
   const msg::RobotState rs = StandingState(q);
