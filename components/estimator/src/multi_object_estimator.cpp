@@ -132,7 +132,7 @@ EstimatorStatus MultiObjectEstimator::Step(const ManipulationContact* frames, in
     bounding_[i] = 0;
     for (int k = 0; k < count; ++k) {
       if (frames_[k].radius >= 0.0 &&
-          objects_[i]->KeepOutOfPanel(frames[k].position, frames[k].velocity, frames_[k].radius)) {
+          objects_[i]->KeepOutOfPanel(frames[k].position, frames_[k].radius)) {
         bounding_[i] |= 1u << k;
       }
     }

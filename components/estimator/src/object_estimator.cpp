@@ -170,13 +170,10 @@ planner::PairQuantities::RowN ObjectEstimator::GapJacobian() const {
   return g;
 }
 
-bool ObjectEstimator::KeepOutOfPanel(const Eigen::Vector3d& position, const Eigen::Vector3d& velocity, double radius) {
-  if (!model_->HasContactFrame() || !position.allFinite() || !velocity.allFinite() || !std::isfinite(radius) ||
-      radius < 0.0) {
-    return false;
-  }
+bool ObjectEstimator::KeepOutOfPanel(const Eigen::Vector3d& position, double radius) {
+  if (!model_->HasContactFrame() || !position.allFinite() || !std::isfinite(radius) || radius < 0.0) return false;
   sphere_.position = position;
-  sphere_.velocity = velocity;
+  sphere_.velocity.setZero();  // the gap only
   sphere_.force.setZero();
   constexpr double kTolerance = 1e-6;  // m
   bool moved = false;

@@ -286,7 +286,7 @@ TEST(ObjectEstimator, SphereInsideThePanelOpensTheDoorUntilItTouches) {
   const Vector3d up(0.0, 0.0, 0.5);
   // The sphere's centre 2 cm off the +y_O face: 1 cm deep. Touching means the panel turns by about 0.01 / 0.6.
   const Vector3d centre = p.hinge_position + 0.6 * x_o + (0.5 * p.thickness + 0.02) * y_o + up;
-  EXPECT_TRUE(est.KeepOutOfPanel(centre, Vector3d::Zero(), radius));
+  EXPECT_TRUE(est.KeepOutOfPanel(centre, radius));
   const planner::ContactKinematics touching{centre, Vector3d::Zero(), Vector3d::Zero()};
   EXPECT_NEAR(est.ContactGap(touching), radius, 1e-6);
   EXPECT_NEAR(est.q()[0] - p.rest_angle, std::asin(0.01 / 0.6), 1e-3);
@@ -294,37 +294,36 @@ TEST(ObjectEstimator, SphereInsideThePanelOpensTheDoorUntilItTouches) {
   // Touching, not deeper: nothing moves, an opening velocity stays.
   const Vec opened = est.q();
   est.Reset(opened, Scalar(0.4));
-  EXPECT_FALSE(est.KeepOutOfPanel(centre, Vector3d(-1.0, 0.0, 0.0), radius));
+  EXPECT_FALSE(est.KeepOutOfPanel(centre, radius));
   EXPECT_EQ(est.q()[0], opened[0]);
   EXPECT_EQ(est.v()[0], 0.4);
   // A sphere beyond the free edge, past the panel's mid-plane (the other side) or with bad input bounds nothing.
   est.Reset(Scalar(p.rest_angle), Scalar(0.0));
-  EXPECT_FALSE(est.KeepOutOfPanel(p.hinge_position + 1.0 * x_o + up, Vector3d::Zero(), radius));
-  EXPECT_FALSE(est.KeepOutOfPanel(p.hinge_position + 0.6 * x_o - 0.005 * y_o + up, Vector3d::Zero(), radius));
-  EXPECT_FALSE(est.KeepOutOfPanel(centre, Vector3d::Zero(), std::numeric_limits<double>::quiet_NaN()));
-  EXPECT_FALSE(est.KeepOutOfPanel(centre, Vector3d::Zero(), -0.01));
+  EXPECT_FALSE(est.KeepOutOfPanel(p.hinge_position + 1.0 * x_o + up, radius));
+  EXPECT_FALSE(est.KeepOutOfPanel(p.hinge_position + 0.6 * x_o - 0.005 * y_o + up, radius));
+  EXPECT_FALSE(est.KeepOutOfPanel(centre, std::numeric_limits<double>::quiet_NaN()));
+  EXPECT_FALSE(est.KeepOutOfPanel(centre, -0.01));
   EXPECT_EQ(est.q()[0], p.rest_angle);
   // Near the hinge (lever below kMinLever) a sphere says little about the angle: no bound.
-  EXPECT_FALSE(est.KeepOutOfPanel(p.hinge_position + 0.05 * x_o + up, Vector3d::Zero(), radius));
+  EXPECT_FALSE(est.KeepOutOfPanel(p.hinge_position + 0.05 * x_o + up, radius));
   EXPECT_EQ(est.q()[0], p.rest_angle);
   // A sphere 6.5 cm deep (an outlier: the spheres move little per step) turns the door by kMaxStep only.
-  EXPECT_TRUE(est.KeepOutOfPanel(p.hinge_position + 0.6 * x_o + 0.005 * y_o + up, Vector3d::Zero(), 0.05));
+  EXPECT_TRUE(est.KeepOutOfPanel(p.hinge_position + 0.6 * x_o + 0.005 * y_o + up, 0.05));
   EXPECT_NEAR(est.q()[0] - p.rest_angle, ObjectEstimator::kMaxStep, 1e-12);
   est.Reset(Scalar(p.rest_angle), Scalar(0.0));
   // The mirrored side: a sphere in the -y_O face opens the door the other way.
   est.SetMirroredContactSide(true);
-  EXPECT_TRUE(est.KeepOutOfPanel(p.hinge_position + 0.6 * x_o - (0.5 * p.thickness + 0.02) * y_o + up,
-                                 Vector3d::Zero(), radius));
+  EXPECT_TRUE(est.KeepOutOfPanel(p.hinge_position + 0.6 * x_o - (0.5 * p.thickness + 0.02) * y_o + up, radius));
   EXPECT_NEAR(est.q()[0] - p.rest_angle, -std::asin(0.01 / 0.6), 1e-3);
   // Not a door: no panel.
   ObjectEstimator ball(planner::MakeBall(planner::BallParameters{}), 0.01);
-  EXPECT_FALSE(ball.KeepOutOfPanel(Vector3d::Zero(), Vector3d::Zero(), radius));
+  EXPECT_FALSE(ball.KeepOutOfPanel(Vector3d::Zero(), radius));
   // No allocation.
   est.SetMirroredContactSide(false);
   alma::testing::StartCountingAllocations();
   for (int k = 0; k < 100; ++k) {
     est.Reset(Scalar(p.rest_angle), Scalar(-0.3));
-    est.KeepOutOfPanel(centre, Vector3d::Zero(), radius);
+    est.KeepOutOfPanel(centre, radius);
   }
   EXPECT_EQ(alma::testing::StopCountingAllocations(), 0u);
 }

@@ -60,14 +60,14 @@ class ObjectEstimator {
   /// panel's normal towards the robot, tilted by the friction (SetContactFriction) against the contact velocity's
   /// sliding part. The part of an arm force its Jacobian does not see is resolved along it (ForceEquation).
   Eigen::Vector3d ForceDirection(const planner::ContactKinematics& contact);
-  /// Non-penetration (2.13) as a measurement: a robot sphere (centre `position`, velocity `velocity`, `radius`) on
+  /// Non-penetration (2.13) as a measurement: a robot sphere (centre `position`, `radius`) on
   /// the robot's side of a door panel cannot be inside it, so the door is at least as open as that sphere puts it.
   /// When the sphere is deeper than `radius` in the estimated panel, the state moves (minimum norm, Newton on the
   /// gap) until the gap equals the radius, and the object's velocity loses its part that closes the gap (the panel
   /// does not move into the sphere; the sphere's own velocity is not given to it). A force estimate that lags a kick, or a stance foot holding a spring door, are bounded by
   /// where the limb is. Doors only (false otherwise, or when the sphere is off the panel, on the other side, or
   /// not deeper than its radius); returns whether the state moved. Does not allocate.
-  bool KeepOutOfPanel(const Eigen::Vector3d& position, const Eigen::Vector3d& velocity, double radius);
+  bool KeepOutOfPanel(const Eigen::Vector3d& position, double radius);
   /// KeepOutOfPanel ignores a sphere closer to the hinge than this lever [m] (d gap / d theta), and turns the door
   /// by at most kMaxStep [rad] per call (the spheres move a little per estimator step; a larger jump is an outlier).
   static constexpr double kMinLever = 0.1;
@@ -103,8 +103,8 @@ class ObjectEstimator {
   double max_gap_ = std::numeric_limits<double>::infinity();
   bool mirrored_ = false;
   double friction_ = 0.0;
-  planner::ContactKinematics normal_contact_;
-  planner::ContactKinematics sphere_;  ///< KeepOutOfPanel's point  ///< a planar contact with its force reduced to the pushing normal part
+  planner::ContactKinematics normal_contact_;  ///< a planar contact with its force reduced to the pushing normal part
+  planner::ContactKinematics sphere_;          ///< KeepOutOfPanel's point
   std::array<Eigen::Vector3d, 8> normal_force_{};  ///< per contact: that normal force, at the start of the step
   std::array<bool, 8> active_{};  ///< gate result per contact at the start of the step (first 8 contacts)
   Vector q_, v_, k1q_, k1v_, k2q_, k2v_, k3q_, k3v_, k4q_, k4v_, qs_, vs_, Q_;
