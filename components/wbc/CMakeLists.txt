@@ -34,7 +34,7 @@ endif()
 # MpcPlan -> WbcReference adapter (DDS-free; uses the planner's header-only layout and Euler helpers) and the
 # WBC DDS component (type `wbc`, registered in the alma CLI).
 if(TARGET alma_wbc)
-  alma_add_library(alma_wbc_plan_adapter SOURCES src/plan_adapter.cpp PUBLIC_LIBS alma_wbc)
+  alma_add_library(alma_wbc_plan_adapter SOURCES src/plan_adapter.cpp src/release_timing.cpp PUBLIC_LIBS alma_wbc)
   target_include_directories(alma_wbc_plan_adapter PRIVATE ${PROJECT_SOURCE_DIR}/components/planner/include)
   if(TARGET alma_runtime)
     alma_add_library(alma_wbc_component SOURCES src/wbc_component.cpp PUBLIC_LIBS alma_wbc_plan_adapter alma_runtime
@@ -46,6 +46,9 @@ if(TARGET alma_wbc)
                    LIBS alma_wbc_component alma_test_allocation LABELS wbc)
     target_include_directories(test_plan_adapter PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/test)
     target_include_directories(test_plan_adapter PRIVATE ${PROJECT_SOURCE_DIR}/components/planner/include)
+    alma_add_gtest(test_release_timing SOURCES test/test_release_timing.cpp
+                   LIBS alma_wbc_component alma_test_allocation LABELS wbc)
+    target_include_directories(test_release_timing PRIVATE ${PROJECT_SOURCE_DIR}/components/planner/include)
     alma_add_gtest(test_wbc_component SOURCES test/test_wbc_component.cpp
                    LIBS alma_wbc_component alma_runtime_testing alma_test_allocation LABELS wbc TIMEOUT 600)
     target_include_directories(test_wbc_component PRIVATE ${PROJECT_SOURCE_DIR}/components/planner/include

@@ -34,9 +34,11 @@ run:
   feedback: false          # feed-forward plant input; the 60 Hz LQ gains destabilise the plant at the throw
   sim:
     # On the full stack the ball starts in the simulated gripper (world `attached_to: ARM_EE`, a point-to-point
-    # constraint: the arm carries its weight and inertia) and the simulator lets go of it when the planner says so:
-    # the planner publishes the release on /alma/grasp_command once a plan puts no force on the ball at any node
-    # (docs/scenarios.md, "Ball throw"). The open-loop estimator estimates doors only: the ball's state (and the
+    # constraint: the arm carries its weight and inertia) and the simulator lets go of it when the robot says so:
+    # the plan chooses the release (its first node with no force on the ball), the WBC lets go at 1 kHz at the
+    # best instant of the measured throw within 0.05 s before it (docs/wbc.md, "Release timing"), and the planner
+    # repeats the release once a plan puts no force on the ball at any node (docs/scenarios.md, "Ball throw").
+    # The open-loop estimator estimates doors only: the ball's state (and the
     # robot's) is the simulator's truth. Criteria on the simulator's truth: where the ball first touches the ground
     # (the thesis shows the CIO ball on the target, fig. 3.10 (c), without a number; 0.15 m here), a release the
     # planner chose (not at the start), and the robot standing.

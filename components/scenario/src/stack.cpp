@@ -433,6 +433,26 @@ YAML::Node MakeLaunch(const planner::Scenario& s, const std::vector<std::string>
     for (const auto& o : s.planner.objects) dofs.push_back(o.Dofs());
     w["manipulation_frames"] = frames;
     w["object_dofs"] = dofs;
+    // Balls held at start: the WBC lets go at the control rate, at the best instant of the throw shortly before the
+    // plan's release (docs/wbc.md, "Release timing"). The multi-phase baseline keeps its fixed switching time.
+    if (s.planner.contact_model == planner::ContactModel::kComplementarity) {
+      YAML::Node objects(YAML::NodeType::Sequence), holders(YAML::NodeType::Sequence), names(YAML::NodeType::Sequence),
+          heights(YAML::NodeType::Sequence);
+      for (size_t j = 0; j < s.planner.objects.size(); ++j) {
+        const auto& o = s.planner.objects[j];
+        if (o.kind != planner::ObjectKind::kBall || o.attached_to.empty()) continue;
+        objects.push_back(static_cast<int>(j));
+        holders.push_back(o.attached_to);
+        names.push_back(o.id);
+        heights.push_back(o.ball.radius);  // the ball's centre touches flat ground at its radius
+      }
+      if (objects.size() > 0) {
+        w["release_objects"] = objects;
+        w["release_frames"] = holders;
+        w["release_names"] = names;
+        w["release_landing_heights"] = heights;
+      }
+    }
     control["components"].push_back(component("wbc", "wbc", w, true));
   }
   launch["processes"].push_back(sim_process);

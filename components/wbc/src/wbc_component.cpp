@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <stdexcept>
 
@@ -109,6 +110,21 @@ void WbcComponent::DeclareParams(runtime::ParamSchema& s) {
   s.Double("state_max_age_s").Default(0.0).Range(0.0, 60.0)
       .Doc("RobotState stamped longer ago than this (cycle clock) -> damping; 0: off (needs one clock: clock: sim)");
   s.Int("max_consecutive_failures").Default(3).Range(1, 1000);
+  s.IntList("release_objects").Default(std::vector<int64_t>{}).Range(0, 63)
+      .Doc("planner objects (balls) held at start whose release this WBC times (docs/wbc.md, \"Release timing\")");
+  s.StringList("release_frames").Default(std::vector<std::string>{})
+      .Doc("the frame holding each release_objects entry");
+  s.StringList("release_names").Default(std::vector<std::string>{})
+      .Doc("the name of each release_objects entry on Grasp (the scenario's object id)");
+  s.DoubleList("release_landing_heights").Default(std::vector<double>{}).Range(-10.0, 10.0)
+      .Doc("[m] height of each ball's centre when it lands (its radius on flat ground)");
+  s.Double("release_window_s").Default(0.05).Range(0.0, 1.0)
+      .Doc("a held ball may be let go this much before the plan's release, at the best instant of the throw");
+  s.Double("release_tolerance_m").Default(0.005).Range(0.0, 1.0)
+      .Doc("rise of the measured landing error above its minimum in the window that lets go");
+  s.Double("release_force_threshold").Default(1.0).Range(0.0, 1e3)
+      .Doc("[N] a planned push at or below this is none (as the planner's release_force_threshold)");
+  s.String("grasp_command_topic").Default("/alma/grasp_command");
   s.String("plan_topic").Default("/alma/mpc_plan");
   s.String("robot_state_topic").Default("/alma/robot_state");
   s.String("command_topic").Default("/alma/joint_command");
@@ -159,6 +175,28 @@ void WbcComponent::OnConfigure(const runtime::Params& p) {
     a.max_age_s = p.Get<double>("plan_timeout_s");
     a.max_lead_s = p.Get<double>("plan_max_lead_s");
     adapter_ = std::make_unique<PlanAdapter>(*model_, a, wbc_->contact_frames());
+    const auto objects = p.Get<std::vector<int64_t>>("release_objects");
+    const auto frames = p.Get<std::vector<std::string>>("release_frames");
+    release_names_ = p.Get<std::vector<std::string>>("release_names");
+    const auto heights = p.Get<std::vector<double>>("release_landing_heights");
+    if (frames.size() != objects.size() || release_names_.size() != objects.size() || heights.size() != objects.size())
+      throw std::invalid_argument("keys 'release_frames', 'release_names' and 'release_landing_heights' need one "
+                                  "entry per 'release_objects' entry (" + std::to_string(objects.size()) + ")");
+    releases_.clear();
+    for (size_t i = 0; i < objects.size(); ++i) {
+      if (release_names_[i].empty() || release_names_[i].size() >= grasp_.name().size())
+        throw std::invalid_argument("key 'release_names': entry " + std::to_string(i) + " must have 1 to " +
+                                    std::to_string(grasp_.name().size() - 1) + " characters");
+      ReleaseTimingConfig r;
+      r.object = static_cast<int>(objects[i]);
+      r.frame = frames[i];
+      r.landing_height = heights[i];
+      r.window_s = p.Get<double>("release_window_s");
+      r.tolerance_m = p.Get<double>("release_tolerance_m");
+      r.force_threshold = p.Get<double>("release_force_threshold");
+      releases_.emplace_back(*model_, a, r);
+    }
+    release_sent_.assign(releases_.size(), 0);
   } catch (const std::invalid_argument& e) {
     throw std::runtime_error(p.Source() + ": " + e.what());
   }
@@ -182,6 +220,9 @@ void WbcComponent::OnConfigure(const runtime::Params& p) {
       participant(), TopicName(p.Get<std::string>("robot_state_topic")), runtime::QosProfile::kState);
   cmd_pub_ = std::make_unique<runtime::Publisher<msg::JointCommand>>(
       participant(), TopicName(p.Get<std::string>("command_topic")), runtime::QosProfile::kCommand);
+  if (!releases_.empty())
+    grasp_pub_ = std::make_unique<runtime::Publisher<msg::Grasp>>(
+        participant(), TopicName(p.Get<std::string>("grasp_command_topic")), runtime::QosProfile::kStatus);
   SetRate(p.Get<double>("rate_hz"));
 }
 
@@ -197,9 +238,13 @@ void WbcComponent::OnActivate() {
   tracked_ = false;
   stand_set_ = false;
   last_plan_ns_ = 0;
+  for (auto& r : releases_) r.Reset();
+  release_sent_.assign(releases_.size(), 0);
 }
 
 void WbcComponent::OnCleanup() {
+  grasp_pub_.reset();
+  releases_.clear();
   cmd_pub_.reset();
   state_sub_.reset();
   plan_sub_.reset();
@@ -330,7 +375,9 @@ runtime::StepStatus WbcComponent::Step(const runtime::StepContext& step) {
   }
   // Plan: validated once per new sample.
   const uint64_t plan_count = plan_sub_->Count();
+  bool new_plan = false;
   if (plan_count != last_plan_count_ && plan_sub_->Latest(plan_)) {
+    new_plan = true;
     last_plan_count_ = plan_count;
     last_plan_ns_ = step.now_ns;
     plans_received_.fetch_add(1, std::memory_order_relaxed);
@@ -358,6 +405,7 @@ runtime::StepStatus WbcComponent::Step(const runtime::StepContext& step) {
     FillDamping(true);
     return publish();
   }
+  UpdateReleases(step, new_plan);
   const WbcStatus status = wbc_->Update(q_, v_, ref_, cmd_);
   switch (status) {
     case WbcStatus::Ok:
@@ -378,6 +426,31 @@ runtime::StepStatus WbcComponent::Step(const runtime::StepContext& step) {
       break;
   }
   return publish();
+}
+
+void WbcComponent::UpdateReleases(const runtime::StepContext& step, bool new_plan) {
+  const PlanView view = ViewOf(plan_);
+  for (size_t i = 0; i < releases_.size(); ++i) {
+    const bool first = !release_sent_[i] && releases_[i].Update(view, step.now_ns, q_, v_);
+    if (first) {
+      release_sent_[i] = 1;
+      const ReleaseObservation& o = releases_[i].observation();
+      std::fprintf(stderr, "[%s] release of '%s' (%.3f s before the planned release; landing error %.3f m)\n",
+                   Name().c_str(), release_names_[i].c_str(),
+                   o.planned_time_s - (static_cast<double>(step.now_ns) - static_cast<double>(plan_.t0_ns())) * 1e-9,
+                   o.landing_error_m);
+    }
+    if (!release_sent_[i] || !(first || new_plan)) continue;  // repeated with every new plan (receivers ignore repeats)
+    runtime::FillHeader(grasp_.header(), step.now_ns, grasp_seq_++, "world");
+    grasp_.object_id(static_cast<uint32_t>(releases_[i].config().object));
+    grasp_.name().fill('\0');
+    std::memcpy(grasp_.name().data(), release_names_[i].data(), release_names_[i].size());
+    grasp_.frame().fill('\0');
+    std::memcpy(grasp_.frame().data(), releases_[i].config().frame.data(),
+                std::min(releases_[i].config().frame.size(), grasp_.frame().size() - 1));
+    grasp_.state(msg::GRASP_RELEASED);
+    if (!grasp_pub_->Publish(grasp_)) release_sent_[i] = 0;  // again next cycle (a Step error would stop the loop)
+  }
 }
 
 }  // namespace alma::wbc

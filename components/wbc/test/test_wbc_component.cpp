@@ -471,6 +471,18 @@ TEST(WbcComponent, BadParametersFailConfigure) {
   EXPECT_NE(wbc.LastError().find("NO_SUCH_FRAME"), std::string::npos) << wbc.LastError();
   EXPECT_FALSE(wbc.Configure(YAML::Load("urdf: /no/such/file.urdf"), "<test>"));
   EXPECT_FALSE(wbc.Configure(YAML::Load("rate_hz: 0"), "<test>"));
+  // Release timing of a held ball: one frame, name and landing height per object; the object must be a ball.
+  EXPECT_FALSE(wbc.Configure(YAML::Load("{object_dofs: [3], release_objects: [0], release_frames: [ARM_EE]}"), "<test>"));
+  EXPECT_NE(wbc.LastError().find("release_names"), std::string::npos) << wbc.LastError();
+  EXPECT_FALSE(wbc.Configure(YAML::Load("{object_dofs: [1], release_objects: [0], release_frames: [ARM_EE], "
+                                        "release_names: [ball], release_landing_heights: [0.05]}"), "<test>"));
+  EXPECT_NE(wbc.LastError().find("is not a ball"), std::string::npos) << wbc.LastError();
+  EXPECT_FALSE(wbc.Configure(YAML::Load("{object_dofs: [3], release_objects: [0], release_frames: [ARM_HAND], "
+                                        "release_names: [ball], release_landing_heights: [0.05]}"), "<test>"));
+  EXPECT_NE(wbc.LastError().find("ARM_HAND"), std::string::npos) << wbc.LastError();
+  EXPECT_TRUE(wbc.Configure(YAML::Load("{object_dofs: [3], release_objects: [0], release_frames: [ARM_EE], "
+                                       "release_names: [ball], release_landing_heights: [0.05]}"), "<test>"))
+      << wbc.LastError();
 }
 
 }  // namespace

@@ -25,6 +25,9 @@
 /// Faults never stop the loop (a Step error would stop the damping commands): they are reported through
 /// fault() / counters here, on ComponentStatus (error_code kFaultCodeBase + WbcFault, last_error the detail), and
 /// one stderr line per change of the fault.
+/// Release timing (release_objects, docs/wbc.md "Release timing"): a ball held at start is let go at the control
+/// rate at the best instant of the throw within release_window_s before the plan's release (ReleaseTiming); the
+/// Grasp command (state RELEASED) goes out on grasp_command_topic on that cycle and again with every new plan.
 /// Step() allocates nothing and never throws.
 #include "alma/model/model.hpp"
 #include "alma/runtime/component.hpp"
@@ -32,10 +35,12 @@
 #include "alma/runtime/publisher.hpp"
 #include "alma/runtime/subscription.hpp"
 #include "alma/wbc/plan_adapter.hpp"
+#include "alma/wbc/release_timing.hpp"
 #include "alma/wbc/whole_body_controller.hpp"
 
 #include <atomic>
 #include <memory>
+#include <vector>
 
 namespace alma::wbc {
 
@@ -88,6 +93,8 @@ class WbcComponent : public runtime::Component {
   /// Planner lost (plan_hold_s): joint PD on the joints measured when the stand began.
   void FillStand();
   void FillJointHold(const Eigen::VectorXd& q_hold);  ///< joint PD to q_hold with the start-up hold gains
+  /// Release timing of the held objects on an active cycle; publishes their Grasp commands.
+  void UpdateReleases(const runtime::StepContext& step, bool new_plan);
 
   std::unique_ptr<model::Model> model_;
   std::unique_ptr<WholeBodyController> wbc_;
@@ -117,6 +124,12 @@ class WbcComponent : public runtime::Component {
   std::unique_ptr<runtime::Subscription<msg::MpcPlan>> plan_sub_;
   std::unique_ptr<runtime::Subscription<msg::RobotState>> state_sub_;
   std::unique_ptr<runtime::Publisher<msg::JointCommand>> cmd_pub_;
+  std::vector<ReleaseTiming> releases_;       ///< one per held object (release_objects)
+  std::vector<std::string> release_names_;    ///< their names on Grasp
+  std::vector<uint8_t> release_sent_;
+  msg::Grasp grasp_{};
+  uint64_t grasp_seq_ = 0;
+  std::unique_ptr<runtime::Publisher<msg::Grasp>> grasp_pub_;
 };
 
 }  // namespace alma::wbc
