@@ -91,3 +91,11 @@ runs:
      experiment: "3.4.2: CIO, target 0.2 m to the side (not in the file)"}
   - {id: ball_throw_mass_0.3, scenario: ball_throw, set: [objects.ball.mass=0.3],
      experiment: "3.4.2: CIO, a 0.3 kg ball (not in the file)"}
+  - {id: ball_throw_target_1.3, scenario: ball_throw, set: ["objects.ball.target=[1.3,0,0.05]"],
+     experiment: "3.4.2: CIO, a nearer target (not in the file)"}
+  - {id: ball_throw_target_1.75, scenario: ball_throw, set: ["objects.ball.target=[1.75,0,0.05]"],
+     experiment: "3.4.2: CIO, a farther target (not in the file)"}
+  - {id: ball_throw_target_1.4_0.3, scenario: ball_throw, set: ["objects.ball.target=[1.4,0.3,0.05]"],
+     experiment: "3.4.2: CIO, a nearer target 0.3 m to the side (not in the file)"}
+  - {id: ball_throw_mass_0.7, scenario: ball_throw, set: [objects.ball.mass=0.7],
+     experiment: "3.4.2: CIO, a 0.7 kg ball (not in the file)"}
