@@ -12,7 +12,10 @@ processes:
         type: sim
         params: {world: ../worlds/alma_c_door_push.yaml, mode: lockstep, lockstep_participants: [control],
                  lockstep_periods: [1], lockstep_timeout_s: 5.0}
-      - {name: joint_driver, type: joint_driver, params: {backend: sim, urdf: ../robot/alma_c.urdf}}
+      # command_qos (here and on the WBC): JointCommand reliable and acknowledged before the control process
+      # answers a step, so the driver has step k's command before step k + 1 (docs/runtime.md, "Simulation clock").
+      - {name: joint_driver, type: joint_driver,
+         params: {backend: sim, urdf: ../robot/alma_c.urdf, command_qos: lockstep_command}}
   - name: control
     components:
       - name: estimator
@@ -27,4 +30,5 @@ processes:
       - name: wbc
         type: wbc
         clock: sim
-        params: {rate_hz: 500, urdf: ../robot/alma_c.urdf, manipulation_frames: [ARM_EE], object_dofs: [1]}
+        params: {rate_hz: 500, urdf: ../robot/alma_c.urdf, manipulation_frames: [ARM_EE], object_dofs: [1],
+                 command_qos: lockstep_command}

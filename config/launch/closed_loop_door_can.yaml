@@ -21,6 +21,7 @@ processes:
         params:
           backend: can
           urdf: ../robot/alma_c.urdf
+          command_qos: lockstep_command  # as the WBC's (docs/runtime.md, "Simulation clock")
           can: {config: ../hw/alma_c_can.yaml, cycle: status, imu_topic: /alma/sim/imu, status_timeout_s: 0.5,
                 connect_timeout_s: 20}
   - name: control
@@ -37,4 +38,5 @@ processes:
       - name: wbc
         type: wbc
         clock: sim
-        params: {rate_hz: 500, urdf: ../robot/alma_c.urdf, manipulation_frames: [ARM_EE], object_dofs: [1]}
+        params: {rate_hz: 500, urdf: ../robot/alma_c.urdf, manipulation_frames: [ARM_EE], object_dofs: [1],
+                 command_qos: lockstep_command}

@@ -28,6 +28,8 @@ void JointDriverComponent::DeclareParams(runtime::ParamSchema& s) {
   s.String("idle_mode").Default("damping").OneOf({"disabled", "damping"}).Doc("mode before the first command");
   s.Double("rate_hz").Default(1000.0).Range(1.0, 10000.0).Doc("loop rate for polling backends");
   s.String("command_topic").Default("/alma/joint_command");
+  s.String("command_qos").Default("command").OneOf({"command", "lockstep_command"})
+      .Doc("QoS of JointCommand, as on its publisher (the WBC): lockstep_command in a lockstep simulation");
   s.String("state_topic").Default("/alma/joint_state");
   s.String("imu_topic").Default("/alma/imu");
   s.String("sim.encoders_topic").Default("/alma/sim/joint_encoders");
@@ -81,7 +83,8 @@ void JointDriverComponent::OnConfigure(const runtime::Params& p) {
   topics.imu = TopicName(p.Get<std::string>("sim.imu_topic"));
   topics.torque = TopicName(p.Get<std::string>("sim.torque_topic"));
   command_sub_ = std::make_unique<runtime::Subscription<msg::JointCommand>>(
-      participant(), TopicName(p.Get<std::string>("command_topic")), runtime::QosProfile::kCommand);
+      participant(), TopicName(p.Get<std::string>("command_topic")),
+      runtime::QosProfileFromName(p.Get<std::string>("command_qos")));
   state_pub_ = std::make_unique<runtime::Publisher<msg::JointState>>(
       participant(), TopicName(p.Get<std::string>("state_topic")), runtime::QosProfile::kSensor);
   imu_pub_ = std::make_unique<runtime::Publisher<msg::Imu>>(participant(), TopicName(p.Get<std::string>("imu_topic")),

@@ -24,6 +24,7 @@ ProfileSpec Spec(QosProfile profile) {
     case QosProfile::kPlan: return {true, true, 16, 1, true};     // 256 ms at 62.5 Hz; a late joiner gets up to 16
     case QosProfile::kStatus: return {true, true, 32, 32, false};
     case QosProfile::kDefault: return {true, false, 10, 10, false};
+    case QosProfile::kLockstepCommand: return {true, false, 1, 1, true};
   }
   return {true, false, 10, 10, false};
 }
@@ -41,17 +42,18 @@ const char* QosProfileName(QosProfile profile) {
     case QosProfile::kPlan: return "plan";
     case QosProfile::kStatus: return "status";
     case QosProfile::kDefault: return "default";
+    case QosProfile::kLockstepCommand: return "lockstep_command";
   }
   return "default";
 }
 
 QosProfile QosProfileFromName(const std::string& name) {
   for (QosProfile p : {QosProfile::kSensor, QosProfile::kCommand, QosProfile::kState, QosProfile::kPlan,
-                       QosProfile::kStatus, QosProfile::kDefault}) {
+                       QosProfile::kStatus, QosProfile::kDefault, QosProfile::kLockstepCommand}) {
     if (name == QosProfileName(p)) return p;
   }
   throw std::invalid_argument("unknown QoS profile '" + name +
-                              "': expected one of sensor, command, state, plan, status, default");
+                              "': expected one of sensor, command, state, plan, status, default, lockstep_command");
 }
 
 dds::DataWriterQos MakeWriterQos(QosProfile profile) {

@@ -179,6 +179,30 @@ TEST(PubSub, PublishNeverBlocksWithoutReaders) {
   EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::seconds(10));
 }
 
+// The lockstep command profile: reliable and asynchronous, so WaitForAsyncDeliveries covers it; once the wait
+// returns, the reader has the sample. (Between two participants of one process the delivery is immediate with the
+// best-effort command profile too; the race it closes, a lockstep answer overtaking the command, is between
+// processes: docs/runtime.md, "Simulation clock".)
+TEST(PubSub, LockstepCommandIsAcknowledgedBeforeTheWaitReturns) {
+  testkit::ShmGuard shm;
+  Participant pub_side("pub", testkit::IsolatedTransport());
+  Participant sub_side("sub", testkit::IsolatedTransport());
+  Subscription<alma::msg::JointCommand> sub(sub_side, "/test/joint_command", QosProfile::kLockstepCommand);
+  Publisher<alma::msg::JointCommand> pub(pub_side, "/test/joint_command", QosProfile::kLockstepCommand);
+  WaitMatched(pub, sub);
+  alma::msg::JointCommand m{}, out{};
+  for (uint64_t i = 0; i < 100; ++i) {
+    FillHeader(m.header(), WallNowNs(), i, "base");
+    ASSERT_TRUE(pub.Publish(m));
+    ASSERT_TRUE(pub_side.WaitForAsyncDeliveries(10.0)) << "sample " << i;
+    ASSERT_EQ(sub.Count(), i + 1) << "sample " << i;
+    ASSERT_TRUE(sub.Latest(out));
+    ASSERT_EQ(out.header().seq(), i);
+  }
+  EXPECT_EQ(QosProfileFromName("lockstep_command"), QosProfile::kLockstepCommand);
+  EXPECT_STREQ(QosProfileName(QosProfile::kLockstepCommand), "lockstep_command");
+}
+
 TEST(PubSub, Errors) {
   Participant p("errors", testkit::IsolatedTransport());
   EXPECT_THROW(Publisher<JointState>(p, "/bad//name", QosProfile::kSensor), std::invalid_argument);

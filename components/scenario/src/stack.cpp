@@ -351,6 +351,9 @@ YAML::Node MakeLaunch(const planner::Scenario& s, const std::vector<std::string>
     } else {
       d["backend"] = "sim";
     }
+    // Lockstep: JointCommand reliable and acknowledged before the control host answers its tick, so the driver
+    // has the WBC's command of step k before the simulator takes step k + 1 (docs/runtime.md, "Simulation clock").
+    if (settings.lockstep) d["command_qos"] = "lockstep_command";
     sim_process["components"].push_back(component("joint_driver", "joint_driver", d, false));
   }
   YAML::Node control;
@@ -427,6 +430,7 @@ YAML::Node MakeLaunch(const planner::Scenario& s, const std::vector<std::string>
     w["rate_hz"] = settings.wbc_rate_hz;
     w["mode"] = settings.wbc_mode;
     w["use_feedback"] = settings.wbc_feedback;
+    if (settings.lockstep) w["command_qos"] = "lockstep_command";  // as the joint driver's
     w["urdf"] = s.planner.urdf_path;
     YAML::Node frames(YAML::NodeType::Sequence), dofs(YAML::NodeType::Sequence);
     for (const auto& f : s.planner.manipulation_frames) frames.push_back(f);

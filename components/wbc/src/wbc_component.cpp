@@ -128,6 +128,9 @@ void WbcComponent::DeclareParams(runtime::ParamSchema& s) {
   s.String("plan_topic").Default("/alma/mpc_plan");
   s.String("robot_state_topic").Default("/alma/robot_state");
   s.String("command_topic").Default("/alma/joint_command");
+  s.String("command_qos").Default("command").OneOf({"command", "lockstep_command"})
+      .Doc("QoS of JointCommand: lockstep_command (reliable, acknowledged before a lockstep host answers its tick) "
+           "in a lockstep simulation, with the same on the joint driver");
 }
 
 void WbcComponent::OnConfigure(const runtime::Params& p) {
@@ -219,7 +222,8 @@ void WbcComponent::OnConfigure(const runtime::Params& p) {
   state_sub_ = std::make_unique<runtime::Subscription<msg::RobotState>>(
       participant(), TopicName(p.Get<std::string>("robot_state_topic")), runtime::QosProfile::kState);
   cmd_pub_ = std::make_unique<runtime::Publisher<msg::JointCommand>>(
-      participant(), TopicName(p.Get<std::string>("command_topic")), runtime::QosProfile::kCommand);
+      participant(), TopicName(p.Get<std::string>("command_topic")),
+      runtime::QosProfileFromName(p.Get<std::string>("command_qos")));
   if (!releases_.empty())
     grasp_pub_ = std::make_unique<runtime::Publisher<msg::Grasp>>(
         participant(), TopicName(p.Get<std::string>("grasp_command_topic")), runtime::QosProfile::kStatus);

@@ -15,9 +15,13 @@ enum class QosProfile {
              ///< MpcPlan, TaskReference, GaitCommand (a late joiner gets up to the last 16, the newest last)
   kStatus,   ///< reliable (non-blocking), transient local, keep last 32: ComponentStatus, SimClock
   kDefault,  ///< reliable (non-blocking), volatile, keep last 10 (ROS 2 default)
+  /// reliable (non-blocking), volatile, keep last 1, asynchronous publishing: JointCommand in a lockstep simulation.
+  /// A sim-clocked host waits for the acknowledgment of asynchronous samples before it answers a tick, so the joint
+  /// driver has the command before the simulator's next step (docs/runtime.md, "Simulation clock").
+  kLockstepCommand,
 };
 
-/// "sensor", "command", "state", "plan", "status", "default".
+/// "sensor", "command", "state", "plan", "status", "default", "lockstep_command".
 const char* QosProfileName(QosProfile profile);
 /// Inverse of QosProfileName; throws std::invalid_argument naming the valid choices.
 QosProfile QosProfileFromName(const std::string& name);
