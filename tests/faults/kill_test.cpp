@@ -165,7 +165,17 @@ TEST_F(Kill, Planner) {
   EXPECT_GE(new_plan, end);
   // The restarted planner answers every step it is due (the sim waited for it again).
   EXPECT_TRUE(rig.WaitAnswered("planner", resume_end - 1, std::chrono::seconds(5)));
-  ExpectTracking(new_plan + 10, resume_end - 1);
+  // The WBC tracks again once it has matched the new process's plan writer (discovery of a restarted participant
+  // takes wall-clock time: once 30 ms after the rig's own reader had the first plan, at about real time), and from
+  // then on without a break.
+  std::uint64_t tracking = 0;
+  for (std::uint64_t k = new_plan; k < resume_end && tracking == 0; ++k)
+    if (rig.Record(k).command == CommandKind::kTrack) tracking = k;
+  std::printf("the WBC tracks again from step %llu (first new plan at step %llu)\n", (unsigned long long)tracking,
+              (unsigned long long)new_plan);
+  ASSERT_GT(tracking, 0u) << "the WBC never tracked the restarted planner's plans";
+  EXPECT_LE(tracking, new_plan + 100) << "the WBC takes up the new plans within 100 steps (0.1 s at real time)";
+  ExpectTracking(tracking, resume_end - 1);
   EXPECT_TRUE(rig.WaitStatus("wbc", 0, end)) << "the WBC fault cleared";
   EXPECT_GT(MinBaseZ(end, resume_end), 0.3);
 }
