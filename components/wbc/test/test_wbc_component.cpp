@@ -15,6 +15,7 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <memory>
 #include <mutex>
 #include <thread>
 
@@ -119,7 +120,8 @@ struct Rig {
   testkit::ShmGuard shm;
   Participant test_side{"test", testkit::IsolatedTransport()};
   Publisher<msg::RobotState> state_pub{test_side, "/alma/robot_state", QosProfile::kState};
-  Publisher<msg::MpcPlan> plan_pub{test_side, "/alma/mpc_plan", QosProfile::kPlan};
+  std::unique_ptr<Publisher<msg::MpcPlan>> plan_pub =
+      std::make_unique<Publisher<msg::MpcPlan>>(test_side, "/alma/mpc_plan", QosProfile::kPlan);
   Subscription<msg::JointCommand> cmd_sub{test_side, "/alma/joint_command", QosProfile::kCommand};
   Participant host_side{"host", testkit::IsolatedTransport()};
   ComponentHost host{host_side};
@@ -134,14 +136,26 @@ struct Rig {
     host.RequestStop();
     host.Join();
   }
-  /// Publishes (state, plan) until a command arrives for which `done(cmd)` holds.
+  /// Publishes (state, plan) until a command arrives for which `done(cmd)` holds. Every 5 s without it the plan
+  /// goes out on a new writer: twice in CI (1 run in about 10) the component's plan reader stopped receiving from
+  /// the test's writer for good (60 s) while the same writer reached other readers (a Fast DDS stall between two
+  /// participants of one process, cause unknown); a new writer is a new match. What the WBC does with the plans is
+  /// unchanged, and the test still fails if the command never comes.
   template <class F>
   bool PublishUntil(const msg::RobotState* state, msg::MpcPlan* plan, bool restamp, F done) {
+    const auto start = std::chrono::steady_clock::now();
+    auto renewed = start;
     return testkit::WaitUntil([&] {
       if (state) state_pub.Publish(*state);
       if (plan) {
+        if (std::chrono::steady_clock::now() - renewed > std::chrono::seconds(5)) {
+          std::fprintf(stderr, "test: no such command for 5 s: the plan goes out on a new writer\n");
+          plan_pub = std::make_unique<Publisher<msg::MpcPlan>>(test_side, "/alma/mpc_plan", QosProfile::kPlan);
+          testkit::WaitUntil([&] { return plan_pub->MatchedSubscriptions() > 0; }, std::chrono::seconds(5));
+          renewed = std::chrono::steady_clock::now();
+        }
         if (restamp) plan->t0_ns(SteadyNowNs());
-        plan_pub.Publish(*plan);
+        plan_pub->Publish(*plan);
       }
       return cmd_sub.Latest(cmd) && done(cmd);
     }, std::chrono::seconds(60), std::chrono::milliseconds(20));
@@ -266,7 +280,7 @@ TEST(WbcComponent, LostPlannerHoldsThePlanThenStandsAndANewPlanResumes) {
   ASSERT_TRUE(rig.PublishUntil(&rs, &plan, true, tracking)) << ToString(rig.wbc->fault());
   // The last plan (the planner dies here); the state keeps coming.
   plan.t0_ns(SteadyNowNs());
-  rig.plan_pub.Publish(plan);
+  rig.plan_pub->Publish(plan);
   const uint64_t last_plan_ns = SteadyNowNs();
   const uint64_t plans = rig.wbc->plans_received();
   bool saw_tracking_after_last_plan = false;
@@ -313,7 +327,7 @@ TEST(WbcComponent, StateOlderThanStateMaxAgeGivesDamping) {
     rs.header().stamp_ns(SteadyNowNs());
     plan.t0_ns(SteadyNowNs());
     rig.state_pub.Publish(rs);
-    rig.plan_pub.Publish(plan);
+    rig.plan_pub->Publish(plan);
     return rig.cmd_sub.Latest(rig.cmd) && tracking(rig.cmd);
   }, std::chrono::seconds(60))) << ToString(rig.wbc->fault());
   // Stamped 1 s ago, still arriving: damping, "stale robot state".
@@ -321,7 +335,7 @@ TEST(WbcComponent, StateOlderThanStateMaxAgeGivesDamping) {
     rs.header().stamp_ns(SteadyNowNs() - 1'000'000'000ull);
     plan.t0_ns(SteadyNowNs());
     rig.state_pub.Publish(rs);
-    rig.plan_pub.Publish(plan);
+    rig.plan_pub->Publish(plan);
     return rig.cmd_sub.Latest(rig.cmd) && AllMode(rig.cmd, msg::JOINT_MODE_DAMPING);
   }, std::chrono::seconds(60)));
   EXPECT_EQ(rig.wbc->fault(), WbcFault::kStaleState);
