@@ -49,8 +49,12 @@ run:
     # accelerates the ball with 5-9 N over 0.4 s (in its own model: landing error 0.034 m, release 0.99 s), the
     # WBC feeds the planned joint accelerations forward (first-order hold of the planned joint velocities), and 3
     # iterations per update let the plan re-converge from the measured ball (docs/scenarios.md, "Ball throw").
+    # The arm joint accelerations are priced too (the plan's state then carries the previous node's arm joint
+    # velocities, started from the measured ones): without that term the plan put the final 10-28 N of every
+    # throw beyond 1.75 m into its last two nodes, which the real arm never reached (1.8-1.9 m missed by 0.2-0.8 m).
     set:
       - planner.weights.manipulation_force=0.5
+      - planner.weights.arm_joint_acceleration=0.01
       - planner.iterations_per_update=3
     params: {wbc: {joint_acceleration_feedforward: true}}
     criteria:

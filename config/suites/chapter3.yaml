@@ -95,6 +95,8 @@ runs:
      experiment: "3.4.2: CIO, a nearer target (not in the file)"}
   - {id: ball_throw_target_1.75, scenario: ball_throw, set: ["objects.ball.target=[1.75,0,0.05]"],
      experiment: "3.4.2: CIO, a farther target (not in the file)"}
+  - {id: ball_throw_target_1.9, scenario: ball_throw, set: ["objects.ball.target=[1.9,0,0.05]"],
+     experiment: "3.4.2: CIO, a target beyond the throw's range without the arm acceleration cost (not in the file)"}
   - {id: ball_throw_target_1.4_0.3, scenario: ball_throw, set: ["objects.ball.target=[1.4,0.3,0.05]"],
      experiment: "3.4.2: CIO, a nearer target 0.3 m to the side (not in the file)"}
   - {id: ball_throw_mass_0.7, scenario: ball_throw, set: [objects.ball.mass=0.7],

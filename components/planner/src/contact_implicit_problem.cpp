@@ -170,14 +170,14 @@ ContactImplicitProblem::ContactImplicitProblem(std::shared_ptr<const model::Mode
     }
     dofs.push_back(n);
   }
-  layout_ = Layout(na, kNumFeet, static_cast<int>(config_.manipulation_frames.size()), dofs);
+  arm_joints_ = ArmJointIndices(*model_);
+  layout_ = Layout(na, kNumFeet, static_cast<int>(config_.manipulation_frames.size()), dofs,
+                   PreviousArmVelocityCount(*model_, config_));
 
   nominal_joints_ = config_.nominal_joints.size() ? config_.nominal_joints : VectorXd::Zero(na);
   if (nominal_joints_.size() != na)
     throw std::invalid_argument("planner: nominal_joints has " + std::to_string(nominal_joints_.size()) +
                                 " entries, the robot has " + std::to_string(na) + " joints");
-  for (int i = 0; i < na; ++i)
-    if (model_->joint_names()[i].rfind("ARM_", 0) == 0) arm_joints_.push_back(i);
   joint_leg_.assign(na, -1);  // leg joints by the {LF,RF,LH,RH}_ prefix of the foot frames' legs
   static const char* legs[kNumFeet] = {"LF_", "RF_", "LH_", "RH_"};
   for (int i = 0; i < na; ++i)
@@ -228,6 +228,17 @@ ContactImplicitProblem::ContactImplicitProblem(std::shared_ptr<const model::Mode
 }
 
 ContactImplicitProblem::~ContactImplicitProblem() = default;
+
+std::vector<int> ArmJointIndices(const model::Model& model) {
+  std::vector<int> arm;
+  for (int i = 0; i < model.nj(); ++i)
+    if (model.joint_names()[i].rfind("ARM_", 0) == 0) arm.push_back(i);
+  return arm;
+}
+
+int PreviousArmVelocityCount(const model::Model& model, const PlannerConfig& config) {
+  return config.weights.arm_joint_acceleration > 0.0 ? static_cast<int>(ArmJointIndices(model).size()) : 0;
+}
 
 ocp::ProblemDimensions ContactImplicitProblem::Dimensions() const {
   ocp::ProblemDimensions d;
@@ -378,6 +389,7 @@ VectorXd ContactImplicitProblem::StateFromMeasurement(const Vector3d& r, const E
     x.segment(layout_.ObjectPosition(j), n) = object_q[j];
     x.segment(layout_.ObjectVelocity(j), n) = object_v[j];
   }
+  for (int s = 0; s < layout_.NumPreviousArmVelocities(); ++s) x[layout_.PreviousArmVelocity() + s] = qdj[arm_joints_[s]];
   return x;
 }
 
@@ -536,6 +548,15 @@ bool ContactImplicitProblem::Evaluate(double t, const VectorXd& x, const VectorX
     ws.fx.block<3, 3>(Layout::kBaseEuler, Layout::kBaseEuler) += OmegaToEulerRateDerivative(e, omega);
     ws.fu.middleRows<3>(Layout::kBaseEuler).noalias() = ws.T_inv * ws.dvb_du.bottomRows<3>();
     ws.fu.block(Layout::kJoints, layout_.JointVelocity(), na, na).setIdentity();
+  }
+  // Previous arm joint velocities: x_next = v_a,k, written as the Euler step of (v_a,k - v_a,prev) / dt.
+  for (int s = 0; s < layout_.NumPreviousArmVelocities(); ++s) {
+    const int im = layout_.PreviousArmVelocity() + s, iu = layout_.JointVelocity() + arm_joints_[s];
+    fl[im] = (u[iu] - x[im]) / dt;
+    if (deriv) {
+      ws.fx(im, im) = -1.0 / dt;
+      ws.fu(im, iu) = 1.0 / dt;
+    }
   }
   // (2.18) object dynamics.
   for (int j = 0; j < layout_.NumObjects(); ++j) {
@@ -806,6 +827,23 @@ bool ContactImplicitProblem::Evaluate(double t, const VectorXd& x, const VectorX
   double cost = 0.0;
   AddCost(t, x, u, ws, deriv, dt, false, cost, deriv ? &ap->q : nullptr, deriv ? &ap->r : nullptr,
           deriv ? &ap->Q : nullptr, deriv ? &ap->R : nullptr);
+  // Arm joint accelerations: dt w |(v_a,k - v_a,prev) / dt|^2. The arm is kinematic in (2.3); without this term a
+  // plan may change an arm joint's velocity by any amount from one node to the next at no cost, which the real arm,
+  // with its inertia and torque limits, cannot follow (docs/planner.md, "Arm joint accelerations").
+  if (layout_.NumPreviousArmVelocities() > 0) {
+    const double wa = config_.weights.arm_joint_acceleration / dt;
+    for (int s = 0; s < layout_.NumPreviousArmVelocities(); ++s) {
+      const int im = layout_.PreviousArmVelocity() + s, iu = layout_.JointVelocity() + arm_joints_[s];
+      const double dv = u[iu] - x[im];
+      cost += wa * dv * dv;
+      if (!deriv) continue;
+      ap->r[iu] += 2.0 * wa * dv;
+      ap->q[im] -= 2.0 * wa * dv;
+      ap->R(iu, iu) += 2.0 * wa;
+      ap->Q(im, im) += 2.0 * wa;
+      ap->P(iu, im) -= 2.0 * wa;
+    }
+  }
   if (config_.contact_model == ContactModel::kComplementarity)
     for (int k = 0; k < layout_.NumPairs(); ++k)
       if (!objects_[layout_.PairObject(k)]->IsGeometric()) AddPointMassContactCost(k, x, u, ws, deriv, dt, cost, ap);
@@ -1111,6 +1149,11 @@ void ContactImplicitProblem::AddBallLandingCost(int j, const VectorXd& x, double
     (*gq)[idx[a]] += grad[a];
     for (int b = 0; b < 6; ++b) (*Hq)(idx[a], idx[b]) += hess(a, b);
   }
+}
+
+void ContactImplicitProblem::SetPreviousArmVelocities(const VectorXd& u, VectorXd& x) const {
+  for (int s = 0; s < layout_.NumPreviousArmVelocities(); ++s)
+    x[layout_.PreviousArmVelocity() + s] = u[layout_.JointVelocity() + arm_joints_[s]];
 }
 
 bool ContactImplicitProblem::Flow(double t, const VectorXd& x, const VectorXd& u, VectorXd& xdot) const {

@@ -62,6 +62,7 @@ double Rk4Step(const ContactImplicitProblem& p, double t, double h, VectorXd& x,
   ok = ok && p.Flow(t + h, x + h * k3, u, k4);
   if (!ok) return std::numeric_limits<double>::quiet_NaN();
   x += h / 6 * (k1 + 2 * k2 + 2 * k3 + k4);
+  p.SetPreviousArmVelocities(u, x);  // the plant's arm moved at u's velocities: x's v_a,prev exactly, not filtered
   return 0.0;
 }
 
@@ -74,6 +75,8 @@ std::vector<std::string> StateNames(const ContactImplicitProblem& p) {
     for (int i = 0; i < p.layout().ObjectDofs(j); ++i) n.push_back(id + "_q" + std::to_string(i));
     for (int i = 0; i < p.layout().ObjectDofs(j); ++i) n.push_back(id + "_v" + std::to_string(i));
   }
+  for (int s = 0; s < p.layout().NumPreviousArmVelocities(); ++s)
+    n.push_back("v_prev_" + p.robot().joint_names()[p.ArmJoints()[s]]);
   return n;
 }
 

@@ -230,6 +230,7 @@ void ReadWeights(MapReader r, CostWeights& w) {
   }
   w.leg_joint_velocity = r.Number("leg_joint_velocity", w.leg_joint_velocity, 0, 1e8);
   w.arm_joint_velocity = r.Number("arm_joint_velocity", w.arm_joint_velocity, 0, 1e8);
+  w.arm_joint_acceleration = r.Number("arm_joint_acceleration", w.arm_joint_acceleration, 0, 1e8);
   w.slack = r.Number("slack", w.slack, 0, 1e12);
   w.slack_l1 = r.Number("slack_l1", w.slack_l1, 0, 1e12);
   w.penetration = r.Number("penetration", w.penetration, 0, 1e12);

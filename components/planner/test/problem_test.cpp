@@ -76,6 +76,7 @@ void RandomPoint(ContactImplicitProblem& p, std::mt19937& rng, VectorXd& x, Vect
   for (int i = 0; i < l.NumJoints(); ++i) x[Layout::kJoints + i] += 0.1 * n(rng);
   for (int j = 0; j < l.NumObjects(); ++j)
     for (int i = 0; i < 2 * l.ObjectDofs(j); ++i) x[l.ObjectPosition(j) + i] += 0.2 * n(rng);
+  for (int s = 0; s < l.NumPreviousArmVelocities(); ++s) x[l.PreviousArmVelocity() + s] += 0.3 * n(rng);
   u = p.StaticInput(0.0);
   for (int i = 0; i < l.nu(); ++i) u[i] += (i < l.JointVelocity() ? 10.0 : 0.3) * n(rng);
 }
@@ -135,6 +136,61 @@ TEST(PlannerProblem, DerivativesMatchFiniteDifferencesWithApproachSpeedTerm) {
     CheckDerivatives(p, x, u, 2, 2e-5);
   }
   EXPECT_GT(approaching, 0) << "no sampled point exercised the term";
+}
+
+// The arm joint acceleration cost dt w |(v_a,k - v_a,prev) / dt|^2: the state carries v_a,prev (one entry per arm
+// joint, after the objects), its next value is the node's arm velocity, and the measured arm velocities start it.
+TEST(PlannerProblem, ArmJointAccelerationCostCarriesThePreviousArmVelocities) {
+  PlannerConfig c;
+  c.urdf_path = test::AlmaCUrdf();
+  c.objects.push_back(test::Ball("ball"));
+  c.horizon = 0.5;
+  c.dt = 0.05;
+  const int nx_without = ContactImplicitProblem(test::AlmaC(), c).Dimensions().nx;
+  c.weights.arm_joint_acceleration = 0.01;
+  ContactImplicitProblem p(test::AlmaC(), c);
+  const Layout& l = p.layout();
+  ASSERT_EQ(l.NumPreviousArmVelocities(), 6);
+  EXPECT_EQ(p.Dimensions().nx, nx_without + 6);
+  EXPECT_EQ(l.PreviousArmVelocity(), l.ObjectVelocity(0) + 3);
+  EXPECT_EQ(PreviousArmVelocityCount(p.robot(), c), 6);
+  std::mt19937 rng(41);
+  VectorXd x, u;
+  {  // derivatives on the door with two contact points (the ball's random points can make the cost row too large
+     // for a 2e-5 finite-difference tolerance with or without this term)
+    PlannerConfig door = test::DoorConfig({"ARM_EE", "ARM_ELBOW"}, 1);
+    door.weights.arm_joint_acceleration = 0.01;
+    ContactImplicitProblem pd(test::AlmaC(), door);
+    ASSERT_EQ(pd.layout().NumPreviousArmVelocities(), 6);
+    std::mt19937 rng_door(7);
+    for (int trial = 0; trial < 3; ++trial) {
+      RandomPoint(pd, rng_door, x, u);
+      CheckDerivatives(pd, x, u, 2, 2e-5);
+    }
+  }
+  RandomPoint(p, rng, x, u);
+  // x_next's v_a,prev is u's arm velocities.
+  ocp::StageApproximation a;
+  test::Allocate(p.Dimensions(), a);
+  ASSERT_TRUE(p.EvaluateStage(2, x, u, 0, a));
+  for (int s = 0; s < 6; ++s)
+    EXPECT_NEAR(a.x_next[l.PreviousArmVelocity() + s], u[l.JointVelocity() + p.ArmJoints()[s]], 1e-12);
+  // The cost grows by w / dt (dv^2) when one arm joint's velocity jumps by dv against v_a,prev.
+  for (int s = 0; s < 6; ++s) x[l.PreviousArmVelocity() + s] = u[l.JointVelocity() + p.ArmJoints()[s]];
+  ASSERT_TRUE(p.EvaluateStage(2, x, u, 0, a));
+  const double smooth = a.cost;
+  x[l.PreviousArmVelocity() + 1] -= 2.0;
+  ASSERT_TRUE(p.EvaluateStage(2, x, u, 0, a));
+  EXPECT_NEAR(a.cost - smooth, 0.01 / 0.05 * 4.0, 1e-9);
+  // A measured state starts v_a,prev at the measured arm joint velocities; a plant sets it from the applied input.
+  VectorXd qd = VectorXd::LinSpaced(l.NumJoints(), -1.0, 1.0);
+  const VectorXd xm = p.StateFromMeasurement(Eigen::Vector3d(0, 0, 0.55), Eigen::Quaterniond::Identity(),
+                                             Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(),
+                                             VectorXd::Zero(l.NumJoints()), qd, {VectorXd::Zero(3)}, {VectorXd::Zero(3)});
+  for (int s = 0; s < 6; ++s) EXPECT_EQ(xm[l.PreviousArmVelocity() + s], qd[p.ArmJoints()[s]]);
+  VectorXd xs = x;
+  p.SetPreviousArmVelocities(u, xs);
+  for (int s = 0; s < 6; ++s) EXPECT_EQ(xs[l.PreviousArmVelocity() + s], u[l.JointVelocity() + p.ArmJoints()[s]]);
 }
 
 TEST(PlannerProblem, ObjectReferenceRampsToTheTarget) {

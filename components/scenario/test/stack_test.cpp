@@ -257,6 +257,19 @@ TEST(Stack, BallThrowHoldsTheBallInTheSimulatedGripper) {
   EXPECT_EQ(b["attached_to"].as<std::string>(), "ARM_EE");
   EXPECT_FALSE(b["position"]) << "a held ball starts at its frame";
   EXPECT_DOUBLE_EQ(b["mass"].as<double>(), 0.3);
+  // The full stack prices the arm joint accelerations: the WBC expects the plan's state with the 6 previous arm
+  // joint velocities; the door push does not.
+  const auto wbc_params = [](const YAML::Node& launch) {
+    for (const auto& p : launch["processes"])
+      for (const auto& c : p["components"])
+        if (c["name"].as<std::string>() == "wbc") return c["params"];
+    return YAML::Node();
+  };
+  EXPECT_GT(s.planner.weights.arm_joint_acceleration, 0.0);
+  EXPECT_EQ(wbc_params(scenario::MakeLaunch(s, {}, "/tmp/world.yaml", settings))["previous_arm_velocities"].as<int>(), 6);
+  const planner::Scenario door = scenario::LoadFullStackScenario("door_push_arm", {}, nullptr);
+  EXPECT_EQ(wbc_params(scenario::MakeLaunch(door, {}, "/tmp/world.yaml", scenario::ReadStackSettings(door)))
+                ["previous_arm_velocities"].as<int>(), 0);
   bool landing = false, release = false;
   for (const auto& c : settings.criteria) {
     landing = landing || (c.metric == "landing_error" && c.object == "ball" && !c.at_least);

@@ -67,7 +67,9 @@ PlanAdapter::PlanAdapter(const model::Model& model, const PlanAdapterConfig& con
   ng_ = static_cast<int>(config.foot_frames.size());
   nmp_ = static_cast<int>(config.manipulation_frames.size());
   if (ng_ > 8) throw std::invalid_argument("plan adapter: at most 8 feet (foot_contact is one octet)");
-  const planner::Layout layout(nj_, ng_, nmp_, config.object_dofs);
+  if (config.previous_arm_velocities < 0 || config.previous_arm_velocities > nj_)
+    throw std::invalid_argument("plan adapter: previous_arm_velocities must be in [0, num_joints]");
+  const planner::Layout layout(nj_, ng_, nmp_, config.object_dofs, config.previous_arm_velocities);
   nobj_ = layout.NumObjects();
   ncio_ = layout.NumPairs();
   if (ncio_ > 8) throw std::invalid_argument("plan adapter: at most 8 manipulation pairs (manip_contact is one octet)");

@@ -12,7 +12,8 @@ ReleaseTiming::ReleaseTiming(const model::Model& model, const PlanAdapterConfig&
                              const ReleaseTimingConfig& config)
     : model_(model), config_(config), data_(model) {
   const planner::Layout layout(layout_config.num_joints, static_cast<int>(layout_config.foot_frames.size()),
-                               static_cast<int>(layout_config.manipulation_frames.size()), layout_config.object_dofs);
+                               static_cast<int>(layout_config.manipulation_frames.size()), layout_config.object_dofs,
+                               layout_config.previous_arm_velocities);
   if (config.object < 0 || config.object >= layout.NumObjects())
     throw std::invalid_argument("release timing: object " + std::to_string(config.object) + " is not a planner object (" +
                                 std::to_string(layout.NumObjects()) + " objects)");

@@ -79,6 +79,9 @@ void WbcComponent::DeclareParams(runtime::ParamSchema& s) {
       .Doc("the planner's manipulation contact points n_mp (pair k = j n_mp + i acts on frame i)");
   s.IntList("object_dofs").Default(std::vector<int64_t>{}).Range(1, 16)
       .Doc("degrees of freedom of each planner object (fixes nx, nu of the expected MpcPlan)");
+  s.Int("previous_arm_velocities").Default(0).Range(0, 18)
+      .Doc("arm joint velocities of the previous node at the end of the plan's state (the planner's arm joint "
+           "count when its weights.arm_joint_acceleration > 0; fixes nx with object_dofs)");
   s.Double("rate_hz").Default(400.0).Range(1.0, 5000.0);
   s.Double("plan_timeout_s").Default(0.5).Range(1e-3, 60.0).Doc("plan older than this (t - t0) -> damping");
   s.Double("plan_max_lead_s").Default(0.05).Range(0.0, 10.0).Doc("plan t0 may be ahead of the clock by this");
@@ -172,6 +175,7 @@ void WbcComponent::OnConfigure(const runtime::Params& p) {
     a.foot_frames = p.Get<std::vector<std::string>>("foot_frames");
     a.manipulation_frames = p.Get<std::vector<std::string>>("manipulation_frames");
     for (int64_t d : p.Get<std::vector<int64_t>>("object_dofs")) a.object_dofs.push_back(static_cast<int>(d));
+    a.previous_arm_velocities = p.Get<int>("previous_arm_velocities");
     a.use_feedback = p.Get<bool>("use_feedback");
     a.acceleration_feedforward = p.Get<bool>("acceleration_feedforward");
     a.joint_acceleration_feedforward = p.Get<bool>("joint_acceleration_feedforward");

@@ -91,6 +91,14 @@ TEST(PlanAdapter, DimensionsFollowThePlannerLayout) {
   EXPECT_EQ(a.expected_nu(), 35);
   EXPECT_EQ(a.num_pairs(), 1);
   EXPECT_EQ(a.PairContact(0), 4);  // ARM_EE
+  // A planner that prices arm joint accelerations carries the 6 arm velocities of the previous node.
+  PlanAdapterConfig c = DoorConfig();
+  c.previous_arm_velocities = 6;
+  PlanAdapter b(AlmaC(), c, kContacts);
+  EXPECT_EQ(b.expected_nx(), 38);
+  EXPECT_EQ(b.expected_nu(), 35);
+  std::mt19937 rng(3);
+  EXPECT_EQ(b.Validate(ViewOf(MakePlan(DoorLayout(), rng))), PlanStatus::BadDimensions);  // nx 32
 }
 
 TEST(PlanAdapter, InterpolatesStateHoldsInputAndMapsContacts) {
@@ -444,6 +452,9 @@ TEST(PlanAdapter, BadConfigurationNamesTheItem) {
   EXPECT_THROW(PlanAdapter(AlmaC(), c, kContacts), std::invalid_argument);
   c = DoorConfig();
   c.object_dofs = {0};
+  EXPECT_THROW(PlanAdapter(AlmaC(), c, kContacts), std::invalid_argument);
+  c = DoorConfig();
+  c.previous_arm_velocities = 19;
   EXPECT_THROW(PlanAdapter(AlmaC(), c, kContacts), std::invalid_argument);
 }
 

@@ -62,6 +62,12 @@ struct NodeModes {
   std::vector<bool> pair_closed;  ///< multi-phase baseline only
 };
 
+/// The arm joints of a model: indices into q_j of the joints named ARM_*, in model order.
+std::vector<int> ArmJointIndices(const model::Model& model);
+/// Entries v_a,prev of the planner's state for this config (layout.hpp): the arm joint count when the cost prices
+/// arm joint accelerations (weights.arm_joint_acceleration > 0), else 0. The WBC's plan adapter needs the same.
+int PreviousArmVelocityCount(const model::Model& model, const PlannerConfig& config);
+
 class ContactImplicitProblem final : public ocp::Problem {
  public:
   /// Builds the problem from config; throws std::invalid_argument naming the bad entry (unknown frame, object
@@ -126,7 +132,12 @@ class ContactImplicitProblem final : public ocp::Problem {
   bool KnownOpen(int k, int pair) const;
   /// World position of a frame at state x (for plots and metrics).
   Eigen::Vector3d FramePosition(const Eigen::VectorXd& x, const std::string& frame) const;
-  /// Continuous-time flow map f(x, u) at time t (used by the planner-model plant of `alma plan`).
+  /// Indices into q_j of the arm joints (model order); v_a,prev of the layout follows this order.
+  const std::vector<int>& ArmJoints() const { return arm_joints_; }
+  /// Sets x's previous arm joint velocities v_a,prev (if the layout has them) to those of the input u.
+  void SetPreviousArmVelocities(const Eigen::VectorXd& u, Eigen::VectorXd& x) const;
+  /// Continuous-time flow map f(x, u) at time t (used by the planner-model plant of `alma plan`; its v_a,prev rate
+  /// is (v_a - v_a,prev) / dt, the Euler form of x_next = v_a: a plant sets v_a,prev itself).
   bool Flow(double t, const Eigen::VectorXd& x, const Eigen::VectorXd& u, Eigen::VectorXd& xdot) const;
 
  private:

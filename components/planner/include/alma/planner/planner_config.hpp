@@ -86,6 +86,9 @@ struct CostWeights {
   std::vector<double> manipulation_force_scale;
   double leg_joint_velocity = 0.1;  ///< R on v_j (legs)
   double arm_joint_velocity = 0.05; ///< R on v_j (arm)
+  /// > 0: cost on the arm joint accelerations (v_a,k - v_a,k-1) / dt (the state then carries v_a,k-1, layout.hpp,
+  /// started from the measured arm joint velocities); 0: off, the arm's velocities may jump between nodes.
+  double arm_joint_acceleration = 0.0;
   double slack = 1e3;               ///< R on the complementarity slacks p (2.11)
   double slack_l1 = 0.0;            ///< weight of a smoothed l1 (exact) penalty on the slacks
   double slack_l1_smoothing = 1e-3; ///< its smoothing [N m]

@@ -56,6 +56,9 @@ struct PlanAdapterConfig {
   std::vector<std::string> manipulation_frames{"ARM_EE"};
   /// Degrees of freedom of each planner object (n_obj entries; pairs n_cio = n_mp n_obj).
   std::vector<int> object_dofs;
+  /// Entries v_a,prev at the end of the plan's state (the planner's arm joint count when it prices arm joint
+  /// accelerations, PlannerConfig weights.arm_joint_acceleration; else 0). Fixes nx with object_dofs.
+  int previous_arm_velocities = 0;
   bool use_feedback = true;        ///< apply K_k when the plan has gains and a measured state is given
   /// Base acceleration feed-forward from the planned momentum rate (2.5): A_b(q*) vdot_b* = hdot*(x*, u*), joint
   /// accelerations at their (zero) references, Adot v neglected. Without it the base task only has the PD about
