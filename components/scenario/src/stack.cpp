@@ -438,8 +438,9 @@ YAML::Node MakeLaunch(const planner::Scenario& s, const std::vector<std::string>
     for (const auto& o : s.planner.objects) dofs.push_back(o.Dofs());
     w["manipulation_frames"] = frames;
     w["object_dofs"] = dofs;
-    w["previous_arm_velocities"] = planner::PreviousArmVelocityCount(
-        model::Model::FromUrdfFile(s.planner.urdf_path, model::ModelOptions::AlmaC()), s.planner);
+    if (s.planner.weights.arm_joint_acceleration > 0.0)  // the robot's arm joint count (reads the URDF only then)
+      w["previous_arm_velocities"] = planner::PreviousArmVelocityCount(
+          model::Model::FromUrdfFile(s.planner.urdf_path, model::ModelOptions::AlmaC()), s.planner);
     // Balls held at start: the WBC lets go at the control rate, at the best instant of the throw shortly before the
     // plan's release (docs/wbc.md, "Release timing"). The multi-phase baseline keeps its fixed switching time.
     if (s.planner.contact_model == planner::ContactModel::kComplementarity) {

@@ -269,7 +269,7 @@ TEST(Stack, BallThrowHoldsTheBallInTheSimulatedGripper) {
   EXPECT_EQ(wbc_params(scenario::MakeLaunch(s, {}, "/tmp/world.yaml", settings))["previous_arm_velocities"].as<int>(), 6);
   const planner::Scenario door = scenario::LoadFullStackScenario("door_push_arm", {}, nullptr);
   EXPECT_EQ(wbc_params(scenario::MakeLaunch(door, {}, "/tmp/world.yaml", scenario::ReadStackSettings(door)))
-                ["previous_arm_velocities"].as<int>(), 0);
+                ["previous_arm_velocities"].as<int>(0), 0);  // absent: the WBC's default 0
   bool landing = false, release = false;
   for (const auto& c : settings.criteria) {
     landing = landing || (c.metric == "landing_error" && c.object == "ball" && !c.at_least);
