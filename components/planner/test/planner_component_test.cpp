@@ -51,12 +51,13 @@ TEST(PlannerComponent, PublishesPlansFromRobotState) {
   const PlannerConfig c = StandingConfig();
   const msg::RobotState rs = StandingRobotState(c);
   ASSERT_TRUE(testkit::WaitUntil([&] { return state_pub.MatchedSubscriptions() > 0; }));
+  // Wait for three plans and one whose update was accepted: an update the MPC rejects (a cost jump, at most a few
+  // in a row by design, mpc.cpp) republishes the last good plan with a negative solver_status.
+  msg::MpcPlan plan;
   ASSERT_TRUE(testkit::WaitUntil([&] {
     state_pub.Publish(rs);
-    return plan_sub.Count() >= 3;
+    return plan_sub.Count() >= 3 && plan_sub.Latest(plan) && plan.solver_status() >= 0;
   }, std::chrono::seconds(60)));
-  msg::MpcPlan plan;
-  ASSERT_TRUE(plan_sub.Latest(plan));
   EXPECT_EQ(plan.nx(), 32u);
   EXPECT_EQ(plan.nu(), 35u);
   EXPECT_EQ(plan.nodes(), 61u);  // N + 1 states for T = 1 s at dt = 1/60
