@@ -124,6 +124,8 @@ void EstimatorComponent::DeclareParams(runtime::ParamSchema& s) {
   s.Double("measurement_foot_height_noise").Default(k.measurement_foot_height_noise).Range(1e-9, 10).Doc("m");
   s.Double("swing_noise_scale").Default(k.swing_noise_scale).Range(0, 1e12).Doc("variance factor 1 + scale in swing");
   s.Double("contact_ramp_time").Default(k.contact_ramp_time).Range(0, 1).Doc("trust ramp after touch-down, s");
+  s.Double("velocity_outlier_gate").Default(k.velocity_outlier_gate).Range(0, 1e6)
+      .Doc("chi^2 (3 dof) gate on a stance foot's velocity innovation; 0: off");
   s.Double("ground_height").Default(0.03).Range(-10, 10).Doc("foot frame height on flat ground (foot radius), m");
   s.Double("foot_radius").Default(0.03).Range(0, 1).Doc("spherical foot radius for the rolling correction, m");
   s.String("contact_source").Default("schedule").OneOf({"schedule", "force"});
@@ -132,6 +134,8 @@ void EstimatorComponent::DeclareParams(runtime::ParamSchema& s) {
   s.IntList("contact").Default(runtime::ParamValue(std::vector<int64_t>{1, 1, 1, 1})).Size(4).Range(0, 1)
       .Doc("schedule: stance flags LF RF LH RH");
   s.Double("contact_force_threshold").Default(e.contact_force_threshold).Range(0, 1e4).Doc("force: stance if f_z > N");
+  s.Double("contact_full_load_fraction").Default(e.contact_full_load_fraction).Range(0, 1)
+      .Doc("force: a stance foot is fully trusted from this share of the feet's total normal force; 0: always");
   s.Int("convergence_updates").Default(e.convergence_updates).Range(0, 1000000);
   s.Double("convergence_velocity_std").Default(e.convergence_velocity_std).Range(1e-9, 100).Doc("m/s");
   s.Double("initial_base_x").Default(0.0).Range(-1e3, 1e3);
@@ -201,6 +205,7 @@ void EstimatorComponent::OnConfigure(const runtime::Params& p) {
   k.measurement_foot_height_noise = p.Get<double>("measurement_foot_height_noise");
   k.swing_noise_scale = p.Get<double>("swing_noise_scale");
   k.contact_ramp_time = p.Get<double>("contact_ramp_time");
+  k.velocity_outlier_gate = p.Get<double>("velocity_outlier_gate");
   k.ground_height = p.Get<double>("ground_height");
   ep.foot_radius = p.Get<double>("foot_radius");
   ep.contact_source =
@@ -208,6 +213,7 @@ void EstimatorComponent::OnConfigure(const runtime::Params& p) {
   const auto flags = p.Get<std::vector<int64_t>>("contact");
   for (int i = 0; i < kNumFeet; ++i) schedule_[i] = flags[i] != 0;
   ep.contact_force_threshold = p.Get<double>("contact_force_threshold");
+  ep.contact_full_load_fraction = p.Get<double>("contact_full_load_fraction");
   ep.convergence_updates = p.Get<int>("convergence_updates");
   ep.convergence_velocity_std = p.Get<double>("convergence_velocity_std");
   ep.initial_base_x = p.Get<double>("initial_base_x");

@@ -4,6 +4,7 @@
 
 #include <Eigen/Cholesky>
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -38,7 +39,7 @@ bool InputFinite(const KalmanInput& in) {
   if (!AllFinite(in.rotation) || !AllFinite(in.specific_force)) return false;
   for (int i = 0; i < 4; ++i) {
     if (!AllFinite(in.foot_relative_position[i]) || !AllFinite(in.foot_relative_velocity[i]) ||
-        !AllFinite(in.foot_rolling_velocity[i])) {
+        !AllFinite(in.foot_rolling_velocity[i]) || !std::isfinite(in.load_trust[i])) {
       return false;
     }
   }
@@ -58,6 +59,7 @@ LinearKalmanFilter::LinearKalmanFilter(const KalmanParameters& p) : params_(p) {
   CheckPositive(p.measurement_foot_height_noise, "measurement_foot_height_noise");
   CheckPositive(p.swing_noise_scale, "swing_noise_scale", true);
   CheckPositive(p.contact_ramp_time, "contact_ramp_time", true);
+  CheckPositive(p.velocity_outlier_gate, "velocity_outlier_gate", true);
   CheckPositive(p.initial_position_std, "initial_position_std");
   CheckPositive(p.initial_velocity_std, "initial_velocity_std");
   if (!std::isfinite(p.ground_height)) throw std::invalid_argument("estimator parameter 'ground_height': not finite");
@@ -150,9 +152,12 @@ EstimatorStatus LinearKalmanFilter::Update(const KalmanInput& in, double dt) {
   }
   P_pred_.noalias() = A_ * P_ * A_.transpose();
   P_pred_ += Q_;
+  // The noise follows the ramp times the load trust; only the ramp is carried to the next update.
+  std::array<double, 4> weight;
+  for (int i = 0; i < 4; ++i) weight[i] = trust[i] * std::clamp(in.load_trust[i], 0.0, 1.0);
   const double qf = p.process_foot_noise * p.process_foot_noise * dt;
   for (int i = 0; i < 4; ++i) {
-    const double scale = 1.0 + (1.0 - trust[i]) * p.swing_noise_scale;
+    const double scale = 1.0 + (1.0 - weight[i]) * p.swing_noise_scale;
     P_pred_.diagonal().segment<3>(6 + 3 * i).array() += qf * scale;
   }
 
@@ -161,13 +166,28 @@ EstimatorStatus LinearKalmanFilter::Update(const KalmanInput& in, double dt) {
   const double rv = p.measurement_foot_velocity_noise * p.measurement_foot_velocity_noise;
   const double rh = p.measurement_foot_height_noise * p.measurement_foot_height_noise;
   for (int i = 0; i < 4; ++i) {
-    const double scale = 1.0 + (1.0 - trust[i]) * p.swing_noise_scale;
+    const double scale = 1.0 + (1.0 - weight[i]) * p.swing_noise_scale;
     y_.segment<3>(3 * i) = in.foot_relative_position[i];
     y_.segment<3>(12 + 3 * i) = in.foot_rolling_velocity[i] - in.foot_relative_velocity[i];
     y_(24 + i) = p.ground_height;
     r_diag_.segment<3>(3 * i).setConstant(rp);
     r_diag_.segment<3>(12 + 3 * i).setConstant(rv * scale);
     r_diag_(24 + i) = rh * scale;
+  }
+
+  if (p.velocity_outlier_gate > 0.0) {
+    for (int i = 0; i < 4; ++i) {
+      const Eigen::Vector3d e = y_.segment<3>(12 + 3 * i) - x_pred_.segment<3>(3);
+      Eigen::Matrix3d S = P_pred_.block<3, 3>(3, 3);
+      S.diagonal() += r_diag_.segment<3>(12 + 3 * i);
+      const double d2 = e.dot(S.ldlt().solve(e));
+      if (d2 <= p.velocity_outlier_gate) continue;
+      // A slipping foot: its velocity variance grows by d^2 / gate, and its position is held as if its trust were
+      // gate / d^2 (the swing noise of the rest), so that the slip moves the foot, not the base.
+      const double ratio = d2 / p.velocity_outlier_gate;
+      r_diag_.segment<3>(12 + 3 * i) *= ratio;
+      P_pred_.diagonal().segment<3>(6 + 3 * i).array() += qf * (1.0 - 1.0 / ratio) * p.swing_noise_scale;
+    }
   }
 
   // Correct: K = P C^T (C P C^T + R)^-1, x = x + K (y - C x), P = (I - K C) P (symmetrized).

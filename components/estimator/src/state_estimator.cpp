@@ -7,6 +7,7 @@
 #include <Eigen/Cholesky>
 #include <Eigen/LU>
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -90,6 +91,9 @@ StateEstimator::StateEstimator(std::shared_ptr<const model::Model> model, const 
   if (!(params_.contact_force_threshold >= 0.0) || !std::isfinite(params_.contact_force_threshold)) {
     throw std::invalid_argument("estimator parameter 'contact_force_threshold': expected a finite number >= 0");
   }
+  if (!(params_.contact_full_load_fraction >= 0.0 && params_.contact_full_load_fraction <= 1.0)) {
+    throw std::invalid_argument("estimator parameter 'contact_full_load_fraction': expected a number in [0, 1]");
+  }
   if (!(params_.foot_radius >= 0.0) || !std::isfinite(params_.foot_radius)) {
     throw std::invalid_argument("estimator parameter 'foot_radius': expected a finite number >= 0");
   }
@@ -163,6 +167,17 @@ EstimatorStatus StateEstimator::Update(const ImuSample& imu, const JointSample& 
     const Eigen::FullPivLU<Eigen::Matrix3d> lu(Jleg.transpose());
     force[i] = lu.isInvertible() ? Eigen::Vector3d(lu.solve(rhs)) : Eigen::Vector3d::Zero();
     if (params_.contact_source == ContactSource::kForce) flags[i] = force[i].z() > params_.contact_force_threshold;
+  }
+  // Load trust: a foot that carries a small share of the weight has little friction to hold it still.
+  double total_load = 0.0;
+  for (int i = 0; i < kNumFeet; ++i) total_load += std::max(0.0, force[i].z());
+  const double full_load = params_.contact_full_load_fraction * total_load;
+  for (int i = 0; i < kNumFeet; ++i) {
+    input_.load_trust[i] = 1.0;
+    if (params_.contact_source == ContactSource::kForce && full_load > params_.contact_force_threshold)
+      input_.load_trust[i] = std::clamp((force[i].z() - params_.contact_force_threshold) /
+                                            (full_load - params_.contact_force_threshold),
+                                        0.0, 1.0);
   }
   input_.contact = flags;
 

@@ -265,6 +265,54 @@ TEST(LinearKalmanFilter, TouchDownRampsTheTrust) {
   EXPECT_EQ(f.contact_trust(2), 1.0);
 }
 
+/// The base moves at 0.4 m/s on four stance feet; RF, still flagged in contact, slides forward at 0.5 m/s for
+/// 40 ms (a lifting foot dragged over the ground, a touch-down that skids). Returns the largest base velocity
+/// error and the base position error at the end.
+std::pair<double, double> SlipRun(double gate, double rf_load_trust) {
+  KalmanParameters kp;
+  kp.velocity_outlier_gate = gate;
+  LinearKalmanFilter f(kp);
+  const Eigen::Matrix3d R = TestRotation();
+  auto feet = GroundFeet(0.0);
+  const Vector3d v(0.4, 0.0, 0.0);
+  Vector3d p(0.0, 0.0, 0.45);
+  f.Initialize(p, v, feet);
+  double max_v_err = 0.0;
+  for (int k = 0; k < 200; ++k) {
+    const double t = (k + 1) * kp.dt;
+    p += kp.dt * v;
+    std::array<Vector3d, 4> foot_velocity = kStill;
+    if (t > 0.2 && t <= 0.24) {
+      foot_velocity[1] = Vector3d(0.5, 0.0, 0.0);
+      feet[1] += kp.dt * foot_velocity[1];
+    }
+    KalmanInput in = Measure(R, p, v, Vector3d::Zero(), feet, foot_velocity, kAllStance);
+    in.load_trust[1] = rf_load_trust;
+    if (f.Update(in) != EstimatorStatus::kOk) return {std::numeric_limits<double>::infinity(), 0.0};
+    max_v_err = std::max(max_v_err, (f.base_velocity() - v).norm());
+  }
+  return {max_v_err, (f.base_position() - p).norm()};
+}
+
+TEST(LinearKalmanFilter, SlippingStanceFootIsGatedOut) {
+  const auto [v_ungated, p_ungated] = SlipRun(0.0, 1.0);
+  const auto [v_gated, p_gated] = SlipRun(KalmanParameters{}.velocity_outlier_gate, 1.0);
+  EXPECT_GT(v_ungated, 0.05);  // one of four trusted feet sliding drags the estimate
+  EXPECT_LT(v_gated, 0.3 * v_ungated);
+  EXPECT_LT(p_gated, 0.5 * p_ungated);
+}
+
+TEST(LinearKalmanFilter, LightlyLoadedFootHardlyMovesTheBase) {
+  const auto [v_full, p_full] = SlipRun(0.0, 1.0);
+  const auto [v_light, p_light] = SlipRun(0.0, 0.1);  // the estimator's load trust of a lifting foot
+  EXPECT_LT(v_light, 0.1 * v_full);
+  EXPECT_LT(p_light, 0.1 * p_full);
+  // Out-of-range trust is clamped, a non-finite one is bad input.
+  const auto [v_over, p_over] = SlipRun(0.0, 7.0);
+  EXPECT_NEAR(v_over, v_full, 1e-12);
+  (void)p_over;
+}
+
 TEST(LinearKalmanFilter, BadInputLeavesTheStateUnchanged) {
   LinearKalmanFilter f{KalmanParameters{}};
   const auto feet = GroundFeet(0.0);
@@ -289,6 +337,9 @@ TEST(LinearKalmanFilter, BadInputLeavesTheStateUnchanged) {
   bad.rotation(0, 0) = nan;
   EXPECT_EQ(f.Update(bad), EstimatorStatus::kBadInput);
   bad = in;
+  bad.load_trust[2] = nan;
+  EXPECT_EQ(f.Update(bad), EstimatorStatus::kBadInput);
+  bad = in;
   bad.rotation *= 2.0;  // not a rotation
   EXPECT_EQ(f.Update(bad), EstimatorStatus::kBadInput);
   EXPECT_EQ(f.state(), x);
@@ -308,6 +359,9 @@ TEST(LinearKalmanFilter, InvalidParametersThrowWithTheirName) {
   }
   kp = KalmanParameters{};
   kp.dt = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_THROW(LinearKalmanFilter{kp}, std::invalid_argument);
+  kp = KalmanParameters{};
+  kp.velocity_outlier_gate = -1.0;
   EXPECT_THROW(LinearKalmanFilter{kp}, std::invalid_argument);
 }
 
@@ -547,6 +601,17 @@ TEST(StateEstimator, RejectsAModelWithoutTheFootFrames) {
     FAIL() << "no exception";
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("NO_SUCH_FOOT"), std::string::npos) << e.what();
+  }
+}
+
+TEST(StateEstimator, RejectsALoadFractionOutsideZeroToOne) {
+  EstimatorParameters ep;
+  ep.contact_full_load_fraction = 1.5;
+  try {
+    StateEstimator est(AlmaC(), ep);
+    FAIL() << "no exception";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("contact_full_load_fraction"), std::string::npos) << e.what();
   }
 }
 

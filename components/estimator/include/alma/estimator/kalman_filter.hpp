@@ -41,6 +41,10 @@ struct KalmanParameters {
   double measurement_foot_height_noise = 0.005;    ///< ground height of a stance foot [m]
   double swing_noise_scale = 1e4;           ///< noise scale of a foot not in contact (variance factor 1 + scale)
   double contact_ramp_time = 0.01;          ///< trust ramp after touch-down [s]
+  /// Chi-square gate on a stance foot's velocity innovation (3 dof; 0: off; default chi^2_3 at 0.99). A foot whose
+  /// kinematic base velocity disagrees with the prediction by d^2 > gate (a slipping or bouncing foot) has its
+  /// velocity variance scaled by d^2 / gate and its position held with trust gate / d^2 for that update.
+  double velocity_outlier_gate = 11.34;
   double ground_height = 0.0;               ///< height of the foot frame on the ground (foot radius) [m]
   double initial_position_std = 0.01;       ///< initial covariance of base and feet positions [m]
   double initial_velocity_std = 0.1;        ///< initial covariance of the base velocity [m/s]
@@ -58,6 +62,10 @@ struct KalmanInput {
   std::array<Eigen::Vector3d, 4> foot_rolling_velocity{
       {Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()}};
   std::array<bool, 4> contact{{true, true, true, true}};    ///< LF RF LH RH
+  /// Trust of a stance foot from its normal load, in [0, 1] (1: fully loaded; StateEstimator's
+  /// contact_full_load_fraction). It multiplies the touch-down ramp: a foot that carries little of the robot's weight has
+  /// little friction to hold it (a lifting foot drags, a touching-down one bounces) and hardly moves the base.
+  std::array<double, 4> load_trust{{1.0, 1.0, 1.0, 1.0}};
 };
 
 class LinearKalmanFilter {

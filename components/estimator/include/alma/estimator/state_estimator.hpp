@@ -33,6 +33,10 @@ struct EstimatorParameters {
   /// centre with omega_F x (rho e_z). 0: point feet.
   double foot_radius = 0.0;
   double contact_force_threshold = 20.0;  ///< [N], kForce
+  /// kForce: a stance foot is fully trusted once it carries this fraction of the four feet's total normal force;
+  /// below, its trust (KalmanInput::load_trust) falls linearly to 0 at contact_force_threshold. 0: every stance
+  /// foot fully trusted.
+  double contact_full_load_fraction = 0.2;
   /// valid (converged) after this many updates and when the base velocity std is below the bound.
   int convergence_updates = 100;
   double convergence_velocity_std = 0.05;  ///< [m/s]
