@@ -21,6 +21,8 @@ runs:
      experiment: "fig. 3.3: base 0.4 m back, trots closer, then pushes"}
   - {id: door_push_far_base_from_-0.3_0.1, scenario: door_push_far_base, set: ["robot.base_position=[-0.3,0.1,0]"],
      experiment: "fig. 3.3: base 0.3 m back and 0.1 m left (not in the file)"}
+  - {id: door_push_far_base_from_-0.5, scenario: door_push_far_base, set: ["robot.base_position=[-0.5,0,0]"],
+     experiment: "fig. 3.3: base 0.5 m back, a longer trot (not in the file)"}
   - {id: door_frame_constraint, scenario: door_frame_constraint, fast: true,
      experiment: "(2.10), fig. 3.11: end-effector moves inside the frame first"}
   - {id: door_frame_constraint_y-1.1_d4, scenario: door_frame_constraint,
@@ -58,6 +60,8 @@ runs:
      set: [objects.door.stiffness=3, objects.door.damping=2, "objects.door.target=[0.4]"],
      experiment: "the same, k = 3, d = 2, 0.4 rad (not in the file)"}
   - {id: door_push_elbow, scenario: door_push_elbow, experiment: "fig. 3.1 (c): elbow of the folded arm"}
+  - {id: door_push_elbow_k5, scenario: door_push_elbow, set: [objects.door.stiffness=5],
+     experiment: "fig. 3.1 (c): the elbow holds a spring door, k = 5 N m/rad (not in the file)"}
   - {id: door_push_elbow_k3_d3_t0.25, scenario: door_push_elbow,
      set: [objects.door.stiffness=3, objects.door.damping=3, "objects.door.target=[0.25]"],
      experiment: "the same, k = 3, d = 3, 0.25 rad (not in the file)"}

@@ -379,7 +379,9 @@ YAML::Node MakeLaunch(const planner::Scenario& s, const std::vector<std::string>
     // Open-loop door estimates (thesis 3.5) driven by every manipulation contact point of the planner: the arm
     // frames' forces from the arm torques, a foot's from its leg torques (docs/estimator.md). A frame counts as a
     // contact while it is within its radius (planner.contact_radii; defaults: the 2.5 cm ARM_EE sphere, the 3 cm
-    // feet, the 4.5 cm upper arm at ARM_ELBOW) + 2 cm of a panel.
+    // feet, the 4.5 cm upper arm at ARM_ELBOW) + 2 cm of a panel, the elbow + 5 mm: its push is seen by the two
+    // shoulder joints only and reads high in a hold, and an estimate driven by it runs ahead of the panel up to the
+    // gate (a spring door held by the elbow: 22 % with 2 cm, docs/scenarios.md).
     YAML::Node contact_frames(YAML::NodeType::Sequence), gaps(YAML::NodeType::Sequence), radii(YAML::NodeType::Sequence),
         door_ids(YAML::NodeType::Sequence);
     for (size_t i = 0; i < s.planner.manipulation_frames.size(); ++i) {
@@ -387,7 +389,7 @@ YAML::Node MakeLaunch(const planner::Scenario& s, const std::vector<std::string>
       const double fallback = f == "ARM_ELBOW" ? 0.045 : f.size() > 5 && f.compare(f.size() - 5, 5, "_FOOT") == 0 ? 0.03 : 0.025;
       const double radius = i < s.planner.manipulation_radii.size() ? s.planner.manipulation_radii[i] : fallback;
       contact_frames.push_back(f);
-      gaps.push_back(radius + 0.02);
+      gaps.push_back(radius + (f == "ARM_ELBOW" ? 0.005 : 0.02));
       radii.push_back(radius);
     }
     e["manipulation_frames"] = contact_frames;
