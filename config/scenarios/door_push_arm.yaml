@@ -48,6 +48,13 @@ run:
       - objects.door.target_settle_time=1.0   # about I / d: released on the reference, the door rests at the target
       - objects.door.target_start_time=0.5    # the arm reaches the panel before the door has to move
       - planner.weights.arm_joint_velocity=30
+      # The plan starts from the measured arm, so on the full stack only Q_r holds the arm's redundant joints
+      # (the WBC tracks the plan): at 0.1 a base yawed by -0.3 rad let the forearm roll 0.8 rad about its axis
+      # in the push until the gripper's side, which the planner does not model, opened the door 0.2 rad too far.
+      # (Not where the arm starts off the panel, door_push_ee_outside_frame and door_frame_constraint: the pull
+      # to the initial pose then works against the reach; with k 3 to 0.7 rad the robot fell. Nor in the
+      # planner's own model, whose door pushes fail with it.)
+      - planner.weights.arm_joint=1
       - planner.weights.penetration=1e6
       - planner.contact_radii=[0.025]
       - objects.door.position_weight=3000     # holding 1.5 rad against 5 N m/rad at the arm's reach

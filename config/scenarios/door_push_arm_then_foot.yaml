@@ -27,6 +27,7 @@ run:
       - objects.door.target_settle_time=1.0
       - objects.door.target_start_time=1.0
       - planner.weights.arm_joint_velocity=30
+      - planner.weights.arm_joint=1           # door_push_arm's full-stack Q_r of the arm (its comment)
       - planner.weights.penetration=1e6
       - planner.contact_radii=[0.025,0.03]
       - planner.weights.leg_joint_velocity=3  # a sustained foot push, as in door_push_paw_up_foot

@@ -22,6 +22,7 @@ run:
       - objects.door.target_settle_time=1.0
       - objects.door.target_start_time=0.5
       - planner.weights.arm_joint_velocity=30
+      - planner.weights.arm_joint=1           # door_push_arm's full-stack Q_r of the arm (its comment)
       - planner.weights.penetration=1e6
       - planner.contact_radii=[0.045]
       - objects.door.position_weight=3000

@@ -19,6 +19,7 @@ run:
   sim:
     set:
       - planner.weights.arm_joint_velocity=30
+      - planner.weights.arm_joint=1           # door_push_arm's full-stack Q_r of the arm (its comment)
       - planner.weights.penetration=1e6
       - planner.contact_radii=[0.025]
       - objects.door.position_weight=3000

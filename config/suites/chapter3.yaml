@@ -12,6 +12,8 @@ runs:
   - {id: door_push_yawed_base_k3_t0.7, scenario: door_push_yawed_base,
      set: [objects.door.stiffness=3, "objects.door.target=[0.7]", "robot.base_euler_zyx=[-0.15,0,0]"],
      experiment: "fig. 3.3: yawed the other way, k = 3, 0.7 rad (not in the file)"}
+  - {id: door_push_yawed_base_-0.3, scenario: door_push_yawed_base, set: ["robot.base_euler_zyx=[-0.3,0,0]"],
+     experiment: "fig. 3.3: base yawed -0.3 rad (not in the file)"}
   - {id: door_push_ee_outside_frame, scenario: door_push_ee_outside_frame, fast: true,
      experiment: "fig. 3.3: end-effector starts off the panel"}
   - {id: door_push_ee_outside_frame_k3_t0.7, scenario: door_push_ee_outside_frame,
