@@ -8,6 +8,9 @@
 #include <cmath>
 #include <fstream>
 #include <sstream>
+#include <string>
+#include <tuple>
+#include <vector>
 
 using namespace alma;
 
@@ -137,6 +140,25 @@ TEST(Stack, FullStackOverridesComeBeforeTheCommandLine) {
   EXPECT_EQ(planner_set[0].as<std::string>(), all[0]);
   // The planner's own model (alma plan) does not see them.
   EXPECT_DOUBLE_EQ(Load().planner.objects[0].target_speed, 0.0);
+}
+
+TEST(Stack, EstimatorContactGatesFollowEachFramesObservability) {
+  // A frame is a contact of the door estimate within its radius + 2 cm; the elbow, whose push two shoulder joints
+  // see only in part, within its radius + 5 mm (an estimate driven by it ran ahead of the panel up to the gate).
+  for (const auto& [name, frames, gaps] :
+       std::vector<std::tuple<std::string, std::vector<std::string>, std::vector<double>>>{
+           {"door_push_arm", {"ARM_EE"}, {0.045}},
+           {"door_push_elbow", {"ARM_ELBOW"}, {0.05}},
+           {"door_push_three_contacts", {"ARM_EE", "ARM_ELBOW", "LF_FOOT"}, {0.045, 0.05, 0.05}}}) {
+    const auto s = scenario::LoadFullStackScenario(name, {}, nullptr);
+    const YAML::Node l = scenario::MakeLaunch(s, {}, "/tmp/world.yaml", scenario::ReadStackSettings(s));
+    const YAML::Node e = l["processes"][1]["components"][0]["params"];
+    ASSERT_EQ(e["manipulation_frames"].size(), frames.size()) << name;
+    for (size_t k = 0; k < frames.size(); ++k) {
+      EXPECT_EQ(e["manipulation_frames"][k].as<std::string>(), frames[k]) << name;
+      EXPECT_NEAR(e["contact_gaps"][k].as<double>(), gaps[k], 1e-12) << name << " " << frames[k];
+    }
+  }
 }
 
 TEST(Stack, BadFullStackOverridesNameTheKey) {
