@@ -197,16 +197,22 @@ TEST(LinearKalmanFilter, NoiseIsFiltered) {
   EXPECT_LT(rms_height, pos_sigma);
 }
 
+/// A filter started on a base 0.45 m up moving at 0.4 m/s over four ground feet (the swing and slip runs).
+struct MovingBase {
+  explicit MovingBase(const KalmanParameters& parameters) : kp(parameters), f(parameters) { f.Initialize(p, v, feet); }
+  KalmanParameters kp;
+  LinearKalmanFilter f;
+  const Eigen::Matrix3d R = TestRotation();
+  std::array<Vector3d, 4> feet = GroundFeet(0.0);
+  const Vector3d v{0.4, 0.0, 0.0};
+  Vector3d p{0.0, 0.0, 0.45};
+};
+
 /// LF swings (lifted 8 cm, moving forward 20 cm in 0.3 s) while the base moves at constant velocity; returns the
 /// largest base velocity error during the swing and the largest error of the swing foot's estimate.
 std::pair<double, double> SwingRun(bool flag_swing_foot) {
-  KalmanParameters kp;
-  LinearKalmanFilter f(kp);
-  const Eigen::Matrix3d R = TestRotation();
-  auto feet = GroundFeet(0.0);
-  const Vector3d v(0.4, 0.0, 0.0);
-  Vector3d p(0.0, 0.0, 0.45);
-  f.Initialize(p, v, feet);
+  MovingBase base{KalmanParameters{}};
+  auto& [kp, f, R, feet, v, p] = base;
   const Vector3d start = feet[0];
   const double T = 0.3;
   double max_v_err = 0.0, max_foot_err = 0.0;
@@ -269,14 +275,10 @@ TEST(LinearKalmanFilter, TouchDownRampsTheTrust) {
 /// 40 ms (a lifting foot dragged over the ground, a touch-down that skids). Returns the largest base velocity
 /// error and the base position error at the end.
 std::pair<double, double> SlipRun(double gate, double rf_load_trust) {
-  KalmanParameters kp;
-  kp.velocity_outlier_gate = gate;
-  LinearKalmanFilter f(kp);
-  const Eigen::Matrix3d R = TestRotation();
-  auto feet = GroundFeet(0.0);
-  const Vector3d v(0.4, 0.0, 0.0);
-  Vector3d p(0.0, 0.0, 0.45);
-  f.Initialize(p, v, feet);
+  KalmanParameters parameters;
+  parameters.velocity_outlier_gate = gate;
+  MovingBase base{parameters};
+  auto& [kp, f, R, feet, v, p] = base;
   double max_v_err = 0.0;
   for (int k = 0; k < 200; ++k) {
     const double t = (k + 1) * kp.dt;
