@@ -181,7 +181,7 @@ EstimatorStatus LinearKalmanFilter::Update(const KalmanInput& in, double dt) {
       Eigen::Matrix3d S = P_pred_.block<3, 3>(3, 3);
       S.diagonal() += r_diag_.segment<3>(12 + 3 * i);
       const double d2 = e.dot(S.ldlt().solve(e));
-      if (d2 <= p.velocity_outlier_gate) continue;
+      if (!(d2 > p.velocity_outlier_gate)) continue;  // (a NaN d^2 leaves the foot as it is)
       // A slipping foot: its velocity variance grows by d^2 / gate, and its position is held as if its trust were
       // gate / d^2 (the swing noise of the rest), so that the slip moves the foot, not the base.
       const double ratio = d2 / p.velocity_outlier_gate;
