@@ -47,7 +47,8 @@ run:
     # 60 Hz node (its arm is kinematic, joint velocities jump between nodes); the real arm cannot follow it (elbow
     # and wrist at their torque limits) and the ball left 0.3 m short. With a force weight of 0.5 the planner
     # accelerates the ball with 5-9 N over 0.4 s (in its own model: landing error 0.034 m, release 0.99 s), the
-    # WBC feeds the planned joint accelerations forward (first-order hold of the planned joint velocities), and 3
+    # WBC feeds the planned joint accelerations forward (first-order hold of the planned joint velocities, each
+    # reached at the end of its node, where the plan predicts it: docs/wbc.md), and 3
     # iterations per update let the plan re-converge from the measured ball (docs/scenarios.md, "Ball throw").
     # The arm joint accelerations are priced too (the plan's state then carries the previous node's arm joint
     # velocities, started from the measured ones): without that term the plan put the final 10-28 N of every

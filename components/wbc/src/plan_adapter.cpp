@@ -87,6 +87,8 @@ PlanAdapter::PlanAdapter(const model::Model& model, const PlanAdapterConfig& con
   x_meas_ = Eigen::VectorXd::Zero(nx_);
   dx_ = Eigen::VectorXd::Zero(nx_);
   u_ = Eigen::VectorXd::Zero(nu_);
+  knot_velocity_ = Eigen::VectorXd::Zero(nj_);
+  arm_joints_ = ArmJoints(model);
   q_plan_ = model.Neutral();
   v_plan_ = Eigen::VectorXd::Zero(model.nv());
 }
@@ -191,11 +193,22 @@ PlanStatus PlanAdapter::Evaluate(const PlanView& p, uint64_t t_ns, const Eigen::
   ref.q_j = x_.segment(L::kJoints, nj_);
   ref.qd_j = u_.segment(jv, nj_);
   ref.qdd_j.setZero();
-  if (config_.joint_acceleration_feedforward && k1 > k_) {  // first-order hold of v_j between nodes k and k + 1
-    const Eigen::Map<const Eigen::VectorXd> vk(p.u + static_cast<size_t>(k_) * nu_ + jv, nj_);
-    const Eigen::Map<const Eigen::VectorXd> vk1(p.u + static_cast<size_t>(k1) * nu_ + jv, nj_);
-    ref.qdd_j = (vk1 - vk) / p.dt;
-    ref.qd_j += a_ * p.dt * ref.qdd_j;
+  if (config_.joint_acceleration_feedforward) {
+    // v_j,k is the joint velocity of node k's Euler step of (2.3), and the planner pairs it with the state at the
+    // end of the step (the held ball's velocity at t_k+1, v_a,prev of node k + 1). So the hold ramps the velocity
+    // from v_j,k-1 at t_k to v_j,k at t_k+1, qdd_j* = (v_j,k - v_j,k-1) / dt: the arm's velocity at each node is
+    // the one the plan predicts there, and the plan's next update measures v_a,prev as predicted. v_j,-1 is the
+    // plan's v_a,prev for the arm joints (the measured velocity it started from), v_j,0 for the others.
+    const auto v_at = [&](int k) { return Eigen::Map<const Eigen::VectorXd>(p.u + static_cast<size_t>(k) * nu_ + jv, nj_); };
+    if (k_ > 0) {
+      knot_velocity_ = v_at(k_ - 1);
+    } else {
+      knot_velocity_ = v_at(0);
+      for (size_t s = 0; s < arm_joints_.size() && static_cast<int>(s) < config_.previous_arm_velocities; ++s)
+        knot_velocity_(arm_joints_[s]) = p.x[nx_ - config_.previous_arm_velocities + static_cast<int>(s)];
+    }
+    ref.qdd_j = (v_at(k_) - knot_velocity_) / p.dt;
+    ref.qd_j = knot_velocity_ + a_ * p.dt * ref.qdd_j;
   }
   // Contacts: default Free with zero force.
   for (int c = 0; c < nc_; ++c) ref.contact_mode[c] = ContactMode::Free;

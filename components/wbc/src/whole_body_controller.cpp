@@ -29,14 +29,6 @@ std::vector<std::string> ResolveContacts(const model::Model& model, const WbcCon
   return names;
 }
 
-std::vector<int> ArmJoints(const model::Model& model) {
-  std::vector<int> arm;
-  for (int j = 0; j < model.nj(); ++j) {
-    if (model.joint_names()[j].rfind("ARM_", 0) == 0) arm.push_back(j);
-  }
-  return arm;
-}
-
 bool EndsWith(const std::string& s, const std::string& suffix) {
   return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
 }
@@ -47,6 +39,14 @@ Eigen::Vector3d RotationLog(const Eigen::Matrix3d& R) {
   return aa.angle() * aa.axis();
 }
 }  // namespace
+
+std::vector<int> ArmJoints(const model::Model& model) {
+  std::vector<int> arm;
+  for (int j = 0; j < model.nj(); ++j) {
+    if (model.joint_names()[j].rfind("ARM_", 0) == 0) arm.push_back(j);
+  }
+  return arm;
+}
 
 const char* ToString(WbcStatus status) {
   switch (status) {

@@ -175,7 +175,9 @@ TEST(PlanAdapter, InterpolatesStateHoldsInputAndMapsContacts) {
 }
 
 // Joint acceleration feed-forward (option): a first-order hold of the planned joint velocities, qd_j*(t) from
-// v_j,k to v_j,k+1 over node k, and qdd_j* their rate; the default stays the zero-order hold with zero acceleration.
+// v_j,k-1 at t_k to v_j,k at t_k+1 (the velocity the plan predicts at the end of node k's step), and qdd_j* their
+// rate; at node 0 the arm ramps from the plan's v_a,prev, the other joints hold v_j,0. The default stays the
+// zero-order hold with zero acceleration.
 TEST(PlanAdapter, JointAccelerationFeedForwardIsTheRateOfThePlannedJointVelocities) {
   std::mt19937 rng(7);
   const Layout l = DoorLayout();
@@ -188,8 +190,27 @@ TEST(PlanAdapter, JointAccelerationFeedForwardIsTheRateOfThePlannedJointVelociti
   ASSERT_EQ(a.Validate(ViewOf(plan)), PlanStatus::Ok) << a.reason();
   ASSERT_EQ(a.Evaluate(ViewOf(plan), kT0 + 125'000'000ull, nullptr, nullptr, ref), PlanStatus::Ok) << a.reason();
   for (int j = 0; j < 18; ++j) {
-    EXPECT_NEAR(ref.qdd_j(j), 0.01 * (j + 1) / 0.1, 1e-9);                       // (v_2 - v_1) / dt
-    EXPECT_NEAR(ref.qd_j(j), 0.01 * (j + 1) * 2 + 0.25 * 0.01 * (j + 1), 1e-9);  // a quarter of the way to v_2
+    EXPECT_NEAR(ref.qdd_j(j), 0.01 * (j + 1) / 0.1, 1e-9);                  // (v_1 - v_0) / dt
+    EXPECT_NEAR(ref.qd_j(j), 0.01 * (j + 1) + 0.25 * 0.01 * (j + 1), 1e-9);  // a quarter of the way to v_1
+  }
+  {  // node 0 of a plan that carries v_a,prev (the arm joints are the last six, ARM_SH_ROT..ARM_WR_ROT)
+    const Layout l6(18, 4, 1, {1}, 6);
+    msg::MpcPlan with_prev = MakePlan(l6, rng);
+    for (int s = 0; s < 6; ++s) with_prev.x()[l6.PreviousArmVelocity() + s] = -0.1 * (s + 1);
+    PlanAdapterConfig c6 = config;
+    c6.previous_arm_velocities = 6;
+    PlanAdapter b(AlmaC(), c6, kContacts);
+    ASSERT_EQ(b.Validate(ViewOf(with_prev)), PlanStatus::Ok) << b.reason();
+    ASSERT_EQ(b.Evaluate(ViewOf(with_prev), kT0 + 50'000'000ull, nullptr, nullptr, ref), PlanStatus::Ok);
+    for (int j = 0; j < 12; ++j) {  // legs: v_j,0 held
+      EXPECT_NEAR(ref.qdd_j(j), 0.0, 1e-12);
+      EXPECT_NEAR(ref.qd_j(j), 0.01 * (j + 1), 1e-12);
+    }
+    for (int s = 0; s < 6; ++s) {  // arm: half way from v_a,prev to v_a,0
+      const double v0 = 0.01 * (12 + s + 1), prev = -0.1 * (s + 1);
+      EXPECT_NEAR(ref.qdd_j(12 + s), (v0 - prev) / 0.1, 1e-9);
+      EXPECT_NEAR(ref.qd_j(12 + s), 0.5 * (prev + v0), 1e-9);
+    }
   }
   PlanAdapter zoh(AlmaC(), DoorConfig(), kContacts);
   ASSERT_EQ(zoh.Validate(ViewOf(plan)), PlanStatus::Ok);

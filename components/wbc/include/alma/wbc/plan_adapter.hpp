@@ -64,10 +64,12 @@ struct PlanAdapterConfig {
   /// accelerations at their (zero) references, Adot v neglected. Without it the base task only has the PD about
   /// x*(t), which re-starts at the measured state with every plan, and the planned forces lose their effect.
   bool acceleration_feedforward = true;
-  /// Joint references as a first-order hold of the planned joint velocities (inputs of (2.3)): qd_j*(t) linear
-  /// from v_j,k to v_j,k+1 over node k and qdd_j* = (v_j,k+1 - v_j,k) / dt, instead of the zero-order hold with
-  /// zero acceleration. The planner's arm is kinematic (joint velocities jump between nodes); a real arm reaches
-  /// the next node's velocity only if its acceleration is fed forward (ball throw, docs/scenarios.md). Off by default.
+  /// Joint references as a first-order hold of the planned joint velocities (inputs of (2.3)), with their
+  /// acceleration fed forward, instead of the zero-order hold with zero acceleration. v_j,k is the velocity over
+  /// node k's interval, so qd_j*(t) runs linearly through the knot velocities w_k = (v_j,k-1 + v_j,k) / 2 at t_k and
+  /// v_j,k at the interval's midpoint (w_0: the plan's v_a,prev for the arm, v_j,0 for the other joints). The
+  /// planner's arm is kinematic (joint velocities jump between nodes); a real arm follows them only if its
+  /// acceleration is fed forward (ball throw, docs/scenarios.md). Off by default.
   bool joint_acceleration_feedforward = false;
   double max_lead_s = 0.05;        ///< t may precede t0 by this much (clock jitter); more: FutureStamp
   double max_age_s = 0.5;          ///< t - t0 above this: Stale (also beyond the horizon)
@@ -133,7 +135,8 @@ class PlanAdapter {
   std::vector<int> foot_contact_;   ///< WBC contact index of each foot
   std::vector<int> pair_contact_;   ///< WBC contact index of each pair
   std::vector<int> contact_frame_;  ///< model frame of each WBC contact
-  Eigen::VectorXd x_, x_next_, u_, x_meas_, dx_, q_plan_, v_plan_;
+  Eigen::VectorXd x_, x_next_, u_, x_meas_, dx_, q_plan_, v_plan_, knot_velocity_;
+  std::vector<int> arm_joints_;  ///< indices into q_j of the arm joints, the order of the plan's v_a,prev
   int k_ = 0;
   double a_ = 0.0;
   const char* reason_ = "no plan";

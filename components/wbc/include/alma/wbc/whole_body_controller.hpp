@@ -33,6 +33,9 @@ enum class ContactMode : int {
   Manipulation = 2,  ///< pushing an object: force tracked (no cone), no motion constraint
 };
 
+/// Indices into q_j of the arm joints (names starting with "ARM_"), in model order: the planner's v_a,prev order.
+std::vector<int> ArmJoints(const model::Model& model);
+
 struct WbcConfig {
   std::vector<std::string> contact_frames;  ///< empty: model::DefaultContactFrames (feet, EE, elbow)
   double friction_coefficient = 0.6;
