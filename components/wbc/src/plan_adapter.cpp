@@ -199,7 +199,9 @@ PlanStatus PlanAdapter::Evaluate(const PlanView& p, uint64_t t_ns, const Eigen::
     // from v_j,k-1 at t_k to v_j,k at t_k+1, qdd_j* = (v_j,k - v_j,k-1) / dt: the arm's velocity at each node is
     // the one the plan predicts there, and the plan's next update measures v_a,prev as predicted. v_j,-1 is the
     // plan's v_a,prev for the arm joints (the measured velocity it started from), v_j,0 for the others.
-    const auto v_at = [&](int k) { return Eigen::Map<const Eigen::VectorXd>(p.u + static_cast<size_t>(k) * nu_ + jv, nj_); };
+    const auto v_at = [&](int k) {
+      return Eigen::Map<const Eigen::VectorXd>(p.u + static_cast<size_t>(k) * nu_ + jv, nj_);
+    };
     if (k_ > 0) {
       knot_velocity_ = v_at(k_ - 1);
     } else {

@@ -65,11 +65,12 @@ struct PlanAdapterConfig {
   /// x*(t), which re-starts at the measured state with every plan, and the planned forces lose their effect.
   bool acceleration_feedforward = true;
   /// Joint references as a first-order hold of the planned joint velocities (inputs of (2.3)), with their
-  /// acceleration fed forward, instead of the zero-order hold with zero acceleration. v_j,k is the velocity over
-  /// node k's interval, so qd_j*(t) runs linearly through the knot velocities w_k = (v_j,k-1 + v_j,k) / 2 at t_k and
-  /// v_j,k at the interval's midpoint (w_0: the plan's v_a,prev for the arm, v_j,0 for the other joints). The
-  /// planner's arm is kinematic (joint velocities jump between nodes); a real arm follows them only if its
-  /// acceleration is fed forward (ball throw, docs/scenarios.md). Off by default.
+  /// acceleration fed forward, instead of the zero-order hold with zero acceleration: qd_j*(t) linear from v_j,k-1
+  /// at t_k to v_j,k at t_k+1, qdd_j* = (v_j,k - v_j,k-1) / dt (v_j,-1: the plan's v_a,prev for the arm joints,
+  /// v_j,0 for the others). The planner pairs v_j,k with the state at the end of node k's step, so the arm's
+  /// velocity at each node is the one the plan predicts there. The planner's arm is kinematic (joint velocities
+  /// jump between nodes); a real arm follows them only if its acceleration is fed forward (ball throw,
+  /// docs/wbc.md, docs/scenarios.md). Off by default.
   bool joint_acceleration_feedforward = false;
   double max_lead_s = 0.05;        ///< t may precede t0 by this much (clock jitter); more: FutureStamp
   double max_age_s = 0.5;          ///< t - t0 above this: Stale (also beyond the horizon)
