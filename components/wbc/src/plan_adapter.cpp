@@ -87,7 +87,7 @@ PlanAdapter::PlanAdapter(const model::Model& model, const PlanAdapterConfig& con
   x_meas_ = Eigen::VectorXd::Zero(nx_);
   dx_ = Eigen::VectorXd::Zero(nx_);
   u_ = Eigen::VectorXd::Zero(nu_);
-  knot_velocity_ = Eigen::VectorXd::Zero(nj_);
+  start_velocity_ = Eigen::VectorXd::Zero(nj_);
   arm_joints_ = ArmJoints(model);
   q_plan_ = model.Neutral();
   v_plan_ = Eigen::VectorXd::Zero(model.nv());
@@ -203,14 +203,14 @@ PlanStatus PlanAdapter::Evaluate(const PlanView& p, uint64_t t_ns, const Eigen::
       return Eigen::Map<const Eigen::VectorXd>(p.u + static_cast<size_t>(k) * nu_ + jv, nj_);
     };
     if (k_ > 0) {
-      knot_velocity_ = v_at(k_ - 1);
+      start_velocity_ = v_at(k_ - 1);
     } else {
-      knot_velocity_ = v_at(0);
+      start_velocity_ = v_at(0);
       for (size_t s = 0; s < arm_joints_.size() && static_cast<int>(s) < config_.previous_arm_velocities; ++s)
-        knot_velocity_(arm_joints_[s]) = p.x[nx_ - config_.previous_arm_velocities + static_cast<int>(s)];
+        start_velocity_(arm_joints_[s]) = p.x[nx_ - config_.previous_arm_velocities + static_cast<int>(s)];
     }
-    ref.qdd_j = (v_at(k_) - knot_velocity_) / p.dt;
-    ref.qd_j = knot_velocity_ + a_ * p.dt * ref.qdd_j;
+    ref.qdd_j = (v_at(k_) - start_velocity_) / p.dt;
+    ref.qd_j = start_velocity_ + a_ * p.dt * ref.qdd_j;
   }
   // Contacts: default Free with zero force.
   for (int c = 0; c < nc_; ++c) ref.contact_mode[c] = ContactMode::Free;

@@ -136,7 +136,7 @@ class PlanAdapter {
   std::vector<int> foot_contact_;   ///< WBC contact index of each foot
   std::vector<int> pair_contact_;   ///< WBC contact index of each pair
   std::vector<int> contact_frame_;  ///< model frame of each WBC contact
-  Eigen::VectorXd x_, x_next_, u_, x_meas_, dx_, q_plan_, v_plan_, knot_velocity_;
+  Eigen::VectorXd x_, x_next_, u_, x_meas_, dx_, q_plan_, v_plan_, start_velocity_;  ///< last: the joint velocities the hold starts node k from
   std::vector<int> arm_joints_;  ///< indices into q_j of the arm joints, the order of the plan's v_a,prev
   int k_ = 0;
   double a_ = 0.0;
