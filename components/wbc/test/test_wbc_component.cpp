@@ -119,7 +119,8 @@ bool AllMode(const msg::JointCommand& c, uint8_t mode) {
 struct Rig {
   testkit::ShmGuard shm;
   Participant test_side{"test", testkit::IsolatedTransport()};
-  Publisher<msg::RobotState> state_pub{test_side, "/alma/robot_state", QosProfile::kState};
+  std::unique_ptr<Publisher<msg::RobotState>> state_pub =
+      std::make_unique<Publisher<msg::RobotState>>(test_side, "/alma/robot_state", QosProfile::kState);
   std::unique_ptr<Publisher<msg::MpcPlan>> plan_pub =
       std::make_unique<Publisher<msg::MpcPlan>>(test_side, "/alma/mpc_plan", QosProfile::kPlan);
   Subscription<msg::JointCommand> cmd_sub{test_side, "/alma/joint_command", QosProfile::kCommand};
@@ -136,24 +137,32 @@ struct Rig {
     host.RequestStop();
     host.Join();
   }
-  /// Publishes (state, plan) until a command arrives for which `done(cmd)` holds. Every 5 s without it the plan
-  /// goes out on a new writer: twice in CI (1 run in about 10) the component's plan reader stopped receiving from
-  /// the test's writer for good (60 s) while the same writer reached other readers (a Fast DDS stall between two
-  /// participants of one process, cause unknown); a new writer is a new match. What the WBC does with the plans is
+  /// Publishes (state, plan) until a command arrives for which `done(cmd)` holds. Every 5 s without it the state
+  /// and the plan go out on new writers: in CI (about 1 run in 10) one of the component's readers stopped
+  /// receiving from the test's writer for good (60 s) while the same writer reached other readers (a Fast DDS
+  /// stall between two participants of one process, cause unknown; seen on the plan reader, and on 2026-12-24 on
+  /// the state reader: "stale robot state"); a new writer is a new match. What the WBC does with the messages is
   /// unchanged, and the test still fails if the command never comes.
   template <class F>
   bool PublishUntil(const msg::RobotState* state, msg::MpcPlan* plan, bool restamp, F done) {
     const auto start = std::chrono::steady_clock::now();
     auto renewed = start;
     return testkit::WaitUntil([&] {
-      if (state) state_pub.Publish(*state);
-      if (plan) {
-        if (std::chrono::steady_clock::now() - renewed > std::chrono::seconds(5)) {
-          std::fprintf(stderr, "test: no such command for 5 s: the plan goes out on a new writer\n");
+      if (std::chrono::steady_clock::now() - renewed > std::chrono::seconds(5)) {
+        std::fprintf(stderr, "test: no such command for 5 s: state and plan go out on new writers\n");
+        if (state) {
+          state_pub =
+              std::make_unique<Publisher<msg::RobotState>>(test_side, "/alma/robot_state", QosProfile::kState);
+          testkit::WaitUntil([&] { return state_pub->MatchedSubscriptions() > 0; }, std::chrono::seconds(5));
+        }
+        if (plan) {
           plan_pub = std::make_unique<Publisher<msg::MpcPlan>>(test_side, "/alma/mpc_plan", QosProfile::kPlan);
           testkit::WaitUntil([&] { return plan_pub->MatchedSubscriptions() > 0; }, std::chrono::seconds(5));
-          renewed = std::chrono::steady_clock::now();
         }
+        renewed = std::chrono::steady_clock::now();
+      }
+      if (state) state_pub->Publish(*state);
+      if (plan) {
         if (restamp) plan->t0_ns(SteadyNowNs());
         plan_pub->Publish(*plan);
       }
@@ -167,7 +176,7 @@ TEST(WbcComponent, StandingPlanGivesGravityCompensatingActiveCommand) {
   ASSERT_NE(rig.wbc, nullptr);
   const Eigen::VectorXd q = StandingQ();
   const msg::RobotState rs = StandingState(q);
-  ASSERT_TRUE(testkit::WaitUntil([&] { return rig.state_pub.MatchedSubscriptions() > 0; }));
+  ASSERT_TRUE(testkit::WaitUntil([&] { return rig.state_pub->MatchedSubscriptions() > 0; }));
 
   // State but no plan yet: the start-up hold (joint PD on the first measured joints, no feed-forward torque, so
   // the robot does not sag while the stack starts) and the fault "no plan".
@@ -213,7 +222,7 @@ TEST(WbcComponent, NaNPlanStalePlanAndInvalidStateGiveDamping) {
   Rig rig;
   const Eigen::VectorXd q = StandingQ();
   msg::RobotState rs = StandingState(q);
-  ASSERT_TRUE(testkit::WaitUntil([&] { return rig.state_pub.MatchedSubscriptions() > 0; }));
+  ASSERT_TRUE(testkit::WaitUntil([&] { return rig.state_pub->MatchedSubscriptions() > 0; }));
   msg::MpcPlan good = StandingPlan(q, SteadyNowNs());
   ASSERT_TRUE(rig.PublishUntil(&rs, &good, true, [](const msg::JointCommand& c) {
     return AllMode(c, msg::JOINT_MODE_ACTIVE) && c.kp()[0] == 0.0;  // the WBC's command, not the start-up hold
@@ -274,7 +283,7 @@ TEST(WbcComponent, LostPlannerHoldsThePlanThenStandsAndANewPlanResumes) {
   Rig rig(params);
   const Eigen::VectorXd q = StandingQ();
   const msg::RobotState rs = StandingState(q);
-  ASSERT_TRUE(testkit::WaitUntil([&] { return rig.state_pub.MatchedSubscriptions() > 0; }));
+  ASSERT_TRUE(testkit::WaitUntil([&] { return rig.state_pub->MatchedSubscriptions() > 0; }));
   msg::MpcPlan plan = StandingPlan(q, SteadyNowNs());
   auto tracking = [](const msg::JointCommand& c) { return AllMode(c, msg::JOINT_MODE_ACTIVE) && c.kp()[0] == 0.0; };
   ASSERT_TRUE(rig.PublishUntil(&rs, &plan, true, tracking)) << ToString(rig.wbc->fault());
@@ -319,14 +328,14 @@ TEST(WbcComponent, StateOlderThanStateMaxAgeGivesDamping) {
   Rig rig(params);
   const Eigen::VectorXd q = StandingQ();
   msg::RobotState rs = StandingState(q);
-  ASSERT_TRUE(testkit::WaitUntil([&] { return rig.state_pub.MatchedSubscriptions() > 0; }));
+  ASSERT_TRUE(testkit::WaitUntil([&] { return rig.state_pub->MatchedSubscriptions() > 0; }));
   msg::MpcPlan plan = StandingPlan(q, SteadyNowNs());
   auto tracking = [](const msg::JointCommand& c) { return AllMode(c, msg::JOINT_MODE_ACTIVE) && c.kp()[0] == 0.0; };
   // Fresh stamps: tracking.
   ASSERT_TRUE(testkit::WaitUntil([&] {
     rs.header().stamp_ns(SteadyNowNs());
     plan.t0_ns(SteadyNowNs());
-    rig.state_pub.Publish(rs);
+    rig.state_pub->Publish(rs);
     rig.plan_pub->Publish(plan);
     return rig.cmd_sub.Latest(rig.cmd) && tracking(rig.cmd);
   }, std::chrono::seconds(60))) << ToString(rig.wbc->fault());
@@ -334,7 +343,7 @@ TEST(WbcComponent, StateOlderThanStateMaxAgeGivesDamping) {
   ASSERT_TRUE(testkit::WaitUntil([&] {
     rs.header().stamp_ns(SteadyNowNs() - 1'000'000'000ull);
     plan.t0_ns(SteadyNowNs());
-    rig.state_pub.Publish(rs);
+    rig.state_pub->Publish(rs);
     rig.plan_pub->Publish(plan);
     return rig.cmd_sub.Latest(rig.cmd) && AllMode(rig.cmd, msg::JOINT_MODE_DAMPING);
   }, std::chrono::seconds(60)));
